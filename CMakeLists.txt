@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.16)
+project(Vantage VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VANTAGE_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+if(VANTAGE_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(assimp REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where tests and benchmarks look for the real datasets (read-only, optional).
+set(VANTAGE_SHARED_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets"
+    CACHE PATH "Folder of the shared real datasets")
+
+add_subdirectory(pipeline)
+add_subdirectory(ba)
+add_subdirectory(io)
+add_subdirectory(datasets)
+add_subdirectory(tools)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

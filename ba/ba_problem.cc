@@ -1,0 +1,265 @@
+#include "ba/ba_problem.h"
+
+#include <ceres/manifold.h>
+#include <ceres/ordered_groups.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+
+#include "ba/reprojection_cost.h"
+
+namespace vantage::internal {
+
+namespace {
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(LossType type, double scale) {
+  switch (type) {
+    case LossType::kHuber:
+      return std::make_unique<ceres::HuberLoss>(scale);
+    case LossType::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale);
+    case LossType::kSquared:
+      return nullptr;
+  }
+  return nullptr;
+}
+
+// Intrinsic parameter indices held constant under a refinement mode.
+std::vector<int> HeldIntrinsics(CameraModelId model,
+                                IntrinsicsRefinement refine) {
+  const CameraModelInfo& info = ModelInfo(model);
+  std::set<int> free;
+  switch (refine) {
+    case IntrinsicsRefinement::kNone:
+      break;
+    case IntrinsicsRefinement::kFocal:
+      free.insert(info.focal_indices.begin(), info.focal_indices.end());
+      break;
+    case IntrinsicsRefinement::kFocalAndDistortion:
+      free.insert(info.focal_indices.begin(), info.focal_indices.end());
+      free.insert(info.distortion_indices.begin(),
+                  info.distortion_indices.end());
+      break;
+    case IntrinsicsRefinement::kAll:
+      for (int i = 0; i < info.num_params; ++i) free.insert(i);
+      break;
+  }
+  std::vector<int> held;
+  for (int i = 0; i < info.num_params; ++i) {
+    if (!free.count(i)) held.push_back(i);
+  }
+  return held;
+}
+
+}  // namespace
+
+BaProblem::BaProblem(const BundleAdjustmentConfig& config,
+                     const BundleAdjustmentOptions& options,
+                     Reconstruction* reconstruction)
+    : reconstruction_(reconstruction),
+      loss_(MakeLoss(options.loss, options.loss_scale)) {
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  problem_ = std::make_unique<ceres::Problem>(problem_options);
+  AddImages(config, options);
+  FixGauge(config);
+  ApplyHeldIndices();
+}
+
+BaProblem::~BaProblem() = default;
+
+void BaProblem::AddImages(const BundleAdjustmentConfig& config,
+                          const BundleAdjustmentOptions& options) {
+  auto& images = reconstruction_->mutable_images();
+  auto& cameras = reconstruction_->mutable_cameras();
+  auto& points = reconstruction_->mutable_points();
+
+  std::vector<Image*> chosen;
+  for (auto& [id, image] : images) {
+    const bool wanted =
+        config.images.empty() ? image.registered : config.images.count(id) > 0;
+    if (wanted) chosen.push_back(&image);
+  }
+  std::map<CameraId, int> images_per_camera;
+  for (const Image* image : chosen) ++images_per_camera[image->camera_id];
+
+  // Intrinsics: one block per camera, merged into the pose block when the
+  // camera serves a single image and some of it is refined.
+  std::map<CameraId, std::vector<int>> held_intrinsics;
+  std::map<CameraId, double*> shared_intrinsics;
+  for (const auto& [camera_id, count] : images_per_camera) {
+    Camera& camera = cameras.at(camera_id);
+    std::vector<int> held =
+        config.constant_cameras.count(camera_id)
+            ? HeldIntrinsics(camera.model, IntrinsicsRefinement::kNone)
+            : HeldIntrinsics(camera.model, options.refine_intrinsics);
+    const bool all_held =
+        static_cast<int>(held.size()) == ModelInfo(camera.model).num_params;
+    held_intrinsics[camera_id] = held;
+    if (count == 1 && !all_held) continue;  // merged below
+    IntrinsicsBlock block;
+    block.camera_id = camera_id;
+    block.data = camera.params.data();
+    block.size = static_cast<int>(camera.params.size());
+    block.constant = all_held;
+    intrinsics_blocks_.push_back(block);
+    shared_intrinsics[camera_id] = block.data;
+  }
+
+  std::set<Point3DId> added_points;
+  for (Image* image : chosen) {
+    Camera& camera = cameras.at(image->camera_id);
+    PoseBlock block;
+    block.image_id = image->image_id;
+    block.camera_id = camera.camera_id;
+    block.constant = config.constant_poses.count(image->image_id) > 0;
+    const bool merged = !shared_intrinsics.count(camera.camera_id);
+    const int num_intrinsics = static_cast<int>(camera.params.size());
+    if (merged) {
+      block.merged = true;
+      block.size = 6 + num_intrinsics;
+      merged_storage_.emplace_back(new double[block.size]);
+      block.data = merged_storage_.back().get();
+      std::memcpy(block.data, image->pose.params.data(), 6 * sizeof(double));
+      std::memcpy(block.data + 6, camera.params.data(),
+                  num_intrinsics * sizeof(double));
+      if (block.constant) {
+        for (int i = 0; i < 6; ++i) block.held_indices.push_back(i);
+      }
+      for (int i : held_intrinsics[camera.camera_id]) {
+        block.held_indices.push_back(6 + i);
+      }
+      block.constant = false;  // intrinsics are partly free by construction
+    } else {
+      block.data = image->pose.params.data();
+    }
+    const CostLayout layout = merged ? CostLayout::kMerged : CostLayout::kSplit;
+    for (const Observation& obs : image->observations) {
+      auto point_it = points.find(obs.point3d_id);
+      if (point_it == points.end()) continue;
+      double* xyz = point_it->second.xyz.data();
+      ceres::CostFunction* cost =
+          CreateReprojectionCost(camera.model, layout, obs.xy);
+      if (merged) {
+        problem_->AddResidualBlock(cost, loss_.get(), block.data, xyz);
+      } else {
+        problem_->AddResidualBlock(cost, loss_.get(), block.data,
+                                   shared_intrinsics[camera.camera_id], xyz);
+      }
+      ++num_observations_;
+      if (added_points.insert(obs.point3d_id).second) {
+        point_blocks_.push_back(xyz);
+        if (config.constant_points.count(obs.point3d_id)) {
+          problem_->SetParameterBlockConstant(xyz);
+        }
+      }
+    }
+    pose_blocks_.push_back(block);
+  }
+  for (const IntrinsicsBlock& block : intrinsics_blocks_) {
+    if (!problem_->HasParameterBlock(block.data)) continue;
+    const auto& held = held_intrinsics[block.camera_id];
+    if (block.constant) {
+      problem_->SetParameterBlockConstant(block.data);
+    } else if (!held.empty()) {
+      problem_->SetManifold(block.data,
+                            new ceres::SubsetManifold(block.size, held));
+    }
+  }
+}
+
+void BaProblem::FixGauge(const BundleAdjustmentConfig& config) {
+  if (config.gauge == GaugeFixing::kNone) return;
+  auto pose_held = [](const PoseBlock& b) {
+    return b.constant ||
+           std::count_if(b.held_indices.begin(), b.held_indices.end(),
+                         [](int i) { return i < 6; }) == 6;
+  };
+  int already_fixed = 0;
+  for (const PoseBlock& b : pose_blocks_) already_fixed += pose_held(b);
+  std::vector<PoseBlock*> free_blocks;
+  for (PoseBlock& b : pose_blocks_) {
+    if (!pose_held(b) && problem_->HasParameterBlock(b.data)) {
+      free_blocks.push_back(&b);
+    }
+  }
+  if (already_fixed >= 2 || free_blocks.empty()) return;
+  size_t next = 0;
+  if (already_fixed == 0) {
+    PoseBlock* first = free_blocks[next++];
+    if (first->merged) {
+      for (int i = 0; i < 6; ++i) first->held_indices.push_back(i);
+    } else {
+      first->constant = true;
+    }
+  }
+  if (next >= free_blocks.size()) return;
+  // Scale: hold the largest translation coordinate of the next image.
+  PoseBlock* second = free_blocks[next];
+  int largest = 3;
+  for (int i = 4; i < 6; ++i) {
+    if (std::abs(second->data[i]) > std::abs(second->data[largest])) {
+      largest = i;
+    }
+  }
+  second->held_indices.push_back(largest);
+}
+
+void BaProblem::ApplyHeldIndices() {
+  for (PoseBlock& b : pose_blocks_) {
+    if (!problem_->HasParameterBlock(b.data)) continue;
+    std::sort(b.held_indices.begin(), b.held_indices.end());
+    b.held_indices.erase(
+        std::unique(b.held_indices.begin(), b.held_indices.end()),
+        b.held_indices.end());
+    if (b.constant || static_cast<int>(b.held_indices.size()) == b.size) {
+      b.constant = true;
+      problem_->SetParameterBlockConstant(b.data);
+    } else if (!b.held_indices.empty()) {
+      problem_->SetManifold(b.data,
+                            new ceres::SubsetManifold(b.size, b.held_indices));
+    }
+  }
+}
+
+void BaProblem::CopyBack() {
+  auto& images = reconstruction_->mutable_images();
+  auto& cameras = reconstruction_->mutable_cameras();
+  for (const PoseBlock& b : pose_blocks_) {
+    if (!b.merged) continue;
+    Image& image = images.at(b.image_id);
+    Camera& camera = cameras.at(b.camera_id);
+    std::memcpy(image.pose.params.data(), b.data, 6 * sizeof(double));
+    std::memcpy(camera.params.data(), b.data + 6,
+                camera.params.size() * sizeof(double));
+  }
+}
+
+int BaProblem::num_variable_pose_blocks() const {
+  int n = 0;
+  for (const PoseBlock& b : pose_blocks_) n += !b.constant;
+  return n;
+}
+
+std::shared_ptr<ceres::ParameterBlockOrdering> BaProblem::SchurOrdering()
+    const {
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (double* p : point_blocks_) ordering->AddElementToGroup(p, 0);
+  for (const PoseBlock& b : pose_blocks_) {
+    if (problem_->HasParameterBlock(b.data)) {
+      ordering->AddElementToGroup(b.data, 1);
+    }
+  }
+  for (const IntrinsicsBlock& b : intrinsics_blocks_) {
+    if (problem_->HasParameterBlock(b.data)) {
+      ordering->AddElementToGroup(b.data, 1);
+    }
+  }
+  return ordering;
+}
+
+}  // namespace vantage::internal

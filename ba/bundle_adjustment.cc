@@ -1,0 +1,148 @@
+#include "ba/bundle_adjustment.h"
+
+#include <ceres/iteration_callback.h>
+#include <ceres/solver.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "ba/ba_problem.h"
+#include "ba/lm_solver_options.h"
+#include "ba/pose_covariance.h"
+#include "pipeline/model/error.h"
+#include "pipeline/model/process_memory.h"
+
+namespace vantage {
+
+namespace {
+
+// Records (time, cost) after every iteration, for cost-against-time plots.
+class CostTrace : public ceres::IterationCallback {
+ public:
+  explicit CostTrace(std::vector<std::pair<double, double>>* trace)
+      : trace_(trace) {}
+  ceres::CallbackReturnType operator()(
+      const ceres::IterationSummary& it) override {
+    trace_->emplace_back(it.cumulative_time_in_seconds, it.cost);
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  std::vector<std::pair<double, double>>* trace_;
+};
+
+LinearSolver ResolveSolver(LinearSolver requested, int variable_cameras,
+                           const BundleAdjustmentOptions& options) {
+  if (requested != LinearSolver::kAuto) return requested;
+  return variable_cameras <= options.auto_dense_schur_max_cameras
+             ? LinearSolver::kDenseSchur
+             : LinearSolver::kSparseSchur;
+}
+
+void SetLinearSolver(LinearSolver solver, internal::BaProblem& ba,
+                     ceres::Solver::Options* options) {
+  options->sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  switch (solver) {
+    case LinearSolver::kAuto:  // resolved before
+    case LinearSolver::kSparseSchur:
+      options->linear_solver_type = ceres::SPARSE_SCHUR;
+      break;
+    case LinearSolver::kDenseSchur:
+      options->linear_solver_type = ceres::DENSE_SCHUR;
+      break;
+    case LinearSolver::kIterativeSchur:
+      options->linear_solver_type = ceres::ITERATIVE_SCHUR;
+      options->preconditioner_type = ceres::SCHUR_JACOBI;
+      break;
+    case LinearSolver::kSparseCholesky:
+      // No elimination ordering: the whole normal equations are factored.
+      options->linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+      return;
+  }
+  options->linear_solver_ordering = ba.SchurOrdering();
+}
+
+// Plain (non-robust) RMS reprojection error over the problem's residuals.
+double RmsError(ceres::Problem& problem, int num_observations, int threads) {
+  if (num_observations == 0) return 0;
+  ceres::Problem::EvaluateOptions eval;
+  eval.apply_loss_function = false;
+  eval.num_threads = threads;
+  double cost = 0;
+  problem.Evaluate(eval, &cost, nullptr, nullptr, nullptr);
+  return std::sqrt(2.0 * cost / num_observations);
+}
+
+}  // namespace
+
+BundleAdjustmentSummary AdjustBundle(const BundleAdjustmentConfig& config,
+                                     const BundleAdjustmentOptions& options,
+                                     Reconstruction* reconstruction) {
+  const std::string problem = options.Check();
+  if (!problem.empty()) throw InputError("bundle adjustment: " + problem);
+
+  BundleAdjustmentSummary out;
+  const auto setup_start = std::chrono::steady_clock::now();
+  internal::BaProblem ba(config, options, reconstruction);
+  ceres::Problem& ceres_problem = ba.problem();
+  out.num_residuals = ceres_problem.NumResiduals();
+  out.num_parameters = ceres_problem.NumParameters();
+  out.num_cameras = static_cast<int>(ba.pose_blocks().size());
+  out.num_points = static_cast<int>(ba.point_blocks().size());
+  if (ba.num_observations() == 0) {
+    out.termination = "NO_OBSERVATIONS";
+    out.peak_memory_bytes = PeakMemoryBytes();
+    return out;
+  }
+
+  const LinearSolver solver = ResolveSolver(
+      options.linear_solver, ba.num_variable_pose_blocks(), options);
+  out.linear_solver = ToString(solver);
+  ceres::Solver::Options solver_options = MakeLmSolverOptions(options);
+  SetLinearSolver(solver, ba, &solver_options);
+  CostTrace trace(&out.cost_trace);
+  solver_options.callbacks.push_back(&trace);
+  out.initial_rms_px =
+      RmsError(ceres_problem, ba.num_observations(), options.num_threads);
+  out.setup_seconds = std::chrono::duration<double>(
+                          std::chrono::steady_clock::now() - setup_start)
+                          .count();
+
+  std::string why;
+  if (!solver_options.IsValid(&why)) {
+    throw InputError("bundle adjustment: invalid solver options: " + why);
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &ceres_problem, &summary);
+
+  // Ceres counts the evaluation at the start as a successful iteration 0.
+  out.iterations = std::max<int>(0, summary.iterations.size() - 1);
+  out.successful_iterations = std::max(0, summary.num_successful_steps - 1);
+  out.initial_cost = summary.initial_cost;
+  out.final_cost = summary.final_cost;
+  out.termination = ceres::TerminationTypeToString(summary.termination_type);
+  out.usable = summary.IsSolutionUsable();
+  out.jacobian_seconds = summary.jacobian_evaluation_time_in_seconds;
+  out.residual_seconds = summary.residual_evaluation_time_in_seconds;
+  out.linear_solver_seconds = summary.linear_solver_time_in_seconds;
+  out.total_seconds = summary.total_time_in_seconds;
+  out.final_rms_px =
+      RmsError(ceres_problem, ba.num_observations(), options.num_threads);
+
+  if (options.compute_covariance && out.usable) {
+    const auto start = std::chrono::steady_clock::now();
+    internal::PoseCovarianceResult cov =
+        internal::EstimatePoseCovariance(ba, options.num_threads);
+    out.sigma2 = cov.sigma2;
+    out.uncertainty = std::move(cov.per_image);
+    out.covariance_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+  }
+  ba.CopyBack();
+  out.peak_memory_bytes = PeakMemoryBytes();
+  return out;
+}
+
+}  // namespace vantage

@@ -1,0 +1,208 @@
+#include "ba/reprojection_cost.h"
+
+#include <ceres/sized_cost_function.h>
+
+#include <Eigen/Core>
+#include <cstring>
+
+#include "ba/rotation_jacobian.h"
+
+namespace vantage {
+
+namespace {
+
+template <CameraModelId M>
+struct Traits;
+template <>
+struct Traits<CameraModelId::kPinhole> {
+  static constexpr int kNumParams = 4;
+};
+template <>
+struct Traits<CameraModelId::kSimpleRadial> {
+  static constexpr int kNumParams = 4;
+};
+template <>
+struct Traits<CameraModelId::kRadial> {
+  static constexpr int kNumParams = 5;
+};
+template <>
+struct Traits<CameraModelId::kBal> {
+  static constexpr int kNumParams = 3;
+};
+
+using RowMajor2x3 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
+
+// The chain is pixel <- distorted (u, v) <- normalised (u, v) <- P <- pose,
+// point; each factor is a small fixed-size matrix.
+template <CameraModelId M>
+bool EvaluateModel(const double* pose, const double* k, const double* point,
+                   const double* observed, double* residual, double* j_pose,
+                   double* j_intr, double* j_point) {
+  constexpr int kN = Traits<M>::kNumParams;
+  const RotationWithJacobian rot = AngleAxisRotation(pose);
+  const Eigen::Vector3d x(point[0], point[1], point[2]);
+  const Eigen::Vector3d rx = rot.rotation * x;
+  const Eigen::Vector3d p = rx + Eigen::Vector3d(pose[3], pose[4], pose[5]);
+  if (p.z() == 0.0) return false;
+
+  // BAL cameras look down -z: u = -x/z.
+  constexpr double sign = M == CameraModelId::kBal ? -1.0 : 1.0;
+  const double iz = 1.0 / p.z();
+  const double u = sign * p.x() * iz;
+  const double v = sign * p.y() * iz;
+
+  double fx, fy, cx = 0, cy = 0, k1 = 0, k2 = 0;
+  if constexpr (M == CameraModelId::kPinhole) {
+    fx = k[0], fy = k[1], cx = k[2], cy = k[3];
+  } else if constexpr (M == CameraModelId::kSimpleRadial) {
+    fx = fy = k[0], cx = k[1], cy = k[2], k1 = k[3];
+  } else if constexpr (M == CameraModelId::kRadial) {
+    fx = fy = k[0], cx = k[1], cy = k[2], k1 = k[3], k2 = k[4];
+  } else {
+    fx = fy = k[0], k1 = k[1], k2 = k[2];
+  }
+  const double r2 = u * u + v * v;
+  const double d = 1.0 + r2 * (k1 + k2 * r2);
+  const double pd_x = d * u, pd_y = d * v;
+  residual[0] = fx * pd_x + cx - observed[0];
+  residual[1] = fy * pd_y + cy - observed[1];
+
+  if (j_intr) {
+    Eigen::Map<Eigen::Matrix<double, 2, kN, Eigen::RowMajor>> j(j_intr);
+    if constexpr (M == CameraModelId::kPinhole) {
+      j << u, 0, 1, 0, 0, v, 0, 1;
+    } else if constexpr (M == CameraModelId::kSimpleRadial) {
+      j << pd_x, 1, 0, fx * r2 * u, pd_y, 0, 1, fx * r2 * v;
+    } else if constexpr (M == CameraModelId::kRadial) {
+      const double r4 = r2 * r2;
+      j << pd_x, 1, 0, fx * r2 * u, fx * r4 * u, pd_y, 0, 1, fx * r2 * v,
+          fx * r4 * v;
+    } else {
+      const double r4 = r2 * r2;
+      j << pd_x, fx * r2 * u, fx * r4 * u, pd_y, fx * r2 * v, fx * r4 * v;
+    }
+  }
+  if (!j_pose && !j_point) return true;
+
+  // d(pixel)/d(u, v): diag(f) (d I + 2 d'(r2) [u v]^T [u v]).
+  const double dd = 2.0 * (k1 + 2.0 * k2 * r2);
+  Eigen::Matrix2d j_uv;
+  j_uv << fx * (d + dd * u * u), fx * dd * u * v, fy * dd * u * v,
+      fy * (d + dd * v * v);
+  // d(u, v)/dP.
+  RowMajor2x3 j_proj;
+  j_proj << sign * iz, 0, -u * iz, 0, sign * iz, -v * iz;
+  const RowMajor2x3 j_p = j_uv * j_proj;  // d(pixel)/dP
+
+  if (j_point) {
+    Eigen::Map<RowMajor2x3> j(j_point);
+    j = j_p * rot.rotation;
+  }
+  if (j_pose) {
+    Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> j(j_pose);
+    j.leftCols<3>() = -j_p * Skew(rx) * rot.left_jacobian;
+    j.rightCols<3>() = j_p;
+  }
+  return true;
+}
+
+template <CameraModelId M>
+class SplitCost
+    : public ceres::SizedCostFunction<2, 6, Traits<M>::kNumParams, 3> {
+ public:
+  explicit SplitCost(const Eigen::Vector2d& observed) : observed_(observed) {}
+  bool Evaluate(double const* const* params, double* residuals,
+                double** jacobians) const override {
+    return EvaluateModel<M>(params[0], params[1], params[2], observed_.data(),
+                            residuals, jacobians ? jacobians[0] : nullptr,
+                            jacobians ? jacobians[1] : nullptr,
+                            jacobians ? jacobians[2] : nullptr);
+  }
+
+ private:
+  const Eigen::Vector2d observed_;
+};
+
+template <CameraModelId M>
+class MergedCost
+    : public ceres::SizedCostFunction<2, 6 + Traits<M>::kNumParams, 3> {
+ public:
+  static constexpr int kN = Traits<M>::kNumParams;
+  explicit MergedCost(const Eigen::Vector2d& observed) : observed_(observed) {}
+  bool Evaluate(double const* const* params, double* residuals,
+                double** jacobians) const override {
+    double* j_camera = jacobians ? jacobians[0] : nullptr;
+    if (!j_camera) {
+      return EvaluateModel<M>(params[0], params[0] + 6, params[1],
+                              observed_.data(), residuals, nullptr, nullptr,
+                              jacobians ? jacobians[1] : nullptr);
+    }
+    double j_pose[12], j_intr[2 * kN];
+    if (!EvaluateModel<M>(params[0], params[0] + 6, params[1], observed_.data(),
+                          residuals, j_pose, j_intr, jacobians[1])) {
+      return false;
+    }
+    // Interleave into the row-major 2 x (6 + N) camera block.
+    for (int r = 0; r < 2; ++r) {
+      std::memcpy(j_camera + r * (6 + kN), j_pose + r * 6, 6 * sizeof(double));
+      std::memcpy(j_camera + r * (6 + kN) + 6, j_intr + r * kN,
+                  kN * sizeof(double));
+    }
+    return true;
+  }
+
+ private:
+  const Eigen::Vector2d observed_;
+};
+
+template <CameraModelId M>
+ceres::CostFunction* Create(CostLayout layout, const Eigen::Vector2d& obs) {
+  if (layout == CostLayout::kMerged) return new MergedCost<M>(obs);
+  return new SplitCost<M>(obs);
+}
+
+}  // namespace
+
+bool EvaluateReprojection(CameraModelId model, const double* pose,
+                          const double* intrinsics, const double* point,
+                          const double* observed, double* residual,
+                          double* jacobian_pose, double* jacobian_intrinsics,
+                          double* jacobian_point) {
+  switch (model) {
+    case CameraModelId::kPinhole:
+      return EvaluateModel<CameraModelId::kPinhole>(
+          pose, intrinsics, point, observed, residual, jacobian_pose,
+          jacobian_intrinsics, jacobian_point);
+    case CameraModelId::kSimpleRadial:
+      return EvaluateModel<CameraModelId::kSimpleRadial>(
+          pose, intrinsics, point, observed, residual, jacobian_pose,
+          jacobian_intrinsics, jacobian_point);
+    case CameraModelId::kRadial:
+      return EvaluateModel<CameraModelId::kRadial>(
+          pose, intrinsics, point, observed, residual, jacobian_pose,
+          jacobian_intrinsics, jacobian_point);
+    case CameraModelId::kBal:
+      return EvaluateModel<CameraModelId::kBal>(
+          pose, intrinsics, point, observed, residual, jacobian_pose,
+          jacobian_intrinsics, jacobian_point);
+  }
+  return false;
+}
+
+ceres::CostFunction* CreateReprojectionCost(CameraModelId model,
+                                            CostLayout layout,
+                                            const Eigen::Vector2d& observed) {
+  switch (model) {
+    case CameraModelId::kPinhole:
+      return Create<CameraModelId::kPinhole>(layout, observed);
+    case CameraModelId::kSimpleRadial:
+      return Create<CameraModelId::kSimpleRadial>(layout, observed);
+    case CameraModelId::kRadial:
+      return Create<CameraModelId::kRadial>(layout, observed);
+    case CameraModelId::kBal:
+      return Create<CameraModelId::kBal>(layout, observed);
+  }
+  return nullptr;
+}
+
+}  // namespace vantage

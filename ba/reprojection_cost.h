@@ -1,0 +1,34 @@
+// Reprojection residual (predicted minus measured pixel) with analytic
+// Jacobians for every camera model. Two block layouts:
+//  - split:  pose (6), intrinsics (N), point (3) — intrinsics shared by
+//            several images or held constant;
+//  - merged: pose and intrinsics in one block (6 + N), point (3) — one
+//            camera per image, as in BAL; Ceres then uses its specialised
+//            Schur eliminator for fixed block sizes (2, 3, 9 for BAL).
+#pragma once
+
+#include <ceres/cost_function.h>
+
+#include <Eigen/Core>
+
+#include "pipeline/model/camera_model.h"
+
+namespace vantage {
+
+enum class CostLayout { kSplit, kMerged };
+
+// Residual and Jacobians of one observation. Jacobians are row-major 2x6,
+// 2xN and 2x3; any may be null. Returns false if the point is on the
+// camera plane (no projection).
+bool EvaluateReprojection(CameraModelId model, const double* pose,
+                          const double* intrinsics, const double* point,
+                          const double* observed, double* residual,
+                          double* jacobian_pose, double* jacobian_intrinsics,
+                          double* jacobian_point);
+
+// A new cost function (the caller or the ceres::Problem owns it).
+ceres::CostFunction* CreateReprojectionCost(CameraModelId model,
+                                            CostLayout layout,
+                                            const Eigen::Vector2d& observed);
+
+}  // namespace vantage

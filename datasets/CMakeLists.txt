@@ -1,0 +1,5 @@
+# Dataset readers and synthetic scenes with known truth.
+add_library(vantage_datasets
+  synthetic_scene.cc)
+target_include_directories(vantage_datasets PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_datasets PUBLIC vantage_model)

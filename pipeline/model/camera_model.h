@@ -1,0 +1,82 @@
+// Camera models with COLMAP's names and parameter orders, plus the BAL
+// (Snavely) model. Each model maps a point in the camera frame to pixels.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vantage {
+
+enum class CameraModelId {
+  kPinhole,       // fx fy cx cy
+  kSimpleRadial,  // f cx cy k
+  kRadial,        // f cx cy k1 k2
+  kBal,           // f k1 k2; camera looks down -z, origin at the centre, y up
+};
+
+// What is known about a model without touching its parameters.
+struct CameraModelInfo {
+  CameraModelId id;
+  const char* name;  // COLMAP's name ("PINHOLE", ...) or "BAL"
+  int num_params;
+  const char* param_names;  // comma separated, in storage order
+  std::vector<int> focal_indices;
+  std::vector<int> principal_point_indices;
+  std::vector<int> distortion_indices;
+};
+
+const CameraModelInfo& ModelInfo(CameraModelId id);
+std::optional<CameraModelId> ModelFromName(const std::string& name);
+const std::vector<CameraModelId>& AllCameraModels();
+
+// Projection of a camera-frame point to pixels. Templated so that the
+// autodiff reference in tests and the analytic Jacobians share one formula.
+template <typename T>
+bool ProjectWithModel(CameraModelId id, const T* params, const T* point_cam,
+                      T* pixel) {
+  switch (id) {
+    case CameraModelId::kPinhole: {
+      const T u = point_cam[0] / point_cam[2];
+      const T v = point_cam[1] / point_cam[2];
+      pixel[0] = params[0] * u + params[2];
+      pixel[1] = params[1] * v + params[3];
+      return true;
+    }
+    case CameraModelId::kSimpleRadial: {
+      const T u = point_cam[0] / point_cam[2];
+      const T v = point_cam[1] / point_cam[2];
+      const T d = T(1) + params[3] * (u * u + v * v);
+      pixel[0] = params[0] * d * u + params[1];
+      pixel[1] = params[0] * d * v + params[2];
+      return true;
+    }
+    case CameraModelId::kRadial: {
+      const T u = point_cam[0] / point_cam[2];
+      const T v = point_cam[1] / point_cam[2];
+      const T r2 = u * u + v * v;
+      const T d = T(1) + r2 * (params[3] + params[4] * r2);
+      pixel[0] = params[0] * d * u + params[1];
+      pixel[1] = params[0] * d * v + params[2];
+      return true;
+    }
+    case CameraModelId::kBal: {
+      const T u = -point_cam[0] / point_cam[2];
+      const T v = -point_cam[1] / point_cam[2];
+      const T r2 = u * u + v * v;
+      const T d = T(1) + r2 * (params[1] + params[2] * r2);
+      pixel[0] = params[0] * d * u;
+      pixel[1] = params[0] * d * v;
+      return true;
+    }
+  }
+  return false;
+}
+
+// True when the model's camera looks down +z (all COLMAP models); BAL
+// cameras look down -z, so "in front" means z < 0 there.
+inline bool LooksDownPositiveZ(CameraModelId id) {
+  return id != CameraModelId::kBal;
+}
+
+}  // namespace vantage

@@ -1,0 +1,120 @@
+#include "pipeline/model/reconstruction.h"
+
+#include <ceres/rotation.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <stdexcept>
+
+namespace vantage {
+
+Eigen::Matrix3d Pose::Rotation() const {
+  Eigen::Matrix3d r;
+  ceres::AngleAxisToRotationMatrix(angle_axis(),
+                                   ceres::ColumnMajorAdapter3x3(r.data()));
+  return r;
+}
+
+Eigen::Vector3d Pose::Translation() const {
+  return Eigen::Vector3d(translation()[0], translation()[1], translation()[2]);
+}
+
+Eigen::Vector3d Pose::Center() const {
+  return -Rotation().transpose() * Translation();
+}
+
+Eigen::Vector3d Pose::Apply(const Eigen::Vector3d& world) const {
+  Eigen::Vector3d cam;
+  ceres::AngleAxisRotatePoint(angle_axis(), world.data(), cam.data());
+  return cam + Translation();
+}
+
+Pose Pose::FromRotationTranslation(const Eigen::Matrix3d& rotation,
+                                   const Eigen::Vector3d& translation) {
+  Pose pose;
+  ceres::RotationMatrixToAngleAxis(
+      ceres::ColumnMajorAdapter3x3(rotation.data()), pose.angle_axis());
+  for (int i = 0; i < 3; ++i) pose.translation()[i] = translation[i];
+  return pose;
+}
+
+CameraId Reconstruction::AddCamera(Camera camera) {
+  if (camera.camera_id == 0 || cameras_.count(camera.camera_id)) {
+    camera.camera_id = cameras_.empty() ? 1 : cameras_.rbegin()->first + 1;
+  }
+  const CameraId id = camera.camera_id;
+  cameras_.emplace(id, std::move(camera));
+  return id;
+}
+
+ImageId Reconstruction::AddImage(Image image) {
+  if (!cameras_.count(image.camera_id)) {
+    throw std::invalid_argument("AddImage: unknown camera id");
+  }
+  if (image.image_id == 0 || images_.count(image.image_id)) {
+    image.image_id = images_.empty() ? 1 : images_.rbegin()->first + 1;
+  }
+  image.observations.clear();
+  const ImageId id = image.image_id;
+  images_.emplace(id, std::move(image));
+  return id;
+}
+
+Point3DId Reconstruction::AddPoint(Point3D point) {
+  const Point3DId id = points_.empty() ? 1 : points_.rbegin()->first + 1;
+  point.track.clear();
+  points_.emplace(id, std::move(point));
+  return id;
+}
+
+Point2DIdx Reconstruction::AddObservation(ImageId image_id,
+                                          const Eigen::Vector2d& xy,
+                                          Point3DId point_id) {
+  Image& image = images_.at(image_id);
+  Point3D& point = points_.at(point_id);
+  const Point2DIdx idx = static_cast<Point2DIdx>(image.observations.size());
+  image.observations.push_back({xy, point_id});
+  point.track.push_back({image_id, idx});
+  return idx;
+}
+
+size_t Reconstruction::NumObservations() const {
+  size_t n = 0;
+  for (const auto& [id, image] : images_) n += image.observations.size();
+  return n;
+}
+
+std::optional<Eigen::Vector2d> Reconstruction::Project(
+    const Image& image, const Eigen::Vector3d& xyz) const {
+  const Camera& cam = cameras_.at(image.camera_id);
+  const Eigen::Vector3d p = image.pose.Apply(xyz);
+  const bool in_front = LooksDownPositiveZ(cam.model) ? p.z() > 0 : p.z() < 0;
+  if (!in_front) return std::nullopt;
+  Eigen::Vector2d pixel;
+  ProjectWithModel(cam.model, cam.params.data(), p.data(), pixel.data());
+  return pixel;
+}
+
+std::optional<Eigen::Vector2d> Reconstruction::Residual(
+    const Image& image, const Observation& obs) const {
+  auto pixel = Project(image, points_.at(obs.point3d_id).xyz);
+  if (!pixel) return std::nullopt;
+  return *pixel - obs.xy;
+}
+
+double Reconstruction::RmsReprojectionError() const {
+  double sum = 0;
+  size_t n = 0;
+  for (const auto& [id, image] : images_) {
+    if (!image.registered) continue;
+    for (const Observation& obs : image.observations) {
+      if (auto r = Residual(image, obs)) {
+        sum += r->squaredNorm();
+        ++n;
+      }
+    }
+  }
+  return n ? std::sqrt(sum / n) : 0.0;
+}
+
+}  // namespace vantage

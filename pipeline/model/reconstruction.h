@@ -1,0 +1,50 @@
+// A Reconstruction holds cameras, images and 3D points, and keeps every
+// observation and its track element consistent with each other.
+#pragma once
+
+#include <map>
+#include <optional>
+
+#include "pipeline/model/types.h"
+
+namespace vantage {
+
+class Reconstruction {
+ public:
+  CameraId AddCamera(Camera camera);  // assigns camera_id if it is 0 or taken
+  ImageId AddImage(Image image);      // observations must be empty
+  Point3DId AddPoint(Point3D point);  // track must be empty
+  // Adds an observation of `point_id` in `image_id` and its track element.
+  Point2DIdx AddObservation(ImageId image_id, const Eigen::Vector2d& xy,
+                            Point3DId point_id);
+
+  const std::map<CameraId, Camera>& cameras() const { return cameras_; }
+  const std::map<ImageId, Image>& images() const { return images_; }
+  const std::map<Point3DId, Point3D>& points() const { return points_; }
+  std::map<CameraId, Camera>& mutable_cameras() { return cameras_; }
+  std::map<ImageId, Image>& mutable_images() { return images_; }
+  std::map<Point3DId, Point3D>& mutable_points() { return points_; }
+
+  const Camera& camera(CameraId id) const { return cameras_.at(id); }
+  const Image& image(ImageId id) const { return images_.at(id); }
+  const Point3D& point(Point3DId id) const { return points_.at(id); }
+
+  size_t NumObservations() const;
+
+  // Pixel of a world point in an image; nullopt behind the camera.
+  std::optional<Eigen::Vector2d> Project(const Image& image,
+                                         const Eigen::Vector3d& xyz) const;
+  // Reprojection residual of one observation (predicted minus measured);
+  // nullopt if the point is behind the camera.
+  std::optional<Eigen::Vector2d> Residual(const Image& image,
+                                          const Observation& obs) const;
+  // Root mean square of the per-observation reprojection error, in pixels.
+  double RmsReprojectionError() const;
+
+ private:
+  std::map<CameraId, Camera> cameras_;
+  std::map<ImageId, Image> images_;
+  std::map<Point3DId, Point3D> points_;
+};
+
+}  // namespace vantage

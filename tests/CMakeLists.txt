@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# vantage_add_test(NAME SOURCES... LIBS ...): one gtest binary under ctest.
+function(vantage_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    VANTAGE_SHARED_DATASETS="${VANTAGE_SHARED_DATASETS}"
+    VANTAGE_BINARY="$<TARGET_FILE:vantage>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(model)
+add_subdirectory(ba)
+add_subdirectory(io)
+add_subdirectory(datasets)
+add_subdirectory(tools)

@@ -1,0 +1,213 @@
+// Bundle adjustment on synthetic scenes with known truth.
+#include "ba/bundle_adjustment.h"
+
+#include <gtest/gtest.h>
+
+#include "datasets/synthetic_scene.h"
+#include "pipeline/model/error.h"
+
+namespace vantage {
+namespace {
+
+// Largest difference of any pose parameter from the truth.
+double MaxPoseError(const Reconstruction& a, const Reconstruction& truth) {
+  double worst = 0;
+  for (const auto& [id, image] : a.images()) {
+    const Pose& p = image.pose;
+    const Pose& q = truth.image(id).pose;
+    for (int i = 0; i < 6; ++i) {
+      worst = std::max(worst, std::abs(p.params[i] - q.params[i]));
+    }
+  }
+  return worst;
+}
+
+// Mean distance between estimated and true camera centres.
+double MeanCenterError(const Reconstruction& a, const Reconstruction& truth) {
+  double sum = 0;
+  for (const auto& [id, image] : a.images()) {
+    sum += (image.pose.Center() - truth.image(id).pose.Center()).norm();
+  }
+  return sum / a.images().size();
+}
+
+// Start the first two images at the truth so that the fixed gauge is the
+// truth's frame and poses can be compared directly.
+void AnchorGauge(const Reconstruction& truth, Reconstruction* initial) {
+  auto it = initial->mutable_images().begin();
+  for (int i = 0; i < 2; ++i, ++it) {
+    it->second.pose = truth.image(it->first).pose;
+  }
+}
+
+SyntheticScene MakeScene(double noise, double outliers, uint32_t seed = 3) {
+  SyntheticSceneOptions o;
+  o.num_cameras = 12;
+  o.num_points = 1500;
+  o.noise_px = noise;
+  o.outlier_fraction = outliers;
+  o.outlier_min_px = 30;
+  o.pose_perturbation = 2e-3;
+  o.point_perturbation = 2e-2;
+  o.seed = seed;
+  SyntheticScene scene = SynthesizeScene(o);
+  AnchorGauge(scene.truth, &scene.initial);
+  return scene;
+}
+
+BundleAdjustmentOptions TightOptions() {
+  BundleAdjustmentOptions o;
+  o.refine_intrinsics = IntrinsicsRefinement::kNone;
+  o.max_iterations = 200;
+  o.function_tolerance = 1e-16;
+  o.gradient_tolerance = 1e-16;
+  o.parameter_tolerance = 1e-16;
+  return o;
+}
+
+BundleAdjustmentConfig GaugeFixed() {
+  BundleAdjustmentConfig c;
+  c.gauge = GaugeFixing::kFirstImageAndScale;
+  return c;
+}
+
+TEST(BundleAdjustment, NoiseFreeSceneConvergesToTruth) {
+  for (LinearSolver solver :
+       {LinearSolver::kDenseSchur, LinearSolver::kSparseSchur,
+        LinearSolver::kIterativeSchur, LinearSolver::kSparseCholesky}) {
+    SyntheticScene scene = MakeScene(0.0, 0.0);
+    ASSERT_GT(MaxPoseError(scene.initial, scene.truth), 1e-4);
+    BundleAdjustmentOptions options = TightOptions();
+    options.linear_solver = solver;
+    const BundleAdjustmentSummary s =
+        AdjustBundle(GaugeFixed(), options, &scene.initial);
+    EXPECT_TRUE(s.usable) << ToString(solver);
+    EXPECT_LT(MaxPoseError(scene.initial, scene.truth), 1e-6)
+        << ToString(solver);
+    EXPECT_LT(s.final_rms_px, 1e-6) << ToString(solver);
+  }
+}
+
+TEST(BundleAdjustment, HuberRejectsGrossOutliersWhereSquaresDoNot) {
+  const double noise = 0.5;
+  // Reference: the error that the pixel noise alone leaves.
+  SyntheticScene clean = MakeScene(noise, 0.0);
+  AdjustBundle(GaugeFixed(), TightOptions(), &clean.initial);
+  const double noise_level = MeanCenterError(clean.initial, clean.truth);
+
+  SyntheticScene robust = MakeScene(noise, 0.10);
+  BundleAdjustmentOptions huber = TightOptions();
+  huber.loss = LossType::kHuber;
+  huber.loss_scale = 1.0;
+  AdjustBundle(GaugeFixed(), huber, &robust.initial);
+  const double huber_error = MeanCenterError(robust.initial, robust.truth);
+
+  SyntheticScene plain = MakeScene(noise, 0.10);
+  BundleAdjustmentOptions squares = TightOptions();
+  squares.loss = LossType::kSquared;
+  AdjustBundle(GaugeFixed(), squares, &plain.initial);
+  const double squares_error = MeanCenterError(plain.initial, plain.truth);
+
+  RecordProperty("noise_level", std::to_string(noise_level));
+  RecordProperty("huber_error", std::to_string(huber_error));
+  RecordProperty("squares_error", std::to_string(squares_error));
+  std::cout << "centre error: noise only " << noise_level << ", Huber "
+            << huber_error << ", squares " << squares_error << "\n";
+  EXPECT_LT(huber_error, 2.0 * noise_level);
+  EXPECT_GT(squares_error, 5.0 * huber_error);
+}
+
+TEST(BundleAdjustment, SchurSolversAgreeOnFinalCost) {
+  std::vector<double> costs;
+  for (LinearSolver solver :
+       {LinearSolver::kDenseSchur, LinearSolver::kSparseSchur,
+        LinearSolver::kIterativeSchur}) {
+    SyntheticScene scene = MakeScene(0.5, 0.02);
+    BundleAdjustmentOptions options = TightOptions();
+    options.linear_solver = solver;
+    options.refine_intrinsics = IntrinsicsRefinement::kAll;
+    const BundleAdjustmentSummary s =
+        AdjustBundle(GaugeFixed(), options, &scene.initial);
+    ASSERT_TRUE(s.usable);
+    EXPECT_EQ(s.linear_solver, ToString(solver));
+    costs.push_back(s.final_cost);
+  }
+  for (double c : costs) {
+    EXPECT_NEAR(c / costs[0], 1.0, 1e-6);
+  }
+}
+
+TEST(BundleAdjustment, ConstantPosesAndPointsStayPut) {
+  SyntheticScene scene = MakeScene(0.5, 0.0);
+  BundleAdjustmentConfig config;
+  const ImageId held_image = scene.initial.images().rbegin()->first;
+  const Point3DId held_point = scene.initial.points().begin()->first;
+  config.constant_poses.insert(held_image);
+  config.constant_points.insert(held_point);
+  const Pose before = scene.initial.image(held_image).pose;
+  const Eigen::Vector3d point_before = scene.initial.point(held_point).xyz;
+  const std::vector<double> intrinsics_before =
+      scene.initial.camera(scene.initial.image(held_image).camera_id).params;
+  BundleAdjustmentOptions options = TightOptions();
+  options.refine_intrinsics = IntrinsicsRefinement::kFocal;
+  AdjustBundle(config, options, &scene.initial);
+  EXPECT_EQ(scene.initial.image(held_image).pose.params, before.params);
+  EXPECT_EQ(scene.initial.point(held_point).xyz, point_before);
+  // Focal refined, distortion held.
+  const auto& after =
+      scene.initial.camera(scene.initial.image(held_image).camera_id).params;
+  EXPECT_EQ(after[1], intrinsics_before[1]);
+  EXPECT_EQ(after[2], intrinsics_before[2]);
+}
+
+TEST(BundleAdjustment, SharedIntrinsicsRecoverTheFocalLength) {
+  SyntheticSceneOptions o;
+  o.num_cameras = 10;
+  o.num_points = 1500;
+  o.model = CameraModelId::kPinhole;
+  o.pose_perturbation = 1e-3;
+  o.point_perturbation = 1e-2;
+  SyntheticScene scene = SynthesizeScene(o);
+  AnchorGauge(scene.truth, &scene.initial);
+  // Put every image on one shared camera with a wrong focal length.
+  Reconstruction shared;
+  Camera camera = scene.truth.cameras().begin()->second;
+  const double true_focal = camera.params[0];
+  camera.params[0] *= 1.03;
+  camera.params[1] *= 0.98;
+  const CameraId cam = shared.AddCamera(camera);
+  for (const auto& [id, p] : scene.initial.points()) {
+    Point3D copy = p;
+    shared.AddPoint(copy);
+  }
+  for (const auto& [id, image] : scene.initial.images()) {
+    Image copy = image;
+    copy.camera_id = cam;
+    const ImageId new_id = shared.AddImage(copy);
+    for (const Observation& obs : image.observations) {
+      shared.AddObservation(new_id, obs.xy, obs.point3d_id);
+    }
+  }
+  BundleAdjustmentOptions options = TightOptions();
+  options.refine_intrinsics = IntrinsicsRefinement::kFocal;
+  const BundleAdjustmentSummary s =
+      AdjustBundle(GaugeFixed(), options, &shared);
+  EXPECT_TRUE(s.usable);
+  EXPECT_NEAR(shared.camera(cam).params[0], true_focal, 1e-6 * true_focal);
+  EXPECT_NEAR(shared.camera(cam).params[1], true_focal, 1e-6 * true_focal);
+  EXPECT_LT(s.final_rms_px, 1e-6);
+}
+
+TEST(BundleAdjustmentOptions, ParseAndCheck) {
+  EXPECT_EQ(ParseLinearSolver("iterative-schur"),
+            LinearSolver::kIterativeSchur);
+  EXPECT_EQ(ParseLossType("cauchy"), LossType::kCauchy);
+  EXPECT_THROW(ParseLinearSolver("qr"), InputError);
+  BundleAdjustmentOptions o;
+  EXPECT_EQ(o.Check(), "");
+  o.loss_scale = -1;
+  EXPECT_NE(o.Check(), "");
+}
+
+}  // namespace
+}  // namespace vantage

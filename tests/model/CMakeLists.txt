@@ -1,0 +1,1 @@
+vantage_add_test(model_tests SOURCES reconstruction_test.cc LIBS vantage_model)

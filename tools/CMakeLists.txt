@@ -1,0 +1,28 @@
+# The `vantage` CLI: one thin file per subcommand.
+add_executable(vantage
+  cli/vantage_main.cc
+  cli/ba_command.cc
+  cli/ba_report.cc
+  cli/bench_ba_command.cc
+  cli/synth_ba_command.cc)
+target_link_libraries(vantage PRIVATE vantage_ba vantage_io vantage_datasets
+  vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(vantage PRIVATE
+  VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
+  VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# `vantage bench-ba`'s parts: child processes, the Ceres reference, reports.
+add_library(vantage_bench
+  bench/bench_ba.cc
+  bench/bench_row.cc
+  bench/bench_runner.cc
+  bench/bench_table.cc
+  bench/ceres_report_parser.cc
+  bench/child_process.cc
+  bench/cost_plot.cc
+  bench/our_solver.cc
+  bench/plain_text_cache.cc
+  bench/reference_solver.cc)
+target_include_directories(vantage_bench PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_bench
+  PUBLIC nlohmann_json::nlohmann_json PRIVATE BZip2::BZip2)

@@ -1,0 +1,13 @@
+// One function per subcommand: it declares the subcommand's options on the
+// app and sets the callback that runs it. No algorithm code lives in tools/.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace vantage::cli {
+
+void RegisterBaCommand(CLI::App& app);
+void RegisterBenchBaCommand(CLI::App& app);
+void RegisterSynthBaCommand(CLI::App& app);
+
+}  // namespace vantage::cli
