@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 #include <set>
+#include <unordered_map>
 
 #include "ba/reprojection_cost.h"
 
@@ -110,55 +111,37 @@ void BaProblem::AddImages(const BundleAdjustmentConfig& config,
     shared_intrinsics[camera_id] = block.data;
   }
 
-  std::set<Point3DId> added_points;
   for (Image* image : chosen) {
-    Camera& camera = cameras.at(image->camera_id);
-    PoseBlock block;
-    block.image_id = image->image_id;
-    block.camera_id = camera.camera_id;
-    block.constant = config.constant_poses.count(image->image_id) > 0;
-    const bool merged = !shared_intrinsics.count(camera.camera_id);
-    const int num_intrinsics = static_cast<int>(camera.params.size());
-    if (merged) {
-      block.merged = true;
-      block.size = 6 + num_intrinsics;
-      merged_storage_.emplace_back(new double[block.size]);
-      block.data = merged_storage_.back().get();
-      std::memcpy(block.data, image->pose.params.data(), 6 * sizeof(double));
-      std::memcpy(block.data + 6, camera.params.data(),
-                  num_intrinsics * sizeof(double));
-      if (block.constant) {
-        for (int i = 0; i < 6; ++i) block.held_indices.push_back(i);
-      }
-      for (int i : held_intrinsics[camera.camera_id]) {
-        block.held_indices.push_back(6 + i);
-      }
-      block.constant = false;  // intrinsics are partly free by construction
-    } else {
-      block.data = image->pose.params.data();
-    }
-    const CostLayout layout = merged ? CostLayout::kMerged : CostLayout::kSplit;
-    for (const Observation& obs : image->observations) {
-      auto point_it = points.find(obs.point3d_id);
-      if (point_it == points.end()) continue;
-      double* xyz = point_it->second.xyz.data();
+    pose_blocks_.push_back(
+        MakePoseBlock(*image, config, shared_intrinsics, held_intrinsics));
+  }
+  LayOutPoints(chosen);
+
+  for (size_t b = 0; b < chosen.size(); ++b) {
+    const Image& image = *chosen[b];
+    const PoseBlock& block = pose_blocks_[b];
+    const Camera& camera = cameras.at(image.camera_id);
+    const CostLayout layout =
+        block.merged ? CostLayout::kMerged : CostLayout::kSplit;
+    for (const Observation& obs : image.observations) {
+      auto slot = point_slot_.find(obs.point3d_id);
+      if (slot == point_slot_.end()) continue;
+      double* xyz = point_blocks_[slot->second];
       ceres::CostFunction* cost =
           CreateReprojectionCost(camera.model, layout, obs.xy);
-      if (merged) {
+      if (block.merged) {
         problem_->AddResidualBlock(cost, loss_.get(), block.data, xyz);
       } else {
         problem_->AddResidualBlock(cost, loss_.get(), block.data,
                                    shared_intrinsics[camera.camera_id], xyz);
       }
       ++num_observations_;
-      if (added_points.insert(obs.point3d_id).second) {
-        point_blocks_.push_back(xyz);
-        if (config.constant_points.count(obs.point3d_id)) {
-          problem_->SetParameterBlockConstant(xyz);
-        }
-      }
     }
-    pose_blocks_.push_back(block);
+  }
+  for (size_t i = 0; i < point_ids_.size(); ++i) {
+    if (config.constant_points.count(point_ids_[i])) {
+      problem_->SetParameterBlockConstant(point_blocks_[i]);
+    }
   }
   for (const IntrinsicsBlock& block : intrinsics_blocks_) {
     if (!problem_->HasParameterBlock(block.data)) continue;
@@ -169,6 +152,71 @@ void BaProblem::AddImages(const BundleAdjustmentConfig& config,
       problem_->SetManifold(block.data,
                             new ceres::SubsetManifold(block.size, held));
     }
+  }
+}
+
+PoseBlock BaProblem::MakePoseBlock(
+    Image& image, const BundleAdjustmentConfig& config,
+    const std::map<CameraId, double*>& shared_intrinsics,
+    const std::map<CameraId, std::vector<int>>& held_intrinsics) {
+  Camera& camera = reconstruction_->mutable_cameras().at(image.camera_id);
+  PoseBlock block;
+  block.image_id = image.image_id;
+  block.camera_id = camera.camera_id;
+  block.constant = config.constant_poses.count(image.image_id) > 0;
+  if (shared_intrinsics.count(camera.camera_id)) {
+    block.data = image.pose.params.data();
+    return block;
+  }
+  // One camera for this image alone: pose and intrinsics in one block.
+  const int num_intrinsics = static_cast<int>(camera.params.size());
+  block.merged = true;
+  block.size = 6 + num_intrinsics;
+  merged_storage_.emplace_back(new double[block.size]);
+  block.data = merged_storage_.back().get();
+  std::memcpy(block.data, image.pose.params.data(), 6 * sizeof(double));
+  std::memcpy(block.data + 6, camera.params.data(),
+              num_intrinsics * sizeof(double));
+  if (block.constant) {
+    for (int i = 0; i < 6; ++i) block.held_indices.push_back(i);
+  }
+  for (int i : held_intrinsics.at(camera.camera_id)) {
+    block.held_indices.push_back(6 + i);
+  }
+  block.constant = false;  // intrinsics are partly free by construction
+  return block;
+}
+
+// Ceres eliminates points in the order of their addresses and hands out
+// consecutive runs of them to its threads. Stored in order of the images
+// that see them, the points processed at the same time by two threads touch
+// mostly different camera blocks of the reduced system, so the threads
+// rarely wait for each other's locks and the memory is read in order.
+void BaProblem::LayOutPoints(const std::vector<Image*>& chosen) {
+  const auto& points = reconstruction_->points();
+  std::unordered_map<Point3DId, std::pair<uint32_t, uint32_t>> span;
+  for (uint32_t b = 0; b < chosen.size(); ++b) {
+    for (const Observation& obs : chosen[b]->observations) {
+      if (!points.count(obs.point3d_id)) continue;
+      auto [it, inserted] = span.try_emplace(obs.point3d_id, b, b);
+      it->second.second = b;
+    }
+  }
+  std::vector<std::pair<std::pair<uint32_t, uint32_t>, Point3DId>> order;
+  order.reserve(span.size());
+  for (const auto& [id, first_last] : span) order.emplace_back(first_last, id);
+  std::sort(order.begin(), order.end());
+
+  point_storage_.reset(new double[3 * order.size()]);
+  point_ids_.resize(order.size());
+  point_blocks_.resize(order.size());
+  point_slot_.reserve(order.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Point3DId id = order[i].second;
+    point_ids_[i] = id;
+    point_blocks_[i] = point_storage_.get() + 3 * i;
+    std::memcpy(point_blocks_[i], points.at(id).xyz.data(), 3 * sizeof(double));
+    point_slot_[id] = static_cast<uint32_t>(i);
   }
 }
 
@@ -227,6 +275,11 @@ void BaProblem::ApplyHeldIndices() {
 }
 
 void BaProblem::CopyBack() {
+  auto& points = reconstruction_->mutable_points();
+  for (size_t i = 0; i < point_ids_.size(); ++i) {
+    std::memcpy(points.at(point_ids_[i]).xyz.data(), point_blocks_[i],
+                3 * sizeof(double));
+  }
   auto& images = reconstruction_->mutable_images();
   auto& cameras = reconstruction_->mutable_cameras();
   for (const PoseBlock& b : pose_blocks_) {

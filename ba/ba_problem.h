@@ -1,14 +1,17 @@
 // Internal to ba/: the Ceres problem built from a Reconstruction, with the
-// bookkeeping of which block holds what. Poses, intrinsics and points are
-// optimised in place; only a camera merged with its single image's pose is
-// copied into a contiguous buffer (and back by CopyBack()).
+// bookkeeping of which block holds what. Poses and shared intrinsics are
+// optimised in place; points (laid out for the Schur eliminator) and a
+// camera merged with its single image's pose are copied into contiguous
+// buffers, and written back by CopyBack().
 #pragma once
 
 #include <ceres/loss_function.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 
+#include <map>
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
 #include "ba/bundle_adjustment.h"
@@ -57,6 +60,11 @@ class BaProblem {
  private:
   void AddImages(const BundleAdjustmentConfig& config,
                  const BundleAdjustmentOptions& options);
+  PoseBlock MakePoseBlock(
+      Image& image, const BundleAdjustmentConfig& config,
+      const std::map<CameraId, double*>& shared_intrinsics,
+      const std::map<CameraId, std::vector<int>>& held_intrinsics);
+  void LayOutPoints(const std::vector<Image*>& chosen);
   void FixGauge(const BundleAdjustmentConfig& config);
   void ApplyHeldIndices();
 
@@ -65,7 +73,10 @@ class BaProblem {
   std::unique_ptr<ceres::Problem> problem_;    // destroyed before loss_
   std::vector<PoseBlock> pose_blocks_;
   std::vector<IntrinsicsBlock> intrinsics_blocks_;
-  std::vector<double*> point_blocks_;
+  std::vector<double*> point_blocks_;  // into point_storage_
+  std::vector<Point3DId> point_ids_;   // the point of each block
+  std::unordered_map<Point3DId, uint32_t> point_slot_;
+  std::unique_ptr<double[]> point_storage_;
   std::vector<std::unique_ptr<double[]>> merged_storage_;
   int num_observations_ = 0;
 };

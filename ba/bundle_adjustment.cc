@@ -24,7 +24,12 @@ class CostTrace : public ceres::IterationCallback {
       : trace_(trace) {}
   ceres::CallbackReturnType operator()(
       const ceres::IterationSummary& it) override {
-    trace_->emplace_back(it.cumulative_time_in_seconds, it.cost);
+    // A rejected step reports the rejected candidate's cost; the state
+    // (and so the trace) keeps the last accepted one.
+    const double cost = it.step_is_successful || trace_->empty()
+                            ? it.cost
+                            : trace_->back().second;
+    trace_->emplace_back(it.cumulative_time_in_seconds, cost);
     return ceres::SOLVER_CONTINUE;
   }
 

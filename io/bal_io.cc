@@ -319,6 +319,7 @@ void CheckWritable(const Reconstruction& reconstruction,
                           "; BAL needs one camera per image");
     }
     for (const Observation& obs : image.observations) {
+      if (!obs.HasPoint3D()) continue;  // a feature with no 3D point
       if (!reconstruction.points().count(obs.point3d_id)) {
         FailWrite(path, "image " + std::to_string(image_id) +
                             " observes missing point " +
@@ -396,6 +397,7 @@ void WriteBal(const Reconstruction& reconstruction, const std::string& path) {
   uint64_t camera_index = 0;
   for (const auto& [image_id, image] : reconstruction.images()) {
     for (const Observation& obs : image.observations) {
+      if (!obs.HasPoint3D()) continue;
       out.Integer(camera_index);
       out.Text(" ");
       out.Integer(point_index.at(obs.point3d_id));

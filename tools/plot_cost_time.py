@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Cost against time for `vantage bench-ba`: one panel per problem, one colour
-per solver, ours solid and Ceres' bundle_adjuster dashed, log-scale cost.
+per solver, ours solid and Ceres' bundle_adjuster dashed, log-scale cost (and
+time, so the first iterations are not squeezed against the axis).
 
 Usage: plot_cost_time.py TRACES.csv OUT.png
 TRACES.csv columns: problem,solver,side,seconds,cost (side: ours or ceres).
@@ -23,13 +24,13 @@ def read_traces(path):
     traces = OrderedDict()
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
-            cost = float(row["cost"])
-            if cost <= 0:
-                continue  # cannot be shown on a log scale
+            seconds, cost = float(row["seconds"]), float(row["cost"])
+            if cost <= 0 or seconds <= 0:
+                continue  # cannot be shown on log scales
             key = (row["solver"], row["side"])
             series = traces.setdefault(row["problem"], OrderedDict())
-            seconds, costs = series.setdefault(key, ([], []))
-            seconds.append(float(row["seconds"]))
+            times, costs = series.setdefault(key, ([], []))
+            times.append(seconds)
             costs.append(cost)
     return traces
 
@@ -55,6 +56,7 @@ def main(argv):
             ax.plot(seconds, costs, STYLES.get(side, ":"),
                     color=colours[solver], linewidth=1.4,
                     label=f"{solver} ({LABELS.get(side, side)})")
+        ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(problem)
         ax.set_xlabel("time since the solve began (s)")

@@ -1,5 +1,7 @@
 #include "pipeline/model/camera_model.h"
 
+#include <cmath>
+
 namespace vantage {
 
 namespace {
@@ -48,6 +50,44 @@ const std::vector<CameraModelId>& AllCameraModels() {
       CameraModelId::kPinhole, CameraModelId::kSimpleRadial,
       CameraModelId::kRadial, CameraModelId::kBal};
   return all;
+}
+
+Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
+                                  const Eigen::Vector2d& pixel) {
+  switch (id) {
+    case CameraModelId::kPinhole:
+      return {(pixel.x() - params[2]) / params[0],
+              (pixel.y() - params[3]) / params[1]};
+    case CameraModelId::kBal:
+      // BAL: pixel = f d(r) (-x/z, -y/z); return (x/z, y/z) after undoing d.
+    case CameraModelId::kSimpleRadial:
+    case CameraModelId::kRadial: {
+      const bool bal = id == CameraModelId::kBal;
+      const double f = params[0];
+      const double cx = bal ? 0 : params[1], cy = bal ? 0 : params[2];
+      const double k1 = bal ? params[1] : params[3];
+      const double k2 =
+          bal ? params[2] : (id == CameraModelId::kRadial ? params[4] : 0.0);
+      const Eigen::Vector2d distorted((pixel.x() - cx) / f,
+                                      (pixel.y() - cy) / f);
+      // Solve d(r) r = r_d for the undistorted radius r by Newton's method.
+      const double rd = distorted.norm();
+      double r = rd;
+      for (int i = 0; i < 20 && rd > 0; ++i) {
+        const double r2 = r * r;
+        const double g = r * (1 + k1 * r2 + k2 * r2 * r2) - rd;
+        const double dg = 1 + 3 * k1 * r2 + 5 * k2 * r2 * r2;
+        if (dg <= 0) break;
+        const double step = g / dg;
+        r -= step;
+        if (std::abs(step) < 1e-15 * (1 + r)) break;
+      }
+      Eigen::Vector2d uv = rd > 0 ? Eigen::Vector2d(distorted * (r / rd))
+                                  : Eigen::Vector2d::Zero();
+      return bal ? Eigen::Vector2d(-uv) : uv;
+    }
+  }
+  return Eigen::Vector2d::Zero();
 }
 
 }  // namespace vantage

@@ -2,6 +2,7 @@
 // (Snavely) model. Each model maps a point in the camera frame to pixels.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,6 +73,12 @@ bool ProjectWithModel(CameraModelId id, const T* params, const T* point_cam,
   }
   return false;
 }
+
+// Inverse of the projection for the COLMAP models: the normalised image
+// point (u, v) with z = 1 whose projection is `pixel`, undistorting by
+// Newton iterations where the model has radial terms.
+Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
+                                  const Eigen::Vector2d& pixel);
 
 // True when the model's camera looks down +z (all COLMAP models); BAL
 // cameras look down -z, so "in front" means z < 0 there.

@@ -54,14 +54,14 @@ ImageId Reconstruction::AddImage(Image image) {
   if (image.image_id == 0 || images_.count(image.image_id)) {
     image.image_id = images_.empty() ? 1 : images_.rbegin()->first + 1;
   }
-  image.observations.clear();
+  for (Observation& obs : image.observations) obs.point3d_id = kNoPoint3D;
   const ImageId id = image.image_id;
   images_.emplace(id, std::move(image));
   return id;
 }
 
 Point3DId Reconstruction::AddPoint(Point3D point) {
-  const Point3DId id = points_.empty() ? 1 : points_.rbegin()->first + 1;
+  const Point3DId id = next_point_id_++;
   point.track.clear();
   points_.emplace(id, std::move(point));
   return id;
@@ -78,9 +78,55 @@ Point2DIdx Reconstruction::AddObservation(ImageId image_id,
   return idx;
 }
 
+void Reconstruction::AddTrackElement(Point3DId point_id, ImageId image_id,
+                                     Point2DIdx idx) {
+  Observation& obs = images_.at(image_id).observations.at(idx);
+  if (obs.HasPoint3D()) {
+    throw std::invalid_argument("AddTrackElement: feature already linked");
+  }
+  obs.point3d_id = point_id;
+  points_.at(point_id).track.push_back({image_id, idx});
+}
+
+bool Reconstruction::DeleteTrackElement(ImageId image_id, Point2DIdx idx,
+                                        size_t min_track) {
+  Observation& obs = images_.at(image_id).observations.at(idx);
+  if (!obs.HasPoint3D()) return false;
+  const Point3DId point_id = obs.point3d_id;
+  obs.point3d_id = kNoPoint3D;
+  auto& track = points_.at(point_id).track;
+  for (size_t i = 0; i < track.size(); ++i) {
+    if (track[i].image_id == image_id && track[i].point2d_idx == idx) {
+      track.erase(track.begin() + i);
+      break;
+    }
+  }
+  if (track.size() < min_track) {
+    DeletePoint(point_id);
+    return true;
+  }
+  return false;
+}
+
+void Reconstruction::DeletePoint(Point3DId point_id) {
+  auto it = points_.find(point_id);
+  if (it == points_.end()) return;
+  for (const TrackElement& el : it->second.track) {
+    images_.at(el.image_id).observations.at(el.point2d_idx).point3d_id =
+        kNoPoint3D;
+  }
+  points_.erase(it);
+}
+
 size_t Reconstruction::NumObservations() const {
   size_t n = 0;
-  for (const auto& [id, image] : images_) n += image.observations.size();
+  for (const auto& [id, point] : points_) n += point.track.size();
+  return n;
+}
+
+size_t Reconstruction::NumRegisteredImages() const {
+  size_t n = 0;
+  for (const auto& [id, image] : images_) n += image.registered;
   return n;
 }
 
@@ -97,6 +143,7 @@ std::optional<Eigen::Vector2d> Reconstruction::Project(
 
 std::optional<Eigen::Vector2d> Reconstruction::Residual(
     const Image& image, const Observation& obs) const {
+  if (!obs.HasPoint3D()) return std::nullopt;
   auto pixel = Project(image, points_.at(obs.point3d_id).xyz);
   if (!pixel) return std::nullopt;
   return *pixel - obs.xy;
@@ -108,6 +155,7 @@ double Reconstruction::RmsReprojectionError() const {
   for (const auto& [id, image] : images_) {
     if (!image.registered) continue;
     for (const Observation& obs : image.observations) {
+      if (!obs.HasPoint3D()) continue;
       if (auto r = Residual(image, obs)) {
         sum += r->squaredNorm();
         ++n;

@@ -12,11 +12,20 @@ namespace vantage {
 class Reconstruction {
  public:
   CameraId AddCamera(Camera camera);  // assigns camera_id if it is 0 or taken
-  ImageId AddImage(Image image);      // observations must be empty
+  // The image's observations are kept as its 2D features, but any link to
+  // a 3D point is cleared: links are made through AddTrackElement.
+  ImageId AddImage(Image image);
   Point3DId AddPoint(Point3D point);  // track must be empty
-  // Adds an observation of `point_id` in `image_id` and its track element.
+  // Appends a 2D feature observing `point_id` and its track element.
   Point2DIdx AddObservation(ImageId image_id, const Eigen::Vector2d& xy,
                             Point3DId point_id);
+  // Links the existing feature `idx` of an image to a point.
+  void AddTrackElement(Point3DId point_id, ImageId image_id, Point2DIdx idx);
+  // Unlinks one feature from its point; a point left with fewer than
+  // `min_track` elements is deleted. Returns true if the point was deleted.
+  bool DeleteTrackElement(ImageId image_id, Point2DIdx idx,
+                          size_t min_track = 2);
+  void DeletePoint(Point3DId point_id);  // and every link to it
 
   const std::map<CameraId, Camera>& cameras() const { return cameras_; }
   const std::map<ImageId, Image>& images() const { return images_; }
@@ -29,13 +38,14 @@ class Reconstruction {
   const Image& image(ImageId id) const { return images_.at(id); }
   const Point3D& point(Point3DId id) const { return points_.at(id); }
 
-  size_t NumObservations() const;
+  size_t NumObservations() const;  // features linked to a 3D point
+  size_t NumRegisteredImages() const;
 
   // Pixel of a world point in an image; nullopt behind the camera.
   std::optional<Eigen::Vector2d> Project(const Image& image,
                                          const Eigen::Vector3d& xyz) const;
   // Reprojection residual of one observation (predicted minus measured);
-  // nullopt if the point is behind the camera.
+  // nullopt if the feature has no 3D point or it is behind the camera.
   std::optional<Eigen::Vector2d> Residual(const Image& image,
                                           const Observation& obs) const;
   // Root mean square of the per-observation reprojection error, in pixels.
@@ -45,6 +55,7 @@ class Reconstruction {
   std::map<CameraId, Camera> cameras_;
   std::map<ImageId, Image> images_;
   std::map<Point3DId, Point3D> points_;
+  Point3DId next_point_id_ = 1;  // ids are never reused after a deletion
 };
 
 }  // namespace vantage

@@ -44,9 +44,14 @@ struct Pose {
                                       const Eigen::Vector3d& translation);
 };
 
+// Point ids start at 1; 0 marks a 2D feature with no 3D point.
+constexpr Point3DId kNoPoint3D = 0;
+
+// A 2D feature of an image and the 3D point it observes, if any.
 struct Observation {
-  Eigen::Vector2d xy;        // pixel coordinates as measured
-  Point3DId point3d_id = 0;  // which 3D point it observes
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();  // pixel coordinates
+  Point3DId point3d_id = kNoPoint3D;
+  bool HasPoint3D() const { return point3d_id != kNoPoint3D; }
 };
 
 struct Image {
@@ -55,6 +60,8 @@ struct Image {
   CameraId camera_id = 0;
   Pose pose;
   bool registered = true;
+  // Every 2D feature of the image (the keypoints, for images from photos),
+  // each linked to the 3D point it observes or to none.
   std::vector<Observation> observations;
 };
 

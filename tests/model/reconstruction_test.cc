@@ -65,3 +65,65 @@ TEST(Reconstruction, ObservationsAndTracksStayConsistent) {
 
 }  // namespace
 }  // namespace vantage
+
+namespace vantage {
+namespace {
+
+TEST(CameraModel, PixelToNormalizedInvertsProjection) {
+  const std::vector<std::pair<CameraModelId, std::vector<double>>> cameras = {
+      {CameraModelId::kPinhole, {800, 820, 512, 384}},
+      {CameraModelId::kSimpleRadial, {800, 512, 384, -0.12}},
+      {CameraModelId::kRadial, {800, 512, 384, -0.1, 0.02}},
+      {CameraModelId::kBal, {800, -0.1, 0.02}},
+  };
+  for (const auto& [model, params] : cameras) {
+    for (double x : {-0.4, 0.0, 0.3}) {
+      for (double y : {-0.3, 0.1, 0.35}) {
+        const double z = LooksDownPositiveZ(model) ? 1.0 : -1.0;
+        const double p[3] = {x * z, y * z, z};
+        Eigen::Vector2d pixel;
+        ProjectWithModel(model, params.data(), p, pixel.data());
+        const Eigen::Vector2d uv =
+            PixelToNormalized(model, params.data(), pixel);
+        // (x/z, y/z) of the camera-frame point, for either z convention.
+        EXPECT_NEAR(uv.x(), x, 1e-10) << ModelInfo(model).name;
+        EXPECT_NEAR(uv.y(), y, 1e-10) << ModelInfo(model).name;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vantage
+
+namespace vantage {
+namespace {
+
+TEST(Reconstruction, TrackElementsLinkAndUnlinkFeatures) {
+  Reconstruction rec;
+  Camera cam;
+  cam.params = {100, 100, 50, 50};
+  const CameraId c = rec.AddCamera(cam);
+  std::vector<ImageId> ids;
+  for (int i = 0; i < 3; ++i) {
+    Image image;
+    image.camera_id = c;
+    image.observations.resize(5);  // five features, none triangulated
+    ids.push_back(rec.AddImage(image));
+  }
+  const Point3DId p = rec.AddPoint(Point3D{});
+  for (ImageId id : ids) rec.AddTrackElement(p, id, 2);
+  EXPECT_EQ(rec.NumObservations(), 3u);
+  EXPECT_EQ(rec.image(ids[0]).observations[2].point3d_id, p);
+  EXPECT_THROW(rec.AddTrackElement(p, ids[0], 2), std::invalid_argument);
+  EXPECT_FALSE(rec.DeleteTrackElement(ids[0], 2));  // two left: kept
+  EXPECT_FALSE(rec.image(ids[0]).observations[2].HasPoint3D());
+  EXPECT_TRUE(rec.DeleteTrackElement(ids[1], 2));  // one left: deleted
+  EXPECT_EQ(rec.points().count(p), 0u);
+  EXPECT_FALSE(rec.image(ids[2]).observations[2].HasPoint3D());
+  // Ids are not reused after a deletion.
+  EXPECT_GT(rec.AddPoint(Point3D{}), p);
+}
+
+}  // namespace
+}  // namespace vantage
