@@ -23,12 +23,17 @@ find_package(BZip2 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc features2d calib3d flann)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+find_package(SQLite3 REQUIRED)
 
 # Where tests and benchmarks look for the real datasets (read-only, optional).
 set(VANTAGE_SHARED_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets"
     CACHE PATH "Folder of the shared real datasets")
 
 add_subdirectory(pipeline)
+add_subdirectory(features)
 add_subdirectory(ba)
 add_subdirectory(io)
 add_subdirectory(datasets)

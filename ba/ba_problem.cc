@@ -77,7 +77,6 @@ void BaProblem::AddImages(const BundleAdjustmentConfig& config,
                           const BundleAdjustmentOptions& options) {
   auto& images = reconstruction_->mutable_images();
   auto& cameras = reconstruction_->mutable_cameras();
-  auto& points = reconstruction_->mutable_points();
 
   std::vector<Image*> chosen;
   for (auto& [id, image] : images) {
@@ -115,7 +114,8 @@ void BaProblem::AddImages(const BundleAdjustmentConfig& config,
     pose_blocks_.push_back(
         MakePoseBlock(*image, config, shared_intrinsics, held_intrinsics));
   }
-  LayOutPoints(chosen);
+  LayOutCameraBlocks(&shared_intrinsics);
+  LayOutPoints(chosen, config.points);
 
   for (size_t b = 0; b < chosen.size(); ++b) {
     const Image& image = *chosen[b];
@@ -125,7 +125,7 @@ void BaProblem::AddImages(const BundleAdjustmentConfig& config,
         block.merged ? CostLayout::kMerged : CostLayout::kSplit;
     for (const Observation& obs : image.observations) {
       auto slot = point_slot_.find(obs.point3d_id);
-      if (slot == point_slot_.end()) continue;
+      if (slot == point_slot_.end()) continue;  // no point, or not chosen
       double* xyz = point_blocks_[slot->second];
       ceres::CostFunction* cost =
           CreateReprojectionCost(camera.model, layout, obs.xy);
@@ -164,19 +164,10 @@ PoseBlock BaProblem::MakePoseBlock(
   block.image_id = image.image_id;
   block.camera_id = camera.camera_id;
   block.constant = config.constant_poses.count(image.image_id) > 0;
-  if (shared_intrinsics.count(camera.camera_id)) {
-    block.data = image.pose.params.data();
-    return block;
-  }
+  if (shared_intrinsics.count(camera.camera_id)) return block;
   // One camera for this image alone: pose and intrinsics in one block.
-  const int num_intrinsics = static_cast<int>(camera.params.size());
   block.merged = true;
-  block.size = 6 + num_intrinsics;
-  merged_storage_.emplace_back(new double[block.size]);
-  block.data = merged_storage_.back().get();
-  std::memcpy(block.data, image.pose.params.data(), 6 * sizeof(double));
-  std::memcpy(block.data + 6, camera.params.data(),
-              num_intrinsics * sizeof(double));
+  block.size = 6 + static_cast<int>(camera.params.size());
   if (block.constant) {
     for (int i = 0; i < 6; ++i) block.held_indices.push_back(i);
   }
@@ -187,17 +178,51 @@ PoseBlock BaProblem::MakePoseBlock(
   return block;
 }
 
+// Ceres orders parameter blocks by address within an elimination group, so
+// blocks copied into one buffer in image-id order make the reduced camera
+// system, and with it every floating-point sum, the same from run to run
+// (heap addresses of the reconstruction's own storage are not).
+void BaProblem::LayOutCameraBlocks(
+    std::map<CameraId, double*>* shared_intrinsics) {
+  size_t total = 0;
+  for (const PoseBlock& b : pose_blocks_) total += b.size;
+  for (const IntrinsicsBlock& b : intrinsics_blocks_) total += b.size;
+  camera_storage_.reset(new double[total]);
+  double* next = camera_storage_.get();
+  const auto& images = reconstruction_->images();
+  const auto& cameras = reconstruction_->cameras();
+  for (PoseBlock& b : pose_blocks_) {
+    b.data = next;
+    std::memcpy(next, images.at(b.image_id).pose.params.data(),
+                6 * sizeof(double));
+    if (b.merged) {
+      const auto& params = cameras.at(b.camera_id).params;
+      std::memcpy(next + 6, params.data(), params.size() * sizeof(double));
+    }
+    next += b.size;
+  }
+  for (IntrinsicsBlock& b : intrinsics_blocks_) {
+    b.data = next;
+    std::memcpy(next, cameras.at(b.camera_id).params.data(),
+                b.size * sizeof(double));
+    (*shared_intrinsics)[b.camera_id] = next;
+    next += b.size;
+  }
+}
+
 // Ceres eliminates points in the order of their addresses and hands out
 // consecutive runs of them to its threads. Stored in order of the images
 // that see them, the points processed at the same time by two threads touch
 // mostly different camera blocks of the reduced system, so the threads
 // rarely wait for each other's locks and the memory is read in order.
-void BaProblem::LayOutPoints(const std::vector<Image*>& chosen) {
+void BaProblem::LayOutPoints(const std::vector<Image*>& chosen,
+                             const std::set<Point3DId>& only) {
   const auto& points = reconstruction_->points();
   std::unordered_map<Point3DId, std::pair<uint32_t, uint32_t>> span;
   for (uint32_t b = 0; b < chosen.size(); ++b) {
     for (const Observation& obs : chosen[b]->observations) {
       if (!points.count(obs.point3d_id)) continue;
+      if (!only.empty() && !only.count(obs.point3d_id)) continue;
       auto [it, inserted] = span.try_emplace(obs.point3d_id, b, b);
       it->second.second = b;
     }
@@ -245,7 +270,9 @@ void BaProblem::FixGauge(const BundleAdjustmentConfig& config) {
       first->constant = true;
     }
   }
-  if (next >= free_blocks.size()) return;
+  if (next >= free_blocks.size() || config.gauge == GaugeFixing::kFirstImage) {
+    return;
+  }
   // Scale: hold the largest translation coordinate of the next image.
   PoseBlock* second = free_blocks[next];
   int largest = 3;
@@ -283,12 +310,16 @@ void BaProblem::CopyBack() {
   auto& images = reconstruction_->mutable_images();
   auto& cameras = reconstruction_->mutable_cameras();
   for (const PoseBlock& b : pose_blocks_) {
-    if (!b.merged) continue;
-    Image& image = images.at(b.image_id);
-    Camera& camera = cameras.at(b.camera_id);
-    std::memcpy(image.pose.params.data(), b.data, 6 * sizeof(double));
-    std::memcpy(camera.params.data(), b.data + 6,
-                camera.params.size() * sizeof(double));
+    std::memcpy(images.at(b.image_id).pose.params.data(), b.data,
+                6 * sizeof(double));
+    if (b.merged) {
+      auto& params = cameras.at(b.camera_id).params;
+      std::memcpy(params.data(), b.data + 6, params.size() * sizeof(double));
+    }
+  }
+  for (const IntrinsicsBlock& b : intrinsics_blocks_) {
+    std::memcpy(cameras.at(b.camera_id).params.data(), b.data,
+                b.size * sizeof(double));
   }
 }
 

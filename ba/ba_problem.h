@@ -1,8 +1,8 @@
 // Internal to ba/: the Ceres problem built from a Reconstruction, with the
-// bookkeeping of which block holds what. Poses and shared intrinsics are
-// optimised in place; points (laid out for the Schur eliminator) and a
-// camera merged with its single image's pose are copied into contiguous
-// buffers, and written back by CopyBack().
+// bookkeeping of which block holds what. Poses, intrinsics and points are
+// copied into contiguous buffers in a fixed order (for determinism and for
+// the Schur eliminator's memory access), optimised there, and written back
+// by CopyBack().
 #pragma once
 
 #include <ceres/loss_function.h>
@@ -11,6 +11,7 @@
 
 #include <map>
 #include <memory>
+#include <set>
 #include <unordered_map>
 #include <vector>
 
@@ -64,7 +65,9 @@ class BaProblem {
       Image& image, const BundleAdjustmentConfig& config,
       const std::map<CameraId, double*>& shared_intrinsics,
       const std::map<CameraId, std::vector<int>>& held_intrinsics);
-  void LayOutPoints(const std::vector<Image*>& chosen);
+  void LayOutCameraBlocks(std::map<CameraId, double*>* shared_intrinsics);
+  void LayOutPoints(const std::vector<Image*>& chosen,
+                    const std::set<Point3DId>& only);
   void FixGauge(const BundleAdjustmentConfig& config);
   void ApplyHeldIndices();
 
@@ -77,7 +80,7 @@ class BaProblem {
   std::vector<Point3DId> point_ids_;   // the point of each block
   std::unordered_map<Point3DId, uint32_t> point_slot_;
   std::unique_ptr<double[]> point_storage_;
-  std::vector<std::unique_ptr<double[]>> merged_storage_;
+  std::unique_ptr<double[]> camera_storage_;  // poses, then intrinsics
   int num_observations_ = 0;
 };
 

@@ -37,6 +37,11 @@ enum class GaugeFixing {
   // Fix the first image's pose and the largest translation coordinate of
   // the second image's pose (rotation, position and scale), as COLMAP does.
   kFirstImageAndScale,
+  // Fix the first image's pose only; the scale stays free, which LM's
+  // damping handles. Every pose block then keeps its full size, so Ceres
+  // can use its fixed-size Schur eliminator (the incremental mapper's
+  // intermediate adjustments; covariance needs kFirstImageAndScale).
+  kFirstImage,
 };
 
 const char* ToString(LinearSolver s);
@@ -55,6 +60,9 @@ struct BundleAdjustmentConfig {
   std::set<CameraId> constant_cameras;  // intrinsics held fixed
   // Only these images take part; empty means every registered image.
   std::set<ImageId> images;
+  // Only observations of these points take part; empty means all points
+  // the chosen images observe (local BA restricts it to the local points).
+  std::set<Point3DId> points;
   GaugeFixing gauge = GaugeFixing::kNone;
 };
 

@@ -1,5 +1,7 @@
 # Dataset readers and synthetic scenes with known truth.
 add_library(vantage_datasets
-  synthetic_scene.cc)
+  ground_truth.cc
+  synthetic_scene.cc
+  text_tokens.cc)
 target_include_directories(vantage_datasets PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_datasets PUBLIC vantage_model)

@@ -5,3 +5,35 @@ add_library(vantage_model
   model/reconstruction.cc)
 target_include_directories(vantage_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_model PUBLIC Eigen3::Eigen Ceres::ceres)
+
+# The feature and matching stages on the resumable workspace, with progress.
+add_library(vantage_pipeline
+  camera_prior.cc
+  feature_stage.cc
+  matching_stage.cc
+  progress.cc)
+target_include_directories(vantage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_pipeline
+  PUBLIC vantage_features vantage_io vantage_workspace vantage_model
+         nlohmann_json::nlohmann_json
+  PRIVATE Threads::Threads)
+
+# The incremental mapper: tracks, initialisation, registration,
+# triangulation, local and global bundle adjustment.
+add_library(vantage_mapper
+  absolute_pose.cc
+  evaluation.cc
+  incremental_mapper.cc
+  mapper_input_loader.cc
+  reconstruction_report.cc
+  model_export.cc
+  reconstruct_stage.cc
+  staged_output_folder.cc
+  model_builder.cc
+  track_builder.cc
+  triangulation.cc)
+target_include_directories(vantage_mapper PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_mapper
+  PUBLIC vantage_ba vantage_features vantage_workspace vantage_pipeline
+         vantage_io vantage_model nlohmann_json::nlohmann_json
+  PRIVATE opencv_calib3d opencv_core)

@@ -4,9 +4,17 @@ add_executable(vantage
   cli/ba_command.cc
   cli/ba_report.cc
   cli/bench_ba_command.cc
-  cli/synth_ba_command.cc)
+  cli/synth_ba_command.cc
+  cli/features_command.cc
+  cli/match_command.cc
+  cli/evaluate_command.cc
+  cli/huge_pages.cc
+  cli/option_parsing.cc
+  cli/reconstruct_command.cc)
 target_link_libraries(vantage PRIVATE vantage_ba vantage_io vantage_datasets
   vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(vantage PRIVATE vantage_pipeline)
+target_link_libraries(vantage PRIVATE vantage_mapper)  # evaluate: EvaluatePoses
 target_compile_definitions(vantage PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -26,3 +34,8 @@ add_library(vantage_bench
 target_include_directories(vantage_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_bench
   PUBLIC nlohmann_json::nlohmann_json PRIVATE BZip2::BZip2)
+
+# tools/make-sample's helper: the downscaled fountain-P11 in datasets/sample.
+add_executable(vantage_make_sample make_sample.cc)
+target_link_libraries(vantage_make_sample PRIVATE vantage_datasets
+  CLI11::CLI11 opencv_core opencv_imgcodecs opencv_imgproc)

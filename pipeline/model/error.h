@@ -13,4 +13,11 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The input was valid but no result could be made from it (for example no
+// image pair to start a reconstruction from); the CLI exits with code 3.
+class ReconstructionFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace vantage

@@ -71,8 +71,12 @@ Point2DIdx Reconstruction::AddObservation(ImageId image_id,
                                           const Eigen::Vector2d& xy,
                                           Point3DId point_id) {
   Image& image = images_.at(image_id);
-  Point3D& point = points_.at(point_id);
   const Point2DIdx idx = static_cast<Point2DIdx>(image.observations.size());
+  if (point_id == kNoPoint3D) {
+    image.observations.push_back({xy, kNoPoint3D});
+    return idx;
+  }
+  Point3D& point = points_.at(point_id);
   image.observations.push_back({xy, point_id});
   point.track.push_back({image_id, idx});
   return idx;

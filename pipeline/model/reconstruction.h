@@ -16,7 +16,8 @@ class Reconstruction {
   // a 3D point is cleared: links are made through AddTrackElement.
   ImageId AddImage(Image image);
   Point3DId AddPoint(Point3D point);  // track must be empty
-  // Appends a 2D feature observing `point_id` and its track element.
+  // Appends a 2D feature observing `point_id` (kNoPoint3D: none) and its
+  // track element.
   Point2DIdx AddObservation(ImageId image_id, const Eigen::Vector2d& xy,
                             Point3DId point_id);
   // Links the existing feature `idx` of an image to a point.

@@ -3,3 +3,19 @@
 vantage_add_test(io_tests
   SOURCES bal_io_test.cc ply_io_test.cc
   LIBS vantage_io assimp::assimp BZip2::BZip2)
+
+vantage_add_test(workspace_tests
+  SOURCES workspace_database_test.cc
+  LIBS vantage_workspace SQLite::SQLite3)
+
+# libexiv2 is not linked: the EXIF the tests need is written by hand.
+vantage_add_test(image_reader_tests
+  SOURCES image_reader_test.cc
+  LIBS vantage_io opencv_imgcodecs opencv_imgproc)
+
+# COLMAP text models and camera frusta. assimp reads the frusta PLYs as an
+# independent reader; the COLMAP interop test runs `colmap` if installed.
+vantage_add_test(colmap_model_tests
+  SOURCES colmap_model_test.cc colmap_model_errors_test.cc
+          camera_frusta_test.cc
+  LIBS vantage_io vantage_datasets assimp::assimp)

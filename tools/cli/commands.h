@@ -9,5 +9,9 @@ namespace vantage::cli {
 void RegisterBaCommand(CLI::App& app);
 void RegisterBenchBaCommand(CLI::App& app);
 void RegisterSynthBaCommand(CLI::App& app);
+void RegisterFeaturesCommand(CLI::App& app);
+void RegisterMatchCommand(CLI::App& app);
+void RegisterEvaluateCommand(CLI::App& app);
+void RegisterReconstructCommand(CLI::App& app);
 
 }  // namespace vantage::cli

@@ -7,8 +7,10 @@
 
 #include "pipeline/model/error.h"
 #include "tools/cli/commands.h"
+#include "tools/cli/huge_pages.h"
 
 int main(int argc, char** argv) {
+  vantage::cli::ReexecWithHugePagesIfNeeded(argv);
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   // Ceres reports each rejected LM step (a failed Cholesky under too little
@@ -21,6 +23,10 @@ int main(int argc, char** argv) {
   vantage::cli::RegisterBaCommand(app);
   vantage::cli::RegisterBenchBaCommand(app);
   vantage::cli::RegisterSynthBaCommand(app);
+  vantage::cli::RegisterFeaturesCommand(app);
+  vantage::cli::RegisterMatchCommand(app);
+  vantage::cli::RegisterReconstructCommand(app);
+  vantage::cli::RegisterEvaluateCommand(app);
 
   try {
     app.parse(argc, argv);
@@ -30,6 +36,9 @@ int main(int argc, char** argv) {
   } catch (const vantage::InputError& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
     return 2;
+  } catch (const vantage::ReconstructionFailure& e) {
+    std::cerr << "vantage: " << e.what() << "\n";
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
     return 1;

@@ -1,0 +1,32 @@
+// SIFT keypoints and RootSIFT descriptors through OpenCV's cv::SIFT.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "features/feature_types.h"
+
+namespace vantage {
+
+struct SiftOptions {
+  int max_features = 8192;    // strongest (by response) kept
+  int max_image_size = 3200;  // longest side used for extraction, px;
+                              // keypoints are mapped back to full size
+  bool root_sift = true;      // L1-normalise and square-root
+  int octave_layers = 3;      // cv::SIFT nOctaveLayers
+  // cv::SIFT contrastThreshold. OpenCV divides it by octave_layers inside,
+  // so this default is lower than OpenCV's 0.04 to approach COLMAP's
+  // detection density: 0.02 / 3 is COLMAP's DoG peak_threshold, and on a
+  // fountain image it detects ~15.6k and keeps 8192, as COLMAP does.
+  double contrast_threshold = 0.02;
+  double edge_threshold = 10;  // cv::SIFT edgeThreshold
+  double sigma = 1.6;          // cv::SIFT sigma
+
+  std::string Check() const;  // empty if valid, else what is wrong
+};
+
+// `image` is 8-bit BGR or grey at full resolution; keypoint colours are
+// sampled from it. Deterministic.
+ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options);
+
+}  // namespace vantage

@@ -1,0 +1,45 @@
+// Reading photos: pixels through OpenCV (JPEG, PNG, TIFF; 8 or 16 bit, grey
+// or colour) and EXIF through libexiv2. Images are used as stored: the EXIF
+// orientation is recorded, never applied.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace vantage {
+
+struct ExifInfo {
+  bool present = false;         // any EXIF block found
+  std::string make;             // Exif.Image.Make, trimmed
+  std::string model;            // Exif.Image.Model, trimmed
+  double focal_length_mm = 0;   // Exif.Photo.FocalLength, 0 if absent
+  double focal_length_35mm = 0; // Exif.Photo.FocalLengthIn35mmFilm, 0 if absent
+  int orientation = 1;          // Exif.Image.Orientation (1 = as stored)
+};
+
+struct ImageInfo {
+  std::string path;  // as given
+  std::string name;  // file name relative to the image folder
+  int width = 0;
+  int height = 0;
+  int channels = 0;    // 1 grey, 3 colour (alpha dropped)
+  int bit_depth = 8;   // 8 or 16 as stored
+  ExifInfo exif;
+};
+
+// Image files in `dir` (not recursive) with a .jpg/.jpeg/.png/.tif/.tiff
+// suffix in any case, sorted by name. Throws InputError if `dir` is not a
+// readable folder.
+std::vector<std::string> ListImageFiles(const std::string& dir);
+
+// Decodes `path` as 8-bit BGR (16-bit images scaled to 8 bit, grey kept as
+// one channel) and fills `info`. Throws InputError "PATH: reason" for a
+// zero-size, truncated, corrupt or non-image file.
+cv::Mat ReadImage(const std::string& path, ImageInfo* info);
+
+// EXIF only, without decoding the pixels; never throws (absent -> present
+// = false).
+ExifInfo ReadExif(const std::string& path);
+
+}  // namespace vantage

@@ -1,0 +1,55 @@
+// Initial cameras at feature time: one PINHOLE camera from given
+// intrinsics, or one camera per distinct (EXIF make, model, focal length,
+// image size) whose focal length comes from EXIF when it can (the mapper
+// refines it later). Verification uses the essential matrix only when the
+// focal length is a prior, not a guess.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "io/image_reader.h"
+#include "io/workspace_database.h"
+#include "pipeline/model/camera_model.h"
+
+namespace vantage {
+
+struct CameraOptions {
+  // fx, fy, cx, cy: one PINHOLE camera, known, for every image.
+  std::optional<std::array<double, 4>> intrinsics;
+  // Model of the EXIF-initialised cameras (PINHOLE, SIMPLE_RADIAL, RADIAL).
+  CameraModelId model = CameraModelId::kSimpleRadial;
+  bool single_camera = false;  // one camera for all images, from the first
+
+  std::string Check() const;  // empty if valid, else what is wrong
+};
+
+// Sensor width in mm of a camera in our small table (matched on the EXIF
+// make and model, case-insensitively); nullopt if it is not there.
+std::optional<double> SensorWidthMm(const std::string& make,
+                                    const std::string& model);
+
+struct FocalPrior {
+  double focal_px = 0;
+  bool known = false;  // from EXIF; false for the 1.2 * max(w, h) guess
+  std::string source;  // "exif-35mm", "exif-sensor-table", "guess"
+};
+
+// focal_mm / sensor width * max(w, h) for a camera in the table; else
+// f35 / 36 * max(w, h) with a 35 mm equivalent; else 1.2 * max(w, h).
+FocalPrior FocalFromExif(const ExifInfo& exif, int width, int height);
+
+// Which images share a camera: "intrinsics", "single" or the EXIF fields
+// and the image size joined by '|'.
+std::string CameraGroupingKey(const CameraOptions& options,
+                              const ImageInfo& image);
+
+// The camera `image` gets when its grouping key has none yet.
+WorkspaceCamera MakeCamera(const CameraOptions& options, const ImageInfo& image,
+                           CameraId camera_id);
+
+// The EXIF fields as the workspace stores them (a JSON object).
+std::string ExifToJson(const ExifInfo& exif);
+
+}  // namespace vantage

@@ -1,0 +1,43 @@
+#include "pipeline/mapper_input_loader.h"
+
+namespace vantage {
+
+namespace {
+
+bool IsVerified(TwoViewGeometryType type) {
+  return type == TwoViewGeometryType::kCalibrated ||
+         type == TwoViewGeometryType::kUncalibrated ||
+         type == TwoViewGeometryType::kPlanar ||
+         type == TwoViewGeometryType::kPanoramic;
+}
+
+}  // namespace
+
+MapperInput LoadMapperInput(WorkspaceDatabase& db) {
+  MapperInput input;
+  for (const WorkspaceCamera& wc : db.ReadCameras()) {
+    input.cameras[wc.camera.camera_id] = wc.camera;
+    input.prior_focal_known[wc.camera.camera_id] = wc.prior_focal_length;
+  }
+  for (const WorkspaceImage& wi : db.ReadImages()) {
+    MapperImage image;
+    image.image_id = wi.image_id;
+    image.name = wi.name;
+    image.camera_id = wi.camera_id;
+    image.keypoints = db.ReadKeypoints(wi.image_id);
+    input.images.push_back(std::move(image));
+  }
+  for (const PairSummary& summary : db.ReadPairSummaries()) {
+    if (!IsVerified(summary.type) || summary.num_inliers == 0) continue;
+    auto geometry = db.ReadTwoViewGeometry(summary.pair_id);
+    if (!geometry) continue;
+    MapperPair pair;
+    std::tie(pair.image_id1, pair.image_id2) =
+        ImageIdsFromPairId(summary.pair_id);
+    pair.geometry = std::move(*geometry);
+    input.pairs.push_back(std::move(pair));
+  }
+  return input;
+}
+
+}  // namespace vantage

@@ -1,0 +1,269 @@
+#include "pipeline/matching_stage.h"
+
+#include <algorithm>
+#include <memory>
+#include <set>
+#include <unordered_map>
+
+#include "features/pair_selection.h"
+#include "io/workspace_report.h"
+#include "pipeline/model/error.h"
+#include "pipeline/model/process_memory.h"
+#include "pipeline/option_text.h"
+#include "pipeline/parallel_for.h"
+
+namespace vantage {
+namespace {
+
+// What one pair needs of an image.
+struct ImageData {
+  std::vector<Keypoint> keypoints;
+  std::unique_ptr<PreparedDescriptors> descriptors;
+  const Camera* camera = nullptr;  // null: focal unknown, verify with F
+};
+
+// The images of the current batch of pairs, loaded from the workspace and
+// prepared for matching once however many pairs of the batch use them;
+// images no pair of the batch needs are dropped, so memory stays bounded
+// by the batch size, not the number of images.
+class ImageCache {
+ public:
+  ImageCache(WorkspaceDatabase* db, const MatchOptions& match)
+      : db_(db), match_(match) {
+    for (WorkspaceCamera& c : db_->ReadCameras()) {
+      const CameraId id = c.camera.camera_id;
+      cameras_.emplace(id, std::move(c));
+    }
+  }
+
+  void LoadFor(const PairId* pairs, size_t count, int num_threads) {
+    std::set<ImageId> needed;
+    for (size_t k = 0; k < count; ++k) {
+      const auto [a, b] = ImageIdsFromPairId(pairs[k]);
+      needed.insert(a);
+      needed.insert(b);
+    }
+    for (auto it = images_.begin(); it != images_.end();) {
+      it = needed.count(it->first) ? std::next(it) : images_.erase(it);
+    }
+    std::vector<std::pair<ImageId, Descriptors>> to_prepare;
+    for (ImageId id : needed) {
+      if (images_.count(id)) continue;
+      ImageData& data = images_[id];
+      data.keypoints = db_->ReadKeypoints(id);
+      data.camera = CameraOf(id);
+      to_prepare.emplace_back(id, db_->ReadDescriptors(id));
+    }
+    ParallelFor(to_prepare.size(), num_threads, [&](size_t i) {
+      // Distinct entries, all inserted above: safe to fill concurrently.
+      images_.at(to_prepare[i].first).descriptors =
+          PrepareDescriptors(to_prepare[i].second, match_);
+    });
+  }
+
+  const ImageData& at(ImageId id) const { return images_.at(id); }
+
+ private:
+  const Camera* CameraOf(ImageId id) {
+    if (camera_of_.empty()) {
+      for (const WorkspaceImage& image : db_->ReadImages()) {
+        const WorkspaceCamera& c = cameras_.at(image.camera_id);
+        camera_of_[image.image_id] = c.prior_focal_length ? &c.camera : nullptr;
+      }
+    }
+    return camera_of_.at(id);
+  }
+
+  WorkspaceDatabase* db_;
+  const MatchOptions& match_;
+  std::unordered_map<CameraId, WorkspaceCamera> cameras_;
+  std::unordered_map<ImageId, const Camera*> camera_of_;
+  std::unordered_map<ImageId, ImageData> images_;
+};
+
+PairResult MatchPair(PairId pair_id, const ImageCache& cache,
+                     const MatchOptions& match,
+                     VerificationOptions verification) {
+  PairResult r;
+  r.pair_id = pair_id;
+  const auto [a, b] = ImageIdsFromPairId(pair_id);
+  const ImageData& image1 = cache.at(a);
+  const ImageData& image2 = cache.at(b);
+  r.matches = MatchDescriptors(*image1.descriptors, *image2.descriptors, match);
+  verification.seed = PairSeed(verification.seed, pair_id);
+  r.geometry = VerifyPair(image1.keypoints, image2.keypoints, r.matches,
+                          image1.camera, image2.camera, verification);
+  return r;
+}
+
+const char* RobustMethodName(RobustMethod method) {
+  return method == RobustMethod::kMagsac ? "magsac" : "accurate";
+}
+
+bool IsVerified(TwoViewGeometryType type) {
+  return type == TwoViewGeometryType::kCalibrated ||
+         type == TwoViewGeometryType::kUncalibrated ||
+         type == TwoViewGeometryType::kPlanar ||
+         type == TwoViewGeometryType::kPanoramic;
+}
+
+// The selected pairs as pair ids, in the order of the name-sorted pairs.
+std::vector<PairId> SelectPairs(const MatchingStageOptions& options,
+                                const std::vector<WorkspaceImage>& by_name) {
+  const int n = static_cast<int>(by_name.size());
+  const std::vector<std::pair<int, int>> indices =
+      options.selection == PairSelection::kExhaustive
+          ? ExhaustivePairs(n)
+          : SequentialPairs(n, options.overlap);
+  std::vector<PairId> pairs;
+  pairs.reserve(indices.size());
+  for (const auto& [i, j] : indices) {
+    pairs.push_back(
+        PairIdFromImageIds(by_name[i].image_id, by_name[j].image_id));
+  }
+  return pairs;
+}
+
+// Types, matches and inliers over the selected pairs, whichever run tried
+// them.
+void CountSelectedPairs(const std::vector<PairSummary>& stored,
+                        const std::vector<PairId>& selected,
+                        MatchingStageSummary* summary) {
+  const std::set<PairId> selected_set(selected.begin(), selected.end());
+  for (const PairSummary& pair : stored) {
+    if (selected_set.count(pair.pair_id) == 0) continue;
+    ++summary->pairs_by_type[ToString(pair.type)];
+    summary->total_matches += pair.num_matches;
+    if (IsVerified(pair.type)) {
+      ++summary->pairs_verified;
+      summary->total_inliers += pair.num_inliers;
+    }
+  }
+}
+
+}  // namespace
+
+uint64_t PairSeed(uint64_t seed, PairId pair_id) {
+  uint64_t z = seed ^ (pair_id + 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+std::string MatchingStageOptions::Check() const {
+  if (workspace.empty()) return "-w WORKSPACE is required";
+  if (selection == PairSelection::kSequential && overlap < 1) {
+    return "--overlap must be >= 1";
+  }
+  if (num_threads < 1) return "--threads must be >= 1";
+  if (batch_size < 1) return "batch size must be >= 1";
+  if (const std::string why = match.Check(); !why.empty()) return why;
+  return verification.Check();
+}
+
+OptionsFingerprint MatchingStageOptions::Fingerprint() const {
+  const VerificationOptions& v = verification;
+  return {
+      {"ratio", OptionText(match.ratio)},
+      {"mutual", match.mutual ? "true" : "false"},
+      {"backend",
+       match.backend == MatcherBackend::kFlann ? "flann" : "brute-force"},
+      {"flann_trees", std::to_string(match.flann_trees)},
+      {"flann_checks", std::to_string(match.flann_checks)},
+      {"min_inliers", std::to_string(v.min_inliers)},
+      {"max_error_px", OptionText(v.max_error_px)},
+      {"confidence", OptionText(v.confidence)},
+      {"max_iterations", std::to_string(v.max_iterations)},
+      {"planar_inlier_ratio", OptionText(v.planar_inlier_ratio)},
+      {"min_triangulation_angle_deg",
+       OptionText(v.min_triangulation_angle_deg)},
+      {"seed", std::to_string(v.seed)},
+      {"method", RobustMethodName(v.method)},
+  };
+}
+
+nlohmann::json MatchingStageSummary::ToJson() const {
+  return {{"images", num_images},
+          {"pairs_selected", pairs_selected},
+          {"pairs_skipped", pairs_skipped},
+          {"pairs_tried", pairs_tried},
+          {"pairs_verified", pairs_verified},
+          {"total_matches", total_matches},
+          {"total_inliers", total_inliers},
+          {"pairs_by_type", pairs_by_type},
+          {"options_changed", options_changed},
+          {"seconds", seconds},
+          {"peak_memory_mb", peak_memory_mb}};
+}
+
+MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
+                                      std::ostream& log) {
+  if (const std::string why = options.Check(); !why.empty()) {
+    throw InputError("match: " + why);
+  }
+  WorkspaceDatabase db(options.workspace,
+                       WorkspaceDatabase::OpenMode::kExisting);
+  MatchingStageSummary summary;
+  summary.options_changed =
+      db.ResetMatchesIfOptionsChanged(options.Fingerprint());
+
+  std::vector<WorkspaceImage> by_name = db.ReadImages();
+  std::sort(by_name.begin(), by_name.end(),
+            [](const auto& a, const auto& b) { return a.name < b.name; });
+  const std::vector<PairId> selected = SelectPairs(options, by_name);
+  const std::set<PairId> tried = db.ReadTriedPairIds();
+  std::vector<PairId> todo;
+  for (PairId id : selected) {
+    if (tried.count(id) == 0) todo.push_back(id);
+  }
+  summary.num_images = static_cast<int>(by_name.size());
+  summary.pairs_selected = static_cast<int>(selected.size());
+  summary.pairs_skipped = static_cast<int>(selected.size() - todo.size());
+
+  Progress progress("match", "pairs", todo.size(), log, options.progress);
+  if (!summary.options_changed.empty()) {
+    progress.Note("match: matching options changed (" +
+                  summary.options_changed +
+                  "): cleared the stored matches of every pair");
+  }
+  progress.Info("match: " + std::to_string(by_name.size()) + " images, " +
+                std::to_string(selected.size()) + " pairs selected, " +
+                "skipped " + std::to_string(summary.pairs_skipped) +
+                " already matched, " + std::to_string(todo.size()) +
+                " to match");
+
+  MatchOptions match = options.match;
+  match.num_threads = 1;  // the parallelism is across pairs
+  ImageCache cache(&db, match);
+  for (size_t begin = 0; begin < todo.size(); begin += options.batch_size) {
+    const size_t count =
+        std::min<size_t>(options.batch_size, todo.size() - begin);
+    cache.LoadFor(&todo[begin], count, options.num_threads);
+    std::vector<PairResult> results(count);
+    ParallelFor(count, options.num_threads, [&](size_t i) {
+      results[i] =
+          MatchPair(todo[begin + i], cache, match, options.verification);
+      progress.Advance();
+    });
+    db.WritePairResults(results);  // in pair order, whatever finished first
+    summary.pairs_tried += static_cast<int>(count);
+  }
+  progress.Finish();
+
+  CountSelectedPairs(db.ReadPairSummaries(), selected, &summary);
+  summary.seconds = progress.ElapsedSeconds();
+  summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
+  nlohmann::json report = summary.ToJson();
+  report["selection"] = options.selection == PairSelection::kExhaustive
+                            ? "exhaustive"
+                            : "sequential";
+  if (options.selection == PairSelection::kSequential) {
+    report["overlap"] = options.overlap;
+  }
+  report["threads"] = options.num_threads;
+  report["options"] = options.Fingerprint();
+  UpdateWorkspaceReport(options.workspace, "match", report);
+  return summary;
+}
+
+}  // namespace vantage

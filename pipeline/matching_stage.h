@@ -1,0 +1,67 @@
+// `vantage match`: selects image pairs, matches and verifies the ones not
+// yet tried on N threads (one pair per task), and writes the results in
+// pair order, a batch per transaction, so that a killed run resumes where
+// it stopped. Verification is seeded from the pair id: the stored results
+// are the same for any thread count and any interruption.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "features/matcher.h"
+#include "features/two_view_verification.h"
+#include "io/workspace_database.h"
+#include "pipeline/progress.h"
+
+namespace vantage {
+
+enum class PairSelection { kExhaustive, kSequential };
+
+struct MatchingStageOptions {
+  std::string workspace;  // folder made by `vantage features`
+  PairSelection selection = PairSelection::kExhaustive;
+  int overlap = 10;  // sequential: each image with the next `overlap`
+  MatchOptions match;
+  // Its `seed` is mixed with each pair id to seed that pair's RANSAC.
+  VerificationOptions verification;
+  int num_threads = 2;  // pairs matched at once
+  // Pairs per transaction: a killed run loses at most this many. Small
+  // enough to lose little, large enough that commits cost nothing.
+  int batch_size = 32;
+  ProgressMode progress = ProgressMode::kAuto;
+
+  std::string Check() const;  // empty if valid, else what is wrong
+  // The options that change a pair's stored result (not the selection or
+  // the threads): when they differ from the workspace's, its matches are
+  // cleared and every pair is redone.
+  OptionsFingerprint Fingerprint() const;
+};
+
+struct MatchingStageSummary {
+  int num_images = 0;
+  int pairs_selected = 0;
+  int pairs_skipped = 0;  // tried by an earlier run
+  int pairs_tried = 0;    // by this run
+  // Over every selected pair, including those of earlier runs:
+  int pairs_verified = 0;  // calibrated, uncalibrated, planar or panoramic
+  int64_t total_matches = 0;
+  int64_t total_inliers = 0;  // inlier correspondences of verified pairs
+  std::map<std::string, int> pairs_by_type;  // ToString(type) -> count
+  std::string options_changed;  // what was cleared, empty if nothing
+  double seconds = 0;
+  double peak_memory_mb = 0;
+
+  nlohmann::json ToJson() const;
+};
+
+// Throws InputError for a missing or foreign workspace or invalid options.
+// Progress and notes go to `log`.
+MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
+                                      std::ostream& log);
+
+// The RANSAC seed of a pair: `seed` and the pair id mixed (splitmix64).
+uint64_t PairSeed(uint64_t seed, PairId pair_id);
+
+}  // namespace vantage

@@ -1,0 +1,440 @@
+#include "pipeline/model_builder.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace vantage::internal {
+
+namespace {
+
+// Occupancy of a coarse-to-fine grid over the image: well-spread
+// correspondences constrain a pose better than the same number in a clump.
+double VisibilityScore(const std::vector<Eigen::Vector2d>& pixels, int width,
+                       int height) {
+  double score = 0;
+  for (int level = 1; level <= 3; ++level) {
+    const int cells = 1 << (level + 1);
+    std::set<int> occupied;
+    for (const Eigen::Vector2d& p : pixels) {
+      const int cx =
+          std::clamp(static_cast<int>(p.x() / width * cells), 0, cells - 1);
+      const int cy =
+          std::clamp(static_cast<int>(p.y() / height * cells), 0, cells - 1);
+      occupied.insert(cy * cells + cx);
+    }
+    score += occupied.size() * static_cast<double>(1 << level);
+  }
+  return score;
+}
+
+double MeanFocal(const Camera& camera) {
+  const CameraModelInfo& info = ModelInfo(camera.model);
+  double f = 0;
+  for (int i : info.focal_indices) f += camera.params[i];
+  return f / info.focal_indices.size();
+}
+
+}  // namespace
+
+ModelBuilder::ModelBuilder(const MapperInput& input, const TrackSet& tracks,
+                           const std::set<ImageId>& images,
+                           const MapperOptions& options)
+    : input_(input),
+      tracks_(tracks),
+      options_(options),
+      allowed_(images),
+      track_point_(tracks.tracks.size(), kNoPoint3D) {
+  for (const auto& [id, camera] : input.cameras) rec_.AddCamera(camera);
+  for (const MapperImage& mi : input.images) {
+    if (!allowed_.count(mi.image_id)) continue;
+    input_image_[mi.image_id] = &mi;
+    Image image;
+    image.image_id = mi.image_id;
+    image.name = mi.name;
+    image.camera_id = mi.camera_id;
+    image.registered = false;
+    image.observations.reserve(mi.keypoints.size());
+    for (const Keypoint& k : mi.keypoints) {
+      image.observations.push_back({Eigen::Vector2d(k.x, k.y), kNoPoint3D});
+    }
+    rec_.AddImage(std::move(image));
+  }
+}
+
+bool ModelBuilder::Initialize(std::string* why_not) {
+  std::vector<const MapperPair*> candidates;
+  for (const MapperPair& pair : input_.pairs) {
+    const auto type = pair.geometry.type;
+    if (!allowed_.count(pair.image_id1) || !allowed_.count(pair.image_id2)) {
+      continue;
+    }
+    if (type != TwoViewGeometryType::kCalibrated &&
+        type != TwoViewGeometryType::kUncalibrated) {
+      continue;  // planar, panoramic or degenerate: no stable baseline
+    }
+    if (static_cast<int>(pair.geometry.inlier_matches.size()) <
+        options_.init_min_inliers) {
+      continue;
+    }
+    candidates.push_back(&pair);
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const MapperPair* a, const MapperPair* b) {
+                     return a->geometry.inlier_matches.size() >
+                            b->geometry.inlier_matches.size();
+                   });
+  if (candidates.empty()) {
+    *why_not = "no verified pair with at least " +
+               std::to_string(options_.init_min_inliers) +
+               " inliers and a non-planar geometry";
+    return false;
+  }
+  std::string last;
+  const int tries =
+      std::min<int>(candidates.size(), options_.init_max_pairs_tried);
+  for (int i = 0; i < tries; ++i) {
+    if (InitializeFromPair(*candidates[i], &last)) return true;
+  }
+  *why_not = "no initial pair worked (" + std::to_string(tries) +
+             " tried; last: " + last + ")";
+  return false;
+}
+
+bool ModelBuilder::InitializeFromPair(const MapperPair& pair,
+                                      std::string* why_not) {
+  const Image& image1 = rec_.image(pair.image_id1);
+  const Image& image2 = rec_.image(pair.image_id2);
+  const Camera& camera1 = rec_.camera(image1.camera_id);
+  const Camera& camera2 = rec_.camera(image2.camera_id);
+  const auto& matches = pair.geometry.inlier_matches;
+  std::vector<cv::Point2d> p1, p2;
+  for (const FeatureMatch& m : matches) {
+    const Eigen::Vector2d a = PixelToNormalized(
+        camera1.model, camera1.params.data(), image1.observations[m.idx1].xy);
+    const Eigen::Vector2d b = PixelToNormalized(
+        camera2.model, camera2.params.data(), image2.observations[m.idx2].xy);
+    p1.emplace_back(a.x(), a.y());
+    p2.emplace_back(b.x(), b.y());
+  }
+  cv::UsacParams usac;
+  usac.threshold = options_.init_max_error_px /
+                   (0.5 * (MeanFocal(camera1) + MeanFocal(camera2)));
+  usac.confidence = 0.9999;
+  usac.maxIterations = 10000;
+  usac.randomGeneratorState = options_.seed;
+  usac.isParallel = false;
+  usac.sampler = cv::SAMPLING_UNIFORM;
+  usac.score = cv::SCORE_METHOD_MSAC;
+  usac.loMethod = cv::LOCAL_OPTIM_INNER_LO;
+  const cv::Mat k = cv::Mat::eye(3, 3, CV_64F);
+  cv::Mat mask;
+  cv::Mat e;
+  try {
+    e = cv::findEssentialMat(p1, p2, k, k, cv::noArray(), cv::noArray(), mask,
+                             usac);
+  } catch (const cv::Exception& ex) {
+    *why_not = std::string("essential matrix failed: ") + ex.err;
+    return false;
+  }
+  if (e.rows != 3 || e.cols != 3) {
+    *why_not = "no essential matrix";
+    return false;
+  }
+  cv::Mat r, t;
+  const int inliers = cv::recoverPose(e, p1, p2, k, r, t, mask);
+  if (inliers < options_.init_min_points) {
+    *why_not =
+        "only " + std::to_string(inliers) + " matches in front of both cameras";
+    return false;
+  }
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+  for (int i = 0; i < 3; ++i) {
+    translation[i] = t.at<double>(i);
+    for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
+  }
+  Register(pair.image_id1, Pose{});
+  Register(pair.image_id2,
+           Pose::FromRotationTranslation(rotation, translation));
+
+  std::vector<double> angles;
+  const Eigen::Vector3d c1 = rec_.image(pair.image_id1).pose.Center();
+  const Eigen::Vector3d c2 = rec_.image(pair.image_id2).pose.Center();
+  for (size_t i = 0; i < matches.size(); ++i) {
+    if (!mask.at<uchar>(static_cast<int>(i))) continue;
+    const TrackId* t1 = tracks_.Find(pair.image_id1, matches[i].idx1);
+    const TrackId* t2 = tracks_.Find(pair.image_id2, matches[i].idx2);
+    if (!t1 || !t2 || *t1 != *t2 || track_point_[*t1] != kNoPoint3D) continue;
+    if (TriangulateTrackInto(*t1)) {
+      angles.push_back(
+          TriangulationAngleDeg(c1, c2, rec_.point(track_point_[*t1]).xyz));
+    }
+  }
+  std::nth_element(angles.begin(), angles.begin() + angles.size() / 2,
+                   angles.end());
+  const double median_angle = angles.empty() ? 0 : angles[angles.size() / 2];
+  if (static_cast<int>(angles.size()) < options_.init_min_points ||
+      median_angle < options_.init_min_angle_deg) {
+    *why_not = "pair " + image1.name + " / " + image2.name + " gave " +
+               std::to_string(angles.size()) + " points with median angle " +
+               std::to_string(median_angle) + " deg";
+    // Undo: back to an empty model.
+    for (const auto& [pid, tid] : point_track_) track_point_[tid] = kNoPoint3D;
+    point_track_.clear();
+    std::vector<Point3DId> ids;
+    for (const auto& [pid, p] : rec_.points()) ids.push_back(pid);
+    for (Point3DId pid : ids) rec_.DeletePoint(pid);
+    for (ImageId id : order_) rec_.mutable_images().at(id).registered = false;
+    order_.clear();
+    return false;
+  }
+  AdjustGlobally(false);
+  FilterPoints({pair.image_id1, pair.image_id2});
+  return true;
+}
+
+void ModelBuilder::Register(ImageId image_id, const Pose& pose) {
+  Image& image = rec_.mutable_images().at(image_id);
+  image.pose = pose;
+  image.registered = true;
+  order_.push_back(image_id);
+}
+
+std::vector<ImageId> ModelBuilder::NextImages() const {
+  std::vector<std::pair<double, ImageId>> ranked;
+  for (const auto& [id, image] : rec_.images()) {
+    if (image.registered) continue;
+    std::vector<Eigen::Vector2d> seen;
+    for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+      const TrackId* t = tracks_.Find(id, k);
+      if (t && track_point_[*t] != kNoPoint3D) {
+        seen.push_back(image.observations[k].xy);
+      }
+    }
+    if (static_cast<int>(seen.size()) < options_.registration.min_inliers) {
+      continue;
+    }
+    const Camera& camera = rec_.camera(image.camera_id);
+    ranked.emplace_back(VisibilityScore(seen, camera.width, camera.height), id);
+  }
+  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  std::vector<ImageId> out;
+  for (const auto& [score, id] : ranked) out.push_back(id);
+  return out;
+}
+
+bool ModelBuilder::RegisterImage(ImageId image_id, std::string* why_not) {
+  const Image& image = rec_.image(image_id);
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<std::pair<Point2DIdx, Point3DId>> links;
+  for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+    const TrackId* t = tracks_.Find(image_id, k);
+    if (!t || track_point_[*t] == kNoPoint3D) continue;
+    pixels.push_back(image.observations[k].xy);
+    xyz.push_back(rec_.point(track_point_[*t]).xyz);
+    links.emplace_back(k, track_point_[*t]);
+  }
+  AbsolutePoseOptions pnp = options_.registration;
+  pnp.seed = options_.seed + static_cast<int>(image_id);
+  const AbsolutePoseResult result =
+      EstimateAbsolutePose(rec_.camera(image.camera_id), pixels, xyz, pnp);
+  if (!result.success) {
+    *why_not = result.failure;
+    return false;
+  }
+  Register(image_id, result.pose);
+  std::set<Point3DId> linked;
+  for (size_t i : result.inliers) {
+    rec_.AddTrackElement(links[i].second, image_id, links[i].first);
+    linked.insert(links[i].second);
+  }
+  // Non-linear refinement of the pose alone, robust to the last outliers.
+  BundleAdjustmentConfig config;
+  config.images = {image_id};
+  config.constant_points = linked;
+  BundleAdjustmentOptions ba = BaOptions();
+  ba.refine_intrinsics = IntrinsicsRefinement::kNone;
+  AdjustBundle(config, ba, &rec_);
+  FilterPoints({image_id});
+  return true;
+}
+
+bool ModelBuilder::TriangulateTrackInto(TrackId track) {
+  std::vector<TrackElement> elements;
+  for (const TrackElement& el : tracks_.tracks[track]) {
+    auto it = rec_.images().find(el.image_id);
+    if (it != rec_.images().end() && it->second.registered) {
+      elements.push_back(el);
+    }
+  }
+  if (elements.size() < 2) return false;
+  const auto tri = TriangulateTrack(rec_, elements, options_.triangulation);
+  if (!tri) return false;
+  Point3D point;
+  point.xyz = tri->xyz;
+  Eigen::Vector3d color = Eigen::Vector3d::Zero();
+  for (size_t i : tri->accepted) {
+    const MapperImage* mi = input_image_.at(elements[i].image_id);
+    const auto& c = mi->keypoints[elements[i].point2d_idx].color;
+    color += Eigen::Vector3d(c[0], c[1], c[2]);
+  }
+  color /= tri->accepted.size();
+  for (int i = 0; i < 3; ++i) {
+    point.color[i] = static_cast<uint8_t>(std::lround(color[i]));
+  }
+  const Point3DId id = rec_.AddPoint(point);
+  for (size_t i : tri->accepted) {
+    rec_.AddTrackElement(id, elements[i].image_id, elements[i].point2d_idx);
+  }
+  track_point_[track] = id;
+  point_track_[id] = track;
+  return true;
+}
+
+size_t ModelBuilder::TriangulateImage(ImageId image_id) {
+  size_t created = 0;
+  const size_t n = rec_.image(image_id).observations.size();
+  for (Point2DIdx k = 0; k < n; ++k) {
+    const TrackId* t = tracks_.Find(image_id, k);
+    if (!t) continue;
+    if (track_point_[*t] == kNoPoint3D) {
+      created += TriangulateTrackInto(*t);
+      continue;
+    }
+    // Continue an existing point's track when the feature agrees with it.
+    const Observation& obs = rec_.image(image_id).observations[k];
+    if (obs.HasPoint3D()) continue;
+    Observation candidate = obs;
+    candidate.point3d_id = track_point_[*t];
+    const auto r = rec_.Residual(rec_.image(image_id), candidate);
+    if (r && r->norm() <= options_.filter_max_reprojection_px) {
+      rec_.AddTrackElement(track_point_[*t], image_id, k);
+    }
+  }
+  return created;
+}
+
+BundleAdjustmentOptions ModelBuilder::BaOptions() const {
+  BundleAdjustmentOptions ba;
+  ba.loss = LossType::kHuber;
+  ba.loss_scale = options_.loss_scale_px;
+  ba.num_threads = options_.ba_threads;
+  ba.max_iterations = 50;
+  ba.refine_intrinsics = options_.refine_unknown;
+  return ba;
+}
+
+void ModelBuilder::AdjustLocally(ImageId image_id) {
+  // Neighbours: registered images sharing the most points with the new one.
+  std::map<ImageId, int> shared;
+  std::set<Point3DId> local_points;
+  for (const Observation& obs : rec_.image(image_id).observations) {
+    if (!obs.HasPoint3D()) continue;
+    for (const TrackElement& el : rec_.point(obs.point3d_id).track) {
+      if (el.image_id != image_id) ++shared[el.image_id];
+    }
+  }
+  std::vector<std::pair<int, ImageId>> ranked;
+  for (const auto& [id, count] : shared) ranked.emplace_back(-count, id);
+  std::sort(ranked.begin(), ranked.end());
+  std::set<ImageId> local = {image_id};
+  for (const auto& [count, id] : ranked) {
+    if (static_cast<int>(local.size()) >= options_.local_ba_images) break;
+    local.insert(id);
+  }
+  for (ImageId id : local) {
+    for (const Observation& obs : rec_.image(id).observations) {
+      if (obs.HasPoint3D()) local_points.insert(obs.point3d_id);
+    }
+  }
+  BundleAdjustmentConfig config;
+  config.points = local_points;
+  config.gauge = GaugeFixing::kFirstImage;
+  for (Point3DId pid : local_points) {
+    for (const TrackElement& el : rec_.point(pid).track) {
+      config.images.insert(el.image_id);
+      if (!local.count(el.image_id)) config.constant_poses.insert(el.image_id);
+    }
+  }
+  for (const auto& [cid, known] : input_.prior_focal_known) {
+    if (known && options_.refine_known == IntrinsicsRefinement::kNone) {
+      config.constant_cameras.insert(cid);
+    }
+  }
+  BundleAdjustmentOptions ba = BaOptions();
+  ba.max_iterations = 25;  // a local refinement; global BA follows anyway
+  AdjustBundle(config, ba, &rec_);
+  FilterPoints(local);
+}
+
+void ModelBuilder::AdjustGlobally(bool with_covariance) {
+  BundleAdjustmentConfig config;
+  // The scale is held only where the covariance needs a fixed gauge.
+  config.gauge = with_covariance ? GaugeFixing::kFirstImageAndScale
+                                 : GaugeFixing::kFirstImage;
+  for (const auto& [cid, known] : input_.prior_focal_known) {
+    if (known && options_.refine_known == IntrinsicsRefinement::kNone) {
+      config.constant_cameras.insert(cid);
+    }
+  }
+  BundleAdjustmentOptions ba = BaOptions();
+  ba.compute_covariance = with_covariance;
+  last_ba_ = AdjustBundle(config, ba, &rec_);
+}
+
+void ModelBuilder::UnlinkObservation(ImageId image_id, Point2DIdx idx) {
+  const Point3DId pid = rec_.image(image_id).observations[idx].point3d_id;
+  if (rec_.DeleteTrackElement(image_id, idx)) {
+    track_point_[point_track_.at(pid)] = kNoPoint3D;
+    point_track_.erase(pid);
+  }
+}
+
+size_t ModelBuilder::FilterPoints(const std::set<ImageId>& images) {
+  size_t removed = 0;
+  std::set<Point3DId> touched;
+  for (ImageId id : images) {
+    const Image& image = rec_.image(id);
+    for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+      const Observation& obs = image.observations[k];
+      if (!obs.HasPoint3D()) continue;
+      const auto r = rec_.Residual(image, obs);
+      if (!r || r->norm() > options_.filter_max_reprojection_px) {
+        UnlinkObservation(id, k);
+        ++removed;
+      } else {
+        touched.insert(obs.point3d_id);
+      }
+    }
+  }
+  for (Point3DId pid : touched) {
+    auto it = rec_.points().find(pid);
+    if (it == rec_.points().end()) continue;
+    std::vector<Eigen::Vector3d> centers;
+    for (const TrackElement& el : it->second.track) {
+      centers.push_back(rec_.image(el.image_id).pose.Center());
+    }
+    if (MaxTriangulationAngleDeg(centers, it->second.xyz) <
+        options_.filter_min_angle_deg) {
+      track_point_[point_track_.at(pid)] = kNoPoint3D;
+      point_track_.erase(pid);
+      rec_.DeletePoint(pid);
+      ++removed;
+    }
+  }
+  return removed;
+}
+
+size_t ModelBuilder::Retriangulate() {
+  size_t created = 0;
+  for (ImageId id : order_) created += TriangulateImage(id);
+  return created;
+}
+
+}  // namespace vantage::internal

@@ -1,0 +1,419 @@
+// Two-view verification: synthetic scenes with known truth (general,
+// planar, pure rotation, distorted, uncalibrated, degenerate), determinism,
+// and real fountain-P11 pairs against the Strecha ground truth.
+#include "features/two_view_verification.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <opencv2/core.hpp>
+#include <thread>
+
+#include "features/matcher.h"
+#include "pipeline/model/error.h"
+#include "strecha_data.h"
+#include "synthetic_two_view.h"
+
+namespace vantage {
+namespace {
+
+using testing_data::AngleBetweenDeg;
+using testing_data::MakeTwoViewScene;
+using testing_data::Rotation;
+using testing_data::RotationAngleDeg;
+using testing_data::SceneShape;
+using testing_data::TwoViewScene;
+using testing_data::TwoViewSceneOptions;
+
+TwoViewSceneOptions GeneralScene() {
+  TwoViewSceneOptions options;
+  options.R = Rotation(8, Eigen::Vector3d(0.2, 1, 0.1));
+  return options;
+}
+
+// Share of the returned inliers that are true inliers, and of the true
+// inliers that were returned.
+void InlierQuality(const TwoViewScene& scene, const TwoViewGeometry& g,
+                   double* precision, double* recall) {
+  int correct = 0;
+  for (const FeatureMatch& m : g.inlier_matches) {
+    correct += scene.is_inlier[m.idx1];
+  }
+  const int truth =
+      std::count(scene.is_inlier.begin(), scene.is_inlier.end(), true);
+  *precision =
+      g.inlier_matches.empty() ? 0 : double(correct) / g.inlier_matches.size();
+  *recall = double(correct) / truth;
+}
+
+TwoViewGeometry Verify(const TwoViewScene& scene, bool calibrated,
+                       const VerificationOptions& options = {}) {
+  const Camera* camera = calibrated ? &scene.camera : nullptr;
+  return VerifyPair(scene.keypoints1, scene.keypoints2, scene.matches, camera,
+                    camera, options);
+}
+
+bool SameGeometry(const TwoViewGeometry& a, const TwoViewGeometry& b) {
+  return a.type == b.type && a.inlier_matches == b.inlier_matches &&
+         a.E == b.E && a.F == b.F && a.H == b.H && a.R == b.R && a.t == b.t &&
+         a.num_inliers_E == b.num_inliers_E &&
+         a.num_inliers_H == b.num_inliers_H &&
+         a.triangulation_angle_deg == b.triangulation_angle_deg;
+}
+
+TEST(VerificationOptionsTest, DefaultsAreValidAndBadValuesAreNamed) {
+  EXPECT_EQ(VerificationOptions().Check(), "");
+  VerificationOptions options;
+  options.min_inliers = 4;
+  EXPECT_NE(options.Check().find("min_inliers"), std::string::npos);
+  options = {};
+  options.max_error_px = 0;
+  EXPECT_NE(options.Check().find("max_error_px"), std::string::npos);
+  options = {};
+  options.confidence = 1;
+  EXPECT_NE(options.Check().find("confidence"), std::string::npos);
+  options = {};
+  options.max_iterations = 0;
+  EXPECT_NE(options.Check().find("max_iterations"), std::string::npos);
+  EXPECT_THROW(Verify(MakeTwoViewScene(GeneralScene()), true, options),
+               InputError);
+}
+
+TEST(VerifyPairTest, RejectsIndicesOutsideTheKeypoints) {
+  TwoViewScene scene = MakeTwoViewScene(GeneralScene());
+  scene.matches.push_back({0, static_cast<uint32_t>(scene.keypoints2.size())});
+  EXPECT_THROW(Verify(scene, true), std::invalid_argument);
+}
+
+TEST(VerifyPairTest, EssentialMatrixRecoversTheRelativePose) {
+  const TwoViewScene scene = MakeTwoViewScene(GeneralScene());
+  const TwoViewGeometry g = Verify(scene, true);
+  ASSERT_EQ(g.type, TwoViewGeometryType::kCalibrated) << ToString(g.type);
+  ASSERT_TRUE(g.has_relative_pose);
+  EXPECT_LT(RotationAngleDeg(g.R.transpose() * scene.R), 0.1);
+  EXPECT_LT(AngleBetweenDeg(g.t, scene.t), 1.0);
+  EXPECT_NEAR(g.t.norm(), 1.0, 1e-9);
+  double precision, recall;
+  InlierQuality(scene, g, &precision, &recall);
+  EXPECT_GT(precision, 0.97);
+  EXPECT_GT(recall, 0.95);
+  EXPECT_EQ(g.num_inliers_E, static_cast<int>(g.inlier_matches.size()));
+  // E agrees with the pose it was decomposed into, up to scale and sign.
+  Eigen::Matrix3d tx;
+  tx << 0, -g.t.z(), g.t.y(), g.t.z(), 0, -g.t.x(), -g.t.y(), g.t.x(), 0;
+  const Eigen::Matrix3d e = tx * g.R;
+  const double s = (g.E.array() * e.array()).sum() > 0 ? 1 : -1;
+  EXPECT_LT((g.E / g.E.norm() - s * e / e.norm()).norm(), 1e-6);
+  // The median triangulation angle of this scene is a few degrees.
+  EXPECT_GT(g.triangulation_angle_deg, 2);
+  EXPECT_LT(g.triangulation_angle_deg, 15);
+  std::printf(
+      "E: R err %.4f deg, t err %.3f deg, %d inliers, precision %.3f, "
+      "recall %.3f\n",
+      RotationAngleDeg(g.R.transpose() * scene.R),
+      AngleBetweenDeg(g.t, scene.t), g.num_inliers_E, precision, recall);
+}
+
+TEST(VerifyPairTest, AccurateMethodAlsoRecoversThePose) {
+  const TwoViewScene scene = MakeTwoViewScene(GeneralScene());
+  VerificationOptions options;
+  options.method = RobustMethod::kAccurate;
+  const TwoViewGeometry g = Verify(scene, true, options);
+  ASSERT_EQ(g.type, TwoViewGeometryType::kCalibrated) << ToString(g.type);
+  EXPECT_LT(RotationAngleDeg(g.R.transpose() * scene.R), 0.1);
+  EXPECT_LT(AngleBetweenDeg(g.t, scene.t), 1.0);
+}
+
+TEST(VerifyPairTest, NormalisationUndoesRadialDistortion) {
+  TwoViewSceneOptions options = GeneralScene();
+  options.radial_k = -0.15;  // strong barrel distortion at the corners
+  const TwoViewScene scene = MakeTwoViewScene(options);
+  const TwoViewGeometry g = Verify(scene, true);
+  ASSERT_EQ(g.type, TwoViewGeometryType::kCalibrated) << ToString(g.type);
+  EXPECT_LT(RotationAngleDeg(g.R.transpose() * scene.R), 0.1);
+  double precision, recall;
+  InlierQuality(scene, g, &precision, &recall);
+  EXPECT_GT(recall, 0.95);
+}
+
+TEST(VerifyPairTest, WithoutIntrinsicsTheFundamentalMatrixIsUsed) {
+  const TwoViewScene scene = MakeTwoViewScene(GeneralScene());
+  const TwoViewGeometry g = Verify(scene, false);
+  ASSERT_EQ(g.type, TwoViewGeometryType::kUncalibrated) << ToString(g.type);
+  EXPECT_FALSE(g.has_relative_pose);
+  EXPECT_EQ(g.num_inliers_E, 0);
+  EXPECT_EQ(g.num_inliers_F, static_cast<int>(g.inlier_matches.size()));
+  double precision, recall;
+  InlierQuality(scene, g, &precision, &recall);
+  EXPECT_GT(precision, 0.97);
+  EXPECT_GT(recall, 0.95);
+  // F is K^-T E K^-1 of the true pose, up to scale and sign.
+  const std::vector<double>& p = scene.camera.params;
+  Eigen::Matrix3d k;
+  k << p[0], 0, p[2], 0, p[1], p[3], 0, 0, 1;
+  Eigen::Matrix3d tx;
+  tx << 0, -scene.t.z(), scene.t.y(), scene.t.z(), 0, -scene.t.x(),
+      -scene.t.y(), scene.t.x(), 0;
+  const Eigen::Matrix3d f =
+      k.inverse().transpose() * tx * scene.R * k.inverse();
+  const double s = (g.F.array() * f.array()).sum() > 0 ? 1 : -1;
+  EXPECT_LT((g.F / g.F.norm() - s * f / f.norm()).norm(), 0.02);
+}
+
+TEST(VerifyPairTest, APlanarSceneIsPlanar) {
+  TwoViewSceneOptions options = GeneralScene();
+  options.shape = SceneShape::kPlane;
+  const TwoViewScene scene = MakeTwoViewScene(options);
+  const TwoViewGeometry g = Verify(scene, true);
+  EXPECT_EQ(g.type, TwoViewGeometryType::kPlanar) << ToString(g.type);
+  EXPECT_GE(g.num_inliers_H, 0.8 * g.num_inliers_E);
+  EXPECT_GT(g.triangulation_angle_deg, 1.0);
+  double precision, recall;
+  InlierQuality(scene, g, &precision, &recall);
+  EXPECT_GT(precision, 0.97);
+  EXPECT_GT(recall, 0.95);
+  // Without intrinsics the plane is still recognised.
+  EXPECT_EQ(Verify(scene, false).type, TwoViewGeometryType::kPlanar);
+}
+
+TEST(VerifyPairTest, APureRotationIsPanoramic) {
+  TwoViewSceneOptions options = GeneralScene();
+  options.center2 = Eigen::Vector3d::Zero();
+  const TwoViewScene scene = MakeTwoViewScene(options);
+  const TwoViewGeometry g = Verify(scene, true);
+  EXPECT_EQ(g.type, TwoViewGeometryType::kPanoramic) << ToString(g.type);
+  EXPECT_LT(g.triangulation_angle_deg, 1.0);
+  double precision, recall;
+  InlierQuality(scene, g, &precision, &recall);
+  EXPECT_GT(precision, 0.97);
+  EXPECT_GT(recall, 0.95);
+  // The homography of a pure rotation is R itself (normalised frame).
+  const Eigen::Matrix3d h = g.H / std::cbrt(g.H.determinant());
+  EXPECT_LT((h - scene.R).norm(), 1e-3);
+}
+
+TEST(VerifyPairTest, TooFewOrRandomMatchesAreDegenerate) {
+  TwoViewScene scene = MakeTwoViewScene(GeneralScene());
+  scene.matches.resize(VerificationOptions().min_inliers - 1);
+  TwoViewGeometry g = Verify(scene, true);
+  EXPECT_EQ(g.type, TwoViewGeometryType::kDegenerate);
+  EXPECT_TRUE(g.inlier_matches.empty());
+  EXPECT_FALSE(g.has_relative_pose);
+
+  TwoViewSceneOptions options = GeneralScene();
+  options.outlier_fraction = 1.0;
+  options.num_points = 300;
+  scene = MakeTwoViewScene(options);
+  g = Verify(scene, true);
+  EXPECT_EQ(g.type, TwoViewGeometryType::kDegenerate)
+      << ToString(g.type) << " E " << g.num_inliers_E << " H "
+      << g.num_inliers_H;
+  EXPECT_TRUE(g.inlier_matches.empty());
+  EXPECT_FALSE(g.has_relative_pose);
+  // F has two more degrees of freedom than E and no cheirality test: on
+  // 300 random matches its best 4 px band catches ~15 by chance (16 with
+  // this seed, just above min_inliers), so only bound it loosely here.
+  g = Verify(scene, false);
+  EXPECT_LT(g.num_inliers_F, 0.1 * scene.matches.size());
+  std::printf("random matches without intrinsics: %s, F %d, H %d\n",
+              ToString(g.type), g.num_inliers_F, g.num_inliers_H);
+}
+
+TEST(VerifyPairTest, SameSeedSameResultAcrossRunsAndThreads) {
+  TwoViewSceneOptions options = GeneralScene();
+  options.outlier_fraction = 0.5;
+  const TwoViewScene scene = MakeTwoViewScene(options);
+  for (RobustMethod method : {RobustMethod::kMagsac, RobustMethod::kAccurate}) {
+    for (bool calibrated : {true, false}) {
+      VerificationOptions v;
+      v.method = method;
+      v.seed = 42;
+      const TwoViewGeometry first = Verify(scene, calibrated, v);
+      ASSERT_NE(first.type, TwoViewGeometryType::kDegenerate);
+      EXPECT_TRUE(SameGeometry(first, Verify(scene, calibrated, v)));
+      TwoViewGeometry in_thread[2];
+      std::thread a([&] { in_thread[0] = Verify(scene, calibrated, v); });
+      std::thread b([&] { in_thread[1] = Verify(scene, calibrated, v); });
+      a.join();
+      b.join();
+      EXPECT_TRUE(SameGeometry(first, in_thread[0]));
+      EXPECT_TRUE(SameGeometry(first, in_thread[1]));
+      // OpenCV's own thread count and global RNG must not matter either.
+      const int cv_threads = cv::getNumThreads();
+      cv::setNumThreads(1);
+      cv::setRNGSeed(12345);
+      EXPECT_TRUE(SameGeometry(first, Verify(scene, calibrated, v)));
+      cv::setNumThreads(cv_threads);
+    }
+  }
+}
+
+// ---- real data: fountain-P11 against the Strecha ground truth ----------
+
+std::vector<const ImageFeatures*> Features(const std::string& set,
+                                           const std::vector<int>& images) {
+  return testing_data::StrechaFeatures(set, images,
+                                       testing_data::kTestImageSize,
+                                       testing_data::kTestMaxFeatures);
+}
+
+// A pose from this many inliers or more must be right; below it, pairs
+// ~90 degrees apart verify with 15..39 inliers and errors of 0.5..15
+// degrees (too few correct matches to pin a pose down), which callers
+// should weigh by inlier count.
+constexpr int kTrustedInliers = 40;
+
+TEST(FountainVerificationTest, RelativePosesAgreeWithGroundTruth) {
+  if (!testing_data::HaveStrecha("fountain-P11")) {
+    GTEST_SKIP() << "fountain-P11 not found under " VANTAGE_SHARED_DATASETS;
+  }
+  std::vector<int> all(11);
+  for (int i = 0; i < 11; ++i) all[i] = i;
+  const auto features = Features("fountain-P11", all);
+  const Camera camera = testing_data::StrechaCamera("fountain-P11");
+  std::vector<std::unique_ptr<PreparedDescriptors>> prepared;
+  for (const ImageFeatures* f : features) {
+    prepared.push_back(PrepareDescriptors(f->descriptors));
+  }
+  struct Result {
+    int i, j;
+    TwoViewGeometry geometry;
+    double rotation_error = 0, translation_error = 0, seconds = 0;
+  };
+  std::vector<Result> results;
+  for (int i = 0; i < 11; ++i) {
+    for (int j = i + 1; j < 11; ++j) {
+      Result r;
+      r.i = i;
+      r.j = j;
+      results.push_back(r);
+    }
+  }
+  // Every pair, on two threads across pairs as the matching stage does.
+  auto work = [&](size_t first) {
+    for (size_t k = first; k < results.size(); k += 2) {
+      Result& r = results[k];
+      const auto matches =
+          MatchDescriptors(*prepared[r.i], *prepared[r.j], MatchOptions());
+      const auto start = std::chrono::steady_clock::now();
+      r.geometry =
+          VerifyPair(features[r.i]->keypoints, features[r.j]->keypoints,
+                     matches, &camera, &camera, VerificationOptions());
+      r.seconds = std::chrono::duration<double>(
+                      std::chrono::steady_clock::now() - start)
+                      .count();
+      Eigen::Matrix3d R;
+      Eigen::Vector3d t;
+      testing_data::GroundTruthRelativePose(
+          testing_data::StrechaPose("fountain-P11", r.i),
+          testing_data::StrechaPose("fountain-P11", r.j), &R, &t);
+      r.rotation_error = RotationAngleDeg(r.geometry.R.transpose() * R);
+      r.translation_error = AngleBetweenDeg(r.geometry.t, t);
+    }
+  };
+  std::thread helper(work, 1);
+  work(0);
+  helper.join();
+
+  std::vector<double> rotation, translation;
+  double seconds = 0;
+  int with_pose = 0;
+  for (const Result& r : results) {
+    seconds += r.seconds;
+    const TwoViewGeometry& g = r.geometry;
+    // Neighbours and second neighbours share most of the scene.
+    if (r.j - r.i <= 2) {
+      EXPECT_EQ(g.type, TwoViewGeometryType::kCalibrated)
+          << r.i << "-" << r.j << ": " << ToString(g.type);
+      EXPECT_GE(g.num_inliers_E, kTrustedInliers) << r.i << "-" << r.j;
+    }
+    if (!g.has_relative_pose) continue;
+    ++with_pose;
+    // No pure rotations in this set.
+    EXPECT_NE(g.type, TwoViewGeometryType::kPanoramic) << r.i << "-" << r.j;
+    if (g.num_inliers_E < kTrustedInliers) {
+      std::printf(
+          "weak pair %d-%d: %d inliers, rotation error %.2f deg, "
+          "translation error %.2f deg\n",
+          r.i, r.j, g.num_inliers_E, r.rotation_error, r.translation_error);
+      continue;
+    }
+    rotation.push_back(r.rotation_error);
+    translation.push_back(r.translation_error);
+    EXPECT_LT(r.rotation_error, 0.5) << r.i << "-" << r.j;
+    EXPECT_LT(r.translation_error, 2.0) << r.i << "-" << r.j;
+  }
+  ASSERT_FALSE(rotation.empty());
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  std::printf(
+      "fountain-P11 (%d px, %d features): %d of %zu pairs with a pose, %zu "
+      "with %d+ inliers: rotation error median %.3f max %.3f deg, "
+      "translation error median %.3f max %.3f deg; verification %.3f s per "
+      "pair\n",
+      testing_data::kTestImageSize, testing_data::kTestMaxFeatures, with_pose,
+      results.size(), rotation.size(), kTrustedInliers, median(rotation),
+      *std::max_element(rotation.begin(), rotation.end()), median(translation),
+      *std::max_element(translation.begin(), translation.end()),
+      seconds / results.size());
+}
+
+TEST(FountainVerificationTest, AnUnrelatedSceneIsRejected) {
+  if (!testing_data::HaveStrecha("fountain-P11") ||
+      !testing_data::HaveStrecha("Herz-Jesus-P8")) {
+    GTEST_SKIP() << "Strecha sets not found under " VANTAGE_SHARED_DATASETS;
+  }
+  const ImageFeatures& fountain = *Features("fountain-P11", {0})[0];
+  const ImageFeatures& herz = *Features("Herz-Jesus-P8", {0})[0];
+  const auto matches =
+      MatchDescriptors(*PrepareDescriptors(fountain.descriptors),
+                       *PrepareDescriptors(herz.descriptors), MatchOptions());
+  const Camera camera = testing_data::StrechaCamera("fountain-P11");
+  const TwoViewGeometry g =
+      VerifyPair(fountain.keypoints, herz.keypoints, matches, &camera, &camera,
+                 VerificationOptions());
+  std::printf("fountain 0000 vs Herz-Jesus 0000: %zu matches, %s, E %d, H %d\n",
+              matches.size(), ToString(g.type), g.num_inliers_E,
+              g.num_inliers_H);
+  EXPECT_EQ(g.type, TwoViewGeometryType::kDegenerate);
+  EXPECT_FALSE(g.has_relative_pose);
+  EXPECT_TRUE(g.inlier_matches.empty());
+}
+
+TEST(FountainVerificationTest, SameSeedSameInliersAcrossRunsAndThreads) {
+  if (!testing_data::HaveStrecha("fountain-P11")) {
+    GTEST_SKIP() << "fountain-P11 not found under " VANTAGE_SHARED_DATASETS;
+  }
+  const auto features = Features("fountain-P11", {3, 5});
+  const auto matches = MatchDescriptors(
+      *PrepareDescriptors(features[0]->descriptors),
+      *PrepareDescriptors(features[1]->descriptors), MatchOptions());
+  const Camera camera = testing_data::StrechaCamera("fountain-P11");
+  for (RobustMethod method : {RobustMethod::kMagsac, RobustMethod::kAccurate}) {
+    VerificationOptions options;
+    options.method = method;
+    options.seed = 7;
+    auto run = [&] {
+      return VerifyPair(features[0]->keypoints, features[1]->keypoints, matches,
+                        &camera, &camera, options);
+    };
+    const TwoViewGeometry first = run();
+    ASSERT_EQ(first.type, TwoViewGeometryType::kCalibrated);
+    EXPECT_TRUE(SameGeometry(first, run()));
+    TwoViewGeometry in_thread[2];
+    std::thread a([&] { in_thread[0] = run(); });
+    std::thread b([&] { in_thread[1] = run(); });
+    a.join();
+    b.join();
+    EXPECT_TRUE(SameGeometry(first, in_thread[0]));
+    EXPECT_TRUE(SameGeometry(first, in_thread[1]));
+  }
+}
+
+}  // namespace
+}  // namespace vantage

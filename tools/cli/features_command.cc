@@ -1,0 +1,118 @@
+// `vantage features IMAGES_DIR -w WORKSPACE`: SIFT features of every image
+// into the resumable workspace (pipeline/feature_stage.h does the work).
+#include <array>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "pipeline/feature_stage.h"
+#include "pipeline/model/error.h"
+#include "tools/cli/commands.h"
+
+namespace vantage::cli {
+namespace {
+
+struct FeaturesArgs {
+  FeatureStageOptions stage;
+  std::string intrinsics;
+  std::string camera_model;
+  bool quiet = false;
+};
+
+std::array<double, 4> ParseIntrinsics(const std::string& text) {
+  std::array<double, 4> k{};
+  std::istringstream in(text);
+  char comma = 0;
+  in >> k[0] >> comma;
+  bool ok = comma == ',';
+  for (int i = 1; i < 4 && ok; ++i) {
+    in >> k[i];
+    if (i < 3) {
+      comma = 0;
+      in >> comma;
+      ok = comma == ',';
+    }
+  }
+  ok = ok && !in.fail() && (in >> std::ws).eof();
+  if (!ok) {
+    throw InputError("--intrinsics: expected four numbers fx,fy,cx,cy, got '" +
+                     text + "'");
+  }
+  return k;
+}
+
+void PrintSummary(const FeatureStageSummary& s) {
+  std::cout << "features: " << s.images_found << " images found, "
+            << s.images_extracted << " extracted, " << s.images_skipped
+            << " skipped (already extracted), " << s.failed.size()
+            << " failed, in " << FormatDuration(s.seconds) << "\n";
+  std::cout << "features: workspace holds " << s.images_in_workspace << " image"
+            << (s.images_in_workspace == 1 ? "" : "s") << ", "
+            << s.cameras_in_workspace << " camera"
+            << (s.cameras_in_workspace == 1 ? "" : "s")
+            << "; features per image min " << s.features_min << ", median "
+            << s.features_median << ", max " << s.features_max << "\n";
+  for (const FailedImage& f : s.failed) {
+    std::cout << "features: failed " << f.name << ": " << f.reason << "\n";
+  }
+  std::cout << "features: peak memory " << static_cast<int>(s.peak_memory_mb)
+            << " MB\n";
+}
+
+void RunFeatures(FeaturesArgs& args) {
+  FeatureStageOptions& stage = args.stage;
+  if (!args.intrinsics.empty()) {
+    stage.camera.intrinsics = ParseIntrinsics(args.intrinsics);
+  }
+  if (!args.camera_model.empty()) {
+    const std::optional<CameraModelId> model = ModelFromName(args.camera_model);
+    if (!model) {
+      throw InputError("--camera-model: unknown model '" + args.camera_model +
+                       "' (PINHOLE, SIMPLE_RADIAL or RADIAL)");
+    }
+    stage.camera.model = *model;
+  } else if (stage.camera.intrinsics) {
+    stage.camera.model = CameraModelId::kPinhole;
+  }
+  stage.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
+  const FeatureStageSummary summary = RunFeatureStage(stage, std::cerr);
+  if (!args.quiet) PrintSummary(summary);
+}
+
+}  // namespace
+
+void RegisterFeaturesCommand(CLI::App& app) {
+  auto args = std::make_shared<FeaturesArgs>();
+  FeatureStageOptions& stage = args->stage;
+  CLI::App* cmd =
+      app.add_subcommand("features",
+                         "Extract SIFT features of a folder of images into a "
+                         "resumable workspace");
+  cmd->add_option("IMAGES_DIR", stage.image_dir, "Folder of JPEG/PNG/TIFF")
+      ->required();
+  cmd->add_option("-w,--workspace", stage.workspace,
+                  "Workspace folder (created if missing; database.db)")
+      ->required();
+  cmd->add_option("--intrinsics", args->intrinsics,
+                  "Known intrinsics fx,fy,cx,cy: one PINHOLE camera");
+  cmd->add_option("--camera-model", args->camera_model,
+                  "PINHOLE, SIMPLE_RADIAL (default) or RADIAL");
+  cmd->add_flag("--single-camera", stage.camera.single_camera,
+                "One camera for all images (from the first image's EXIF)");
+  cmd->add_option("--max-features", stage.sift.max_features,
+                  "Strongest features kept per image")
+      ->capture_default_str();
+  cmd->add_option("--max-image-size", stage.sift.max_image_size,
+                  "Longest image side used for extraction, px")
+      ->capture_default_str();
+  cmd->add_option("--threads", stage.num_threads, "Images extracted at once")
+      ->capture_default_str();
+  cmd->add_flag("--overwrite", stage.overwrite,
+                "Rebuild an existing workspace from scratch");
+  cmd->add_flag("--quiet", args->quiet,
+                "Only warnings (bad images) and errors");
+  cmd->callback([args] { RunFeatures(*args); });
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,76 @@
+// `vantage match -w WORKSPACE`: matches and verifies image pairs of a
+// workspace made by `vantage features` (pipeline/matching_stage.h).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "pipeline/matching_stage.h"
+#include "pipeline/model/error.h"
+#include "tools/cli/commands.h"
+
+namespace vantage::cli {
+namespace {
+
+struct MatchArgs {
+  MatchingStageOptions stage;
+  std::string matcher = "exhaustive";
+  bool quiet = false;
+};
+
+void PrintSummary(const MatchingStageSummary& s) {
+  std::cout << "match: " << s.pairs_selected << " pairs of " << s.num_images
+            << " images, " << s.pairs_tried << " matched, " << s.pairs_skipped
+            << " skipped (already matched), in " << FormatDuration(s.seconds)
+            << "\n";
+  std::cout << "match: " << s.pairs_verified << " pairs verified, "
+            << s.total_inliers << " inlier correspondences (of "
+            << s.total_matches << " matches)\n";
+  std::cout << "match: by type:";
+  for (const auto& [type, count] : s.pairs_by_type) {
+    std::cout << " " << type << " " << count;
+  }
+  std::cout << "\nmatch: peak memory " << static_cast<int>(s.peak_memory_mb)
+            << " MB\n";
+}
+
+void RunMatch(MatchArgs& args) {
+  if (args.matcher == "exhaustive") {
+    args.stage.selection = PairSelection::kExhaustive;
+  } else if (args.matcher == "sequential") {
+    args.stage.selection = PairSelection::kSequential;
+  } else {
+    throw InputError("--matcher: expected exhaustive or sequential, got '" +
+                     args.matcher + "'");
+  }
+  args.stage.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
+  const MatchingStageSummary summary = RunMatchingStage(args.stage, std::cerr);
+  if (!args.quiet) PrintSummary(summary);
+}
+
+}  // namespace
+
+void RegisterMatchCommand(CLI::App& app) {
+  auto args = std::make_shared<MatchArgs>();
+  MatchingStageOptions& stage = args->stage;
+  CLI::App* cmd = app.add_subcommand(
+      "match", "Match and verify image pairs of a workspace (resumable)");
+  cmd->add_option("-w,--workspace", stage.workspace,
+                  "Workspace folder made by `vantage features`")
+      ->required();
+  cmd->add_option("--matcher", args->matcher, "exhaustive or sequential")
+      ->capture_default_str();
+  cmd->add_option("--overlap", stage.overlap,
+                  "sequential: each image with the next K")
+      ->capture_default_str();
+  cmd->add_option("--ratio", stage.match.ratio, "Lowe's ratio test threshold")
+      ->capture_default_str();
+  cmd->add_option("--min-inliers", stage.verification.min_inliers,
+                  "Fewer inliers: the pair is not verified")
+      ->capture_default_str();
+  cmd->add_option("--threads", stage.num_threads, "Pairs matched at once")
+      ->capture_default_str();
+  cmd->add_flag("--quiet", args->quiet, "Only warnings and errors");
+  cmd->callback([args] { RunMatch(*args); });
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,112 @@
+// `vantage reconstruct IMAGES_DIR -o OUT_DIR`: photos in, poses and a
+// coloured sparse point cloud out (pipeline/reconstruct_stage.h).
+#include <iostream>
+#include <memory>
+
+#include "ba/bundle_adjustment.h"
+#include "pipeline/model/error.h"
+#include "pipeline/reconstruct_stage.h"
+#include "tools/cli/commands.h"
+#include "tools/cli/option_parsing.h"
+
+namespace vantage::cli {
+namespace {
+
+struct ReconstructArgs {
+  ReconstructOptions options;
+  std::string intrinsics;
+  std::string camera_model;
+  std::string matcher = "exhaustive";
+  std::string refine;
+  int threads = 0;
+  bool quiet = false;
+};
+
+void RunReconstruct(ReconstructArgs& args) {
+  ReconstructOptions& o = args.options;
+  if (!args.intrinsics.empty()) {
+    o.features.camera.intrinsics = ParseIntrinsics(args.intrinsics);
+    o.features.camera.model = CameraModelId::kPinhole;
+  }
+  if (!args.camera_model.empty()) {
+    o.features.camera.model = ParseImageCameraModel(args.camera_model);
+  }
+  if (args.matcher == "exhaustive") {
+    o.matching.selection = PairSelection::kExhaustive;
+  } else if (args.matcher == "sequential") {
+    o.matching.selection = PairSelection::kSequential;
+  } else {
+    throw InputError("--matcher: expected exhaustive or sequential, got '" +
+                     args.matcher + "'");
+  }
+  if (!args.refine.empty()) {
+    // Asked for explicitly: applies to known intrinsics too.
+    o.mapper.refine_unknown = ParseIntrinsicsRefinement(args.refine);
+    o.mapper.refine_known = o.mapper.refine_unknown;
+  }
+  if (args.threads > 0) {
+    o.features.num_threads = args.threads;
+    o.matching.num_threads = args.threads;
+  }
+  o.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
+  const ReconstructSummary s = RunReconstruction(o, std::cerr);
+  if (!args.quiet) {
+    std::cout << "reconstruct: " << s.registered << " / " << s.total_images
+              << " images registered, " << s.points << " points, mean "
+              << "reprojection error " << s.mean_reprojection_px << " px"
+              << (s.num_models > 1
+                      ? ", " + std::to_string(s.num_models) + " models"
+                      : std::string())
+              << "\n";
+    std::cout << "reconstruct: point cloud " << s.points_ply << "\n";
+    std::cout << "reconstruct: report " << s.output_dir << "/report.json\n";
+  }
+}
+
+}  // namespace
+
+void RegisterReconstructCommand(CLI::App& app) {
+  auto args = std::make_shared<ReconstructArgs>();
+  ReconstructOptions& o = args->options;
+  CLI::App* cmd = app.add_subcommand(
+      "reconstruct",
+      "Photos to camera poses and a coloured sparse point cloud");
+  cmd->add_option("IMAGES_DIR", o.image_dir, "Folder of JPEG/PNG/TIFF")
+      ->required();
+  cmd->add_option("-o,--output", o.output_dir, "Output folder (new)")
+      ->required();
+  cmd->add_option("-w,--workspace", o.workspace,
+                  "Workspace to reuse (default: OUT_DIR.workspace)");
+  cmd->add_option("--intrinsics", args->intrinsics,
+                  "Known intrinsics fx,fy,cx,cy (held fixed unless "
+                  "--refine-intrinsics)");
+  cmd->add_option("--camera-model", args->camera_model,
+                  "PINHOLE, SIMPLE_RADIAL (default) or RADIAL");
+  cmd->add_flag("--single-camera", o.features.camera.single_camera,
+                "One camera for all images");
+  cmd->add_option("--refine-intrinsics", args->refine,
+                  "none|focal|focal-distortion|all (default: "
+                  "focal-distortion for guessed intrinsics, none for known)");
+  cmd->add_option("--matcher", args->matcher, "exhaustive|sequential")
+      ->capture_default_str();
+  cmd->add_option("--overlap", o.matching.overlap,
+                  "sequential: each image with the next K")
+      ->capture_default_str();
+  cmd->add_option("--max-features", o.features.sift.max_features,
+                  "Strongest features kept per image")
+      ->capture_default_str();
+  cmd->add_option("--max-image-size", o.features.sift.max_image_size,
+                  "Longest image side used for extraction, px")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads,
+                  "Threads for extraction and matching (default: all cores)");
+  cmd->add_flag("--overwrite", o.overwrite,
+                "Replace an existing output folder (the workspace is "
+                "reused)");
+  cmd->add_flag("--ply-with-cameras", o.ply_with_cameras,
+                "Also write scene.ply with the points and camera frusta");
+  cmd->add_flag("--quiet", args->quiet, "Only warnings and errors");
+  cmd->callback([args] { RunReconstruct(*args); });
+}
+
+}  // namespace vantage::cli
