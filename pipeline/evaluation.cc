@@ -5,17 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pipeline/median.h"
+
 namespace vantage {
-
-namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
 
 std::optional<PoseEvaluation> EvaluatePoses(
     const std::map<std::string, Pose>& estimated,

@@ -2,17 +2,9 @@
 
 #include <algorithm>
 
+#include "pipeline/median.h"
+
 namespace vantage {
-
-namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-}  // namespace
 
 ModelStatistics ComputeModelStatistics(const Reconstruction& rec) {
   ModelStatistics s;

@@ -15,7 +15,7 @@ namespace {
 
 struct BaArgs {
   std::string problem;
-  std::string solver = "sparse-schur";
+  std::string solver = "auto";  // dense Schur up to 50 cameras, else sparse
   std::string loss = "huber";
   std::string refine = "all";
   double loss_scale = 1.0;

@@ -9,6 +9,7 @@
 #include "pipeline/feature_stage.h"
 #include "pipeline/model/error.h"
 #include "tools/cli/commands.h"
+#include "tools/cli/option_parsing.h"
 
 namespace vantage::cli {
 namespace {
@@ -19,28 +20,6 @@ struct FeaturesArgs {
   std::string camera_model;
   bool quiet = false;
 };
-
-std::array<double, 4> ParseIntrinsics(const std::string& text) {
-  std::array<double, 4> k{};
-  std::istringstream in(text);
-  char comma = 0;
-  in >> k[0] >> comma;
-  bool ok = comma == ',';
-  for (int i = 1; i < 4 && ok; ++i) {
-    in >> k[i];
-    if (i < 3) {
-      comma = 0;
-      in >> comma;
-      ok = comma == ',';
-    }
-  }
-  ok = ok && !in.fail() && (in >> std::ws).eof();
-  if (!ok) {
-    throw InputError("--intrinsics: expected four numbers fx,fy,cx,cy, got '" +
-                     text + "'");
-  }
-  return k;
-}
 
 void PrintSummary(const FeatureStageSummary& s) {
   std::cout << "features: " << s.images_found << " images found, "
@@ -66,12 +45,7 @@ void RunFeatures(FeaturesArgs& args) {
     stage.camera.intrinsics = ParseIntrinsics(args.intrinsics);
   }
   if (!args.camera_model.empty()) {
-    const std::optional<CameraModelId> model = ModelFromName(args.camera_model);
-    if (!model) {
-      throw InputError("--camera-model: unknown model '" + args.camera_model +
-                       "' (PINHOLE, SIMPLE_RADIAL or RADIAL)");
-    }
-    stage.camera.model = *model;
+    stage.camera.model = ParseImageCameraModel(args.camera_model);
   } else if (stage.camera.intrinsics) {
     stage.camera.model = CameraModelId::kPinhole;
   }
