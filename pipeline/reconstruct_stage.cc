@@ -79,6 +79,11 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     while (out.size() > 1 && out.back() == '/') out.pop_back();
     options.workspace = out + ".workspace";
   }
+  if (!options.features.camera.intrinsics) {
+    // Intrinsics from EXIF are priors to refine; only intrinsics the user
+    // gave are held fixed by default.
+    options.mapper.refine_known = options.mapper.refine_unknown;
+  }
   const auto start = std::chrono::steady_clock::now();
   const std::vector<std::string> files = ListImageFiles(options.image_dir);
   if (files.empty()) {
