@@ -29,10 +29,7 @@ namespace vantage {
 namespace {
 
 double MeanFocal(const Camera& camera) {
-  const CameraModelInfo& info = ModelInfo(camera.model);
-  double sum = 0;
-  for (int index : info.focal_indices) sum += camera.params[index];
-  return sum / info.focal_indices.size();
+  return MeanFocalLength(camera.model, camera.params.data());
 }
 
 void CheckCamera(const Camera& camera) {

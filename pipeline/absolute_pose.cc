@@ -36,10 +36,7 @@ AbsolutePoseResult EstimateAbsolutePose(
     object_points[i] = {points[i].x(), points[i].y(), points[i].z()};
   }
   // The threshold in normalised units: pixels over the mean focal length.
-  const CameraModelInfo& info = ModelInfo(camera.model);
-  double focal = 0;
-  for (int i : info.focal_indices) focal += camera.params[i];
-  focal /= info.focal_indices.size();
+  const double focal = MeanFocalLength(camera.model, camera.params.data());
 
   cv::UsacParams usac;
   usac.threshold = options.max_error_px / focal;

@@ -31,10 +31,7 @@ double VisibilityScore(const std::vector<Eigen::Vector2d>& pixels, int width,
 }
 
 double MeanFocal(const Camera& camera) {
-  const CameraModelInfo& info = ModelInfo(camera.model);
-  double f = 0;
-  for (int i : info.focal_indices) f += camera.params[i];
-  return f / info.focal_indices.size();
+  return MeanFocalLength(camera.model, camera.params.data());
 }
 
 }  // namespace
@@ -320,6 +317,15 @@ size_t ModelBuilder::TriangulateImage(ImageId image_id) {
   return created;
 }
 
+std::set<CameraId> ModelBuilder::HeldCameras() const {
+  std::set<CameraId> held;
+  if (options_.refine_known != IntrinsicsRefinement::kNone) return held;
+  for (const auto& [cid, known] : input_.prior_focal_known) {
+    if (known) held.insert(cid);
+  }
+  return held;
+}
+
 BundleAdjustmentOptions ModelBuilder::BaOptions() const {
   BundleAdjustmentOptions ba;
   ba.loss = LossType::kHuber;
@@ -362,11 +368,7 @@ void ModelBuilder::AdjustLocally(ImageId image_id) {
       if (!local.count(el.image_id)) config.constant_poses.insert(el.image_id);
     }
   }
-  for (const auto& [cid, known] : input_.prior_focal_known) {
-    if (known && options_.refine_known == IntrinsicsRefinement::kNone) {
-      config.constant_cameras.insert(cid);
-    }
-  }
+  config.constant_cameras = HeldCameras();
   BundleAdjustmentOptions ba = BaOptions();
   ba.max_iterations = 25;  // a local refinement; global BA follows anyway
   AdjustBundle(config, ba, &rec_);
@@ -378,11 +380,7 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
   // The scale is held only where the covariance needs a fixed gauge.
   config.gauge = with_covariance ? GaugeFixing::kFirstImageAndScale
                                  : GaugeFixing::kFirstImage;
-  for (const auto& [cid, known] : input_.prior_focal_known) {
-    if (known && options_.refine_known == IntrinsicsRefinement::kNone) {
-      config.constant_cameras.insert(cid);
-    }
-  }
+  config.constant_cameras = HeldCameras();
   BundleAdjustmentOptions ba = BaOptions();
   ba.compute_covariance = with_covariance;
   last_ba_ = AdjustBundle(config, ba, &rec_);

@@ -43,6 +43,8 @@ class ModelBuilder {
   bool TriangulateTrackInto(TrackId track);
   void UnlinkObservation(ImageId image_id, Point2DIdx idx);
   BundleAdjustmentOptions BaOptions() const;
+  // Cameras whose intrinsics stay fixed: trusted ones, unless refined.
+  std::set<CameraId> HeldCameras() const;
   void Register(ImageId image_id, const Pose& pose);
 
   const MapperInput& input_;

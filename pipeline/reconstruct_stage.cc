@@ -1,9 +1,8 @@
 #include "pipeline/reconstruct_stage.h"
 
 #include <chrono>
-#include <filesystem>
-#include <fstream>
 
+#include "io/atomic_write.h"
 #include "io/image_reader.h"
 #include "pipeline/mapper_input_loader.h"
 #include "pipeline/model/error.h"
@@ -14,23 +13,11 @@
 
 namespace vantage {
 
-namespace fs = std::filesystem;
-
 namespace {
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
       .count();
-}
-
-void WriteJsonAtomically(const nlohmann::json& j, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(path + ": cannot write");
-  }
-  fs::rename(tmp, path);
 }
 
 nlohmann::json OptionsToJson(const ReconstructOptions& o) {
@@ -194,7 +181,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   report["stages"]["export"] = {{"seconds", SecondsSince(export_start)}};
   report["total_seconds"] = SecondsSince(start);
   report["peak_memory_mb"] = PeakMemoryBytes() / 1e6;
-  WriteJsonAtomically(report, output.path() + "/report.json");
+  WriteFileAtomically(output.path() + "/report.json", report.dump(2) + "\n");
   output.Commit();
 
   ReconstructSummary summary;

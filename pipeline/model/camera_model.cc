@@ -52,6 +52,13 @@ const std::vector<CameraModelId>& AllCameraModels() {
   return all;
 }
 
+double MeanFocalLength(CameraModelId id, const double* params) {
+  const CameraModelInfo& info = ModelInfo(id);
+  double sum = 0;
+  for (int i : info.focal_indices) sum += params[i];
+  return sum / info.focal_indices.size();
+}
+
 Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
                                   const Eigen::Vector2d& pixel) {
   switch (id) {

@@ -80,6 +80,10 @@ bool ProjectWithModel(CameraModelId id, const T* params, const T* point_cam,
 Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
                                   const Eigen::Vector2d& pixel);
 
+// The mean of the model's focal lengths (fx, fy for PINHOLE), in pixels:
+// the scale that turns a pixel threshold into normalised units.
+double MeanFocalLength(CameraModelId id, const double* params);
+
 // True when the model's camera looks down +z (all COLMAP models); BAL
 // cameras look down -z, so "in front" means z < 0 there.
 inline bool LooksDownPositiveZ(CameraModelId id) {
