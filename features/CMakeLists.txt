@@ -6,6 +6,7 @@ add_library(vantage_features
   feature_types.cc
   matcher.cc
   gemm_matcher.cc
+  avx2_dot_kernel.cc
   flann_matcher.cc
   pair_selection.cc
   relative_pose_refinement.cc

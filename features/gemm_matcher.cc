@@ -1,6 +1,7 @@
 // Exact nearest neighbours by brute force written as a matrix product:
-// |a - b|^2 = |a|^2 + |b|^2 - 2 a.b, with a.b from Eigen's float GEMM over a
-// block of query rows at a time so memory stays at a few MB per thread.
+// |a - b|^2 = |a|^2 + |b|^2 - 2 a.b, with a.b from the AVX2 kernel when the
+// CPU has it (avx2_dot_kernel.h) or Eigen's float GEMM, over a block of
+// query rows at a time so memory stays at a few MB per thread.
 //
 // Exactness: descriptors are integers 0..255, so every partial sum of a.b is
 // an integer below 128 * 255^2 < 2^24 and float represents it exactly; the
@@ -16,6 +17,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "features/avx2_dot_kernel.h"
 #include "features/matcher_internal.h"
 
 namespace vantage {
@@ -29,17 +31,27 @@ class BruteForceDescriptors : public PreparedDescriptors {
  public:
   explicit BruteForceDescriptors(const Descriptors& descriptors)
       : values_(descriptors.cast<float>()),
-        squared_norms_(values_.rowwise().squaredNorm()) {}
+        squared_norms_(values_.rowwise().squaredNorm()) {
+    if (Avx2DotKernelAvailable()) {
+      packed_ =
+          PackedCandidates(values_.data(), static_cast<int>(values_.rows()));
+    }
+  }
   size_t size() const override { return values_.rows(); }
   MatcherBackend backend() const override {
     return MatcherBackend::kBruteForce;
   }
   const FloatDescriptors& values() const { return values_; }
   const Eigen::VectorXf& squared_norms() const { return squared_norms_; }
+  // Null when the CPU lacks AVX2: Eigen's product is used then.
+  const PackedCandidates* packed() const {
+    return packed_.count() > 0 ? &packed_ : nullptr;
+  }
 
  private:
   FloatDescriptors values_;
   Eigen::VectorXf squared_norms_;
+  PackedCandidates packed_;
 };
 
 // Target size of one block of the distance matrix, in floats (~8 MB).
@@ -126,16 +138,23 @@ void BruteForceNeighbors(const PreparedDescriptors& a_base,
       rev.idx.assign(nb, -1);
     }
     // Column c of `dots` is query row r0 + c against every candidate, so
-    // both scans below walk memory contiguously.
-    Eigen::MatrixXf dots(nb, block_rows);
+    // both scans below walk memory contiguously. The AVX2 kernel writes
+    // padded columns (zeros past nb, never read).
+    const PackedCandidates* packed = b->packed();
+    const int ld = packed != nullptr ? packed->padded_count() : nb;
+    Eigen::MatrixXf dots(ld, block_rows);
     Eigen::VectorXf buffer(nb);
     // Blocks are dealt round-robin; each thread sees its queries in
     // increasing order, so a strict "<" keeps the lowest index on ties.
     for (int block = t; block < num_blocks; block += num_threads) {
       const int r0 = block * block_rows;
       const int rows = std::min(block_rows, na - r0);
-      dots.leftCols(rows).noalias() =
-          b->values() * a->values().middleRows(r0, rows).transpose();
+      if (packed != nullptr) {
+        Avx2Dots(a->values().row(r0).data(), rows, *packed, dots.data(), ld);
+      } else {
+        dots.leftCols(rows).noalias() =
+            b->values() * a->values().middleRows(r0, rows).transpose();
+      }
       for (int c = 0; c < rows; ++c) {
         const int i = r0 + c;
         (*forward)[i] = ScanColumn(dots.col(c).data(), a_norms[i], b_norms, i,

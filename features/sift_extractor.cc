@@ -34,12 +34,48 @@ constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
 
 // Strongest first; ties broken by position, size and angle so that the
 // order (and which keypoints survive the cap) never depends on the order
-// OpenCV's threads returned them in.
+// OpenCV's threads returned them in. Orientations of one location (same
+// response, position, size and octave) end up next to each other, in
+// increasing angle.
 bool StrongerThan(const cv::KeyPoint& a, const cv::KeyPoint& b) {
-  return std::make_tuple(-a.response, a.pt.y, a.pt.x, a.size, a.angle,
-                         a.octave) < std::make_tuple(-b.response, b.pt.y,
-                                                     b.pt.x, b.size, b.angle,
-                                                     b.octave);
+  return std::make_tuple(-a.response, a.pt.y, a.pt.x, a.size, a.octave,
+                         a.angle) < std::make_tuple(-b.response, b.pt.y, b.pt.x,
+                                                    b.size, b.octave, b.angle);
+}
+
+// cv::SIFT reports every orientation peak of a location as a keypoint of
+// its own, identical but for the angle.
+bool SameLocation(const cv::KeyPoint& a, const cv::KeyPoint& b) {
+  return a.pt == b.pt && a.size == b.size && a.octave == b.octave &&
+         a.response == b.response;
+}
+
+// Indices into `keypoints` of the strongest `max_locations` locations, each
+// with at most `max_orientations` of its orientations. cv::SIFT does not
+// report which peak of the orientation histogram was the highest, so the
+// orientations kept are the first in angle order: deterministic, and on
+// fountain over 97% of locations have at most two anyway.
+std::vector<int> StrongestLocations(const std::vector<cv::KeyPoint>& keypoints,
+                                    int max_locations, int max_orientations) {
+  std::vector<int> order(keypoints.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&keypoints](int a, int b) {
+    return StrongerThan(keypoints[a], keypoints[b]);
+  });
+  std::vector<int> kept;
+  kept.reserve(std::min(order.size(),
+                        static_cast<size_t>(max_locations) * max_orientations));
+  int locations = 0;
+  int orientations = 0;
+  for (size_t i = 0; i < order.size(); ++i) {
+    if (i == 0 || !SameLocation(keypoints[order[i]], keypoints[order[i - 1]])) {
+      if (locations == max_locations) break;
+      ++locations;
+      orientations = 0;
+    }
+    if (orientations++ < max_orientations) kept.push_back(order[i]);
+  }
+  return kept;
 }
 
 cv::Mat GreyForExtraction(const cv::Mat& image, int max_image_size) {
@@ -99,6 +135,7 @@ void ConvertDescriptor(const float* in, bool root_sift, uint8_t* out) {
 std::string SiftOptions::Check() const {
   // Written as !(x > 0) so that NaN is rejected too.
   if (max_features <= 0) return "max_features must be positive";
+  if (max_orientations < 1) return "max_orientations must be at least 1";
   if (max_image_size < 16) return "max_image_size must be at least 16 px";
   if (octave_layers < 1) return "octave_layers must be at least 1";
   if (!(contrast_threshold > 0)) return "contrast_threshold must be positive";
@@ -134,14 +171,8 @@ ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options) {
        (descriptors.type() != CV_32F || descriptors.cols != 128))) {
     throw std::logic_error("ExtractSift: unexpected cv::SIFT descriptors");
   }
-  std::vector<int> order(keypoints.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&keypoints](int a, int b) {
-    return StrongerThan(keypoints[a], keypoints[b]);
-  });
-  if (order.size() > static_cast<size_t>(options.max_features)) {
-    order.resize(options.max_features);
-  }
+  const std::vector<int> order = StrongestLocations(
+      keypoints, options.max_features, options.max_orientations);
 
   ImageFeatures features;
   features.keypoints.reserve(order.size());

@@ -9,7 +9,12 @@
 namespace vantage {
 
 struct SiftOptions {
-  int max_features = 8192;    // strongest (by response) kept
+  // Keypoint locations kept, strongest (by DoG response) first. As in
+  // COLMAP, the cap counts locations, not descriptors: a location whose
+  // gradient histogram has several peaks keeps up to max_orientations of
+  // them, each with its own descriptor (so up to twice as many features).
+  int max_features = 8192;
+  int max_orientations = 2;   // descriptors per location (COLMAP's default)
   int max_image_size = 3200;  // longest side used for extraction, px;
                               // keypoints are mapped back to full size
   bool root_sift = true;      // L1-normalise and square-root

@@ -207,6 +207,7 @@ OptionsFingerprint FeatureStageOptions::Fingerprint() const {
   }
   return {
       {"max_features", std::to_string(sift.max_features)},
+      {"max_orientations", std::to_string(sift.max_orientations)},
       {"max_image_size", std::to_string(sift.max_image_size)},
       {"root_sift", sift.root_sift ? "true" : "false"},
       {"octave_layers", std::to_string(sift.octave_layers)},

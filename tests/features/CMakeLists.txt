@@ -3,6 +3,7 @@ vantage_add_test(features_tests
     extraction_test.cc
     parallel_extraction_test.cc
     matching_test.cc
+    avx2_dot_kernel_test.cc
     verification_test.cc
     matching_benchmark_test.cc
     strecha_data.cc

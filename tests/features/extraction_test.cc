@@ -31,6 +31,22 @@ bool SameFeatures(const ImageFeatures& a, const ImageFeatures& b) {
   return a.descriptors == b.descriptors;
 }
 
+// Orientations of one location are consecutive and share x, y and scale.
+bool SameLocation(const Keypoint& p, const Keypoint& q) {
+  return p.x == q.x && p.y == q.y && p.scale == q.scale;
+}
+
+size_t CountLocations(const ImageFeatures& features) {
+  size_t count = 0;
+  for (size_t i = 0; i < features.keypoints.size(); ++i) {
+    if (i == 0 ||
+        !SameLocation(features.keypoints[i], features.keypoints[i - 1])) {
+      ++count;
+    }
+  }
+  return count;
+}
+
 // A bright Gaussian blob of standard deviation `sigma` px whose centre is
 // (cx, cy) in OpenCV's pixel indices, i.e. (cx + 0.5, cy + 0.5) in ours.
 // Red and green rise with it, blue stays flat: its colour is known.
@@ -162,8 +178,11 @@ TEST_F(FountainTest, FindsThousandsOfKeypointsInsideTheImage) {
   const ImageFeatures& f = *features_;
   ASSERT_EQ(image_->cols, 3072);
   ASSERT_EQ(image_->rows, 2048);
-  // COLMAP's default finds more than its 8192 cap here; so do we.
-  EXPECT_EQ(f.keypoints.size(), 8192u);
+  // COLMAP's default finds more than its 8192 cap here; so do we. The cap
+  // counts locations, and some have a second orientation.
+  EXPECT_EQ(CountLocations(f), 8192u);
+  EXPECT_GT(f.keypoints.size(), 8192u * 11 / 10);
+  EXPECT_LE(f.keypoints.size(), 2 * 8192u);
   ASSERT_EQ(f.descriptors.rows(), static_cast<int>(f.keypoints.size()));
   int coloured = 0;
   for (const Keypoint& kp : f.keypoints) {
@@ -265,21 +284,43 @@ TEST(SiftExtractorRealTest, DeterministicForAnyThreadCountAndCapIsAPrefix) {
   EXPECT_TRUE(SameFeatures(one, two));
   EXPECT_TRUE(SameFeatures(two, again));
 
-  // Keypoints come strongest first, so a smaller cap keeps a prefix.
+  // Keypoints come strongest first, so a smaller cap keeps a prefix. The
+  // cap counts locations; a location keeps up to two orientations.
   SiftOptions capped = options;
   capped.max_features = 300;
   const ImageFeatures few = ExtractSift(image, capped);
-  ASSERT_EQ(few.keypoints.size(), 300u);
+  EXPECT_EQ(CountLocations(few), 300u);
+  ASSERT_GT(few.keypoints.size(), 300u);  // some locations have two peaks
+  ASSERT_LE(few.keypoints.size(), 600u);
+  const size_t kept = few.keypoints.size();
   ImageFeatures prefix;
-  prefix.keypoints.assign(one.keypoints.begin(), one.keypoints.begin() + 300);
-  prefix.descriptors = one.descriptors.topRows(300);
+  prefix.keypoints.assign(one.keypoints.begin(), one.keypoints.begin() + kept);
+  prefix.descriptors = one.descriptors.topRows(kept);
   EXPECT_TRUE(SameFeatures(few, prefix));
+
+  // One orientation per location: exactly the cap, and the first
+  // orientation of each location of the two-orientation run.
+  SiftOptions upright_count = capped;
+  upright_count.max_orientations = 1;
+  const ImageFeatures single = ExtractSift(image, upright_count);
+  ASSERT_EQ(single.keypoints.size(), 300u);
+  EXPECT_EQ(CountLocations(single), 300u);
+  size_t location = 0;
+  for (size_t i = 0; i < few.keypoints.size(); ++i) {
+    if (i > 0 && SameLocation(few.keypoints[i], few.keypoints[i - 1])) {
+      continue;
+    }
+    ASSERT_EQ(single.keypoints[location].orientation,
+              few.keypoints[i].orientation);
+    ASSERT_TRUE(single.descriptors.row(location) == few.descriptors.row(i));
+    ++location;
+  }
 
   // Without RootSIFT: OpenCV's L2-normalised bytes, also unit length.
   SiftOptions plain = capped;
   plain.root_sift = false;
   const ImageFeatures l2 = ExtractSift(image, plain);
-  ASSERT_EQ(l2.keypoints.size(), 300u);
+  ASSERT_EQ(l2.keypoints.size(), few.keypoints.size());
   EXPECT_FALSE(l2.descriptors == few.descriptors);
   for (int r = 0; r < l2.descriptors.rows(); ++r) {
     const double norm = l2.descriptors.row(r).cast<double>().norm() / 512;

@@ -168,7 +168,9 @@ TEST(FeaturesCommand, ChangedOptionsAreRefusedUnlessOverwrite) {
   ASSERT_EQ(rebuilt.exit_code, 0) << rebuilt.out;
   WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kExisting);
   ASSERT_EQ(db.ReadImages().size(), 1u);
-  EXPECT_EQ(db.ReadImages()[0].num_keypoints, 100);
+  // 100 locations, some with a second orientation.
+  EXPECT_GT(db.ReadImages()[0].num_keypoints, 100);
+  EXPECT_LE(db.ReadImages()[0].num_keypoints, 200);
 }
 
 TEST(FeaturesCommand, ForeignDatabaseFileIsAnInputError) {

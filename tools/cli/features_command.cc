@@ -75,7 +75,10 @@ void RegisterFeaturesCommand(CLI::App& app) {
   cmd->add_flag("--single-camera", stage.camera.single_camera,
                 "One camera for all images (from the first image's EXIF)");
   cmd->add_option("--max-features", stage.sift.max_features,
-                  "Strongest features kept per image")
+                  "Strongest keypoint locations kept per image")
+      ->capture_default_str();
+  cmd->add_option("--max-orientations", stage.sift.max_orientations,
+                  "Descriptors per location, one per orientation peak")
       ->capture_default_str();
   cmd->add_option("--max-image-size", stage.sift.max_image_size,
                   "Longest image side used for extraction, px")

@@ -93,7 +93,10 @@ void RegisterReconstructCommand(CLI::App& app) {
                   "sequential: each image with the next K")
       ->capture_default_str();
   cmd->add_option("--max-features", o.features.sift.max_features,
-                  "Strongest features kept per image")
+                  "Strongest keypoint locations kept per image")
+      ->capture_default_str();
+  cmd->add_option("--max-orientations", o.features.sift.max_orientations,
+                  "Descriptors per location, one per orientation peak")
       ->capture_default_str();
   cmd->add_option("--max-image-size", o.features.sift.max_image_size,
                   "Longest image side used for extraction, px")
