@@ -88,7 +88,8 @@ cv::Mat EstimateEssentialPose(const cv::Mat& scaled1, const cv::Mat& scaled2,
   cv::cv2eigen(t, translation);
   const double threshold = options.max_error_px / focal;
   RefineRelativePose(Rows(normalized1, mask), Rows(normalized2, mask),
-                     kLossScalePx / focal, &R, &translation);
+                     kLossScalePx / focal, &R, &translation,
+                     &geometry->rotation_std_deg);
 
   const Eigen::Matrix3d refined = EssentialFromPose(R, translation);
   for (int i = 0; i < normalized1.rows; ++i) {

@@ -11,10 +11,10 @@
 namespace vantage {
 
 struct Keypoint {
-  float x = 0, y = 0;       // full-resolution pixel coordinates (centre of
-                            // the top-left pixel is 0.5, 0.5 as in COLMAP)
-  float scale = 0;          // SIFT size in full-resolution pixels
-  float orientation = 0;    // radians
+  float x = 0, y = 0;     // full-resolution pixel coordinates (centre of
+                          // the top-left pixel is 0.5, 0.5 as in COLMAP)
+  float scale = 0;        // SIFT size in full-resolution pixels
+  float orientation = 0;  // radians
   std::array<uint8_t, 3> color{{0, 0, 0}};  // RGB at the keypoint
 };
 
@@ -64,6 +64,10 @@ struct TwoViewGeometry {
   int num_inliers_F = 0;
   int num_inliers_H = 0;
   double triangulation_angle_deg = 0;  // median, when the pose is known
+  // Standard deviation of R from the refinement's covariance (degrees);
+  // a pose less certain than VerificationOptions::max_rotation_std_deg is
+  // not kept (has_relative_pose false). Not stored in the workspace.
+  double rotation_std_deg = 0;
 };
 
 }  // namespace vantage

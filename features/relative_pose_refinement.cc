@@ -3,7 +3,10 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace vantage {
 namespace {
@@ -46,6 +49,33 @@ struct SampsonCost {
   Eigen::Vector2d x1, x2;
 };
 
+// See RefineRelativePose. Five unknowns: three for R, two for t on the
+// sphere.
+double RotationStdDeg(ceres::Problem* problem, const double* angle_axis,
+                      const double* translation, double final_cost,
+                      size_t num_residuals) {
+  constexpr int kUnknowns = 5;
+  const double kInfinity = std::numeric_limits<double>::infinity();
+  if (num_residuals <= kUnknowns) return kInfinity;
+  ceres::Covariance::Options options;
+  options.algorithm_type = ceres::DENSE_SVD;  // 5x5: cheap, rank-revealing
+  options.num_threads = 1;
+  ceres::Covariance covariance(options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {angle_axis, angle_axis}, {translation, translation}};
+  if (!covariance.Compute(blocks, problem)) return kInfinity;
+  Eigen::Matrix3d rotation_block;
+  covariance.GetCovarianceBlock(angle_axis, angle_axis, rotation_block.data());
+  // Ceres' cost is half the sum of (robustified) squares.
+  const double sigma_sq = 2.0 * final_cost / (num_residuals - kUnknowns);
+  const double largest =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(rotation_block)
+          .eigenvalues()
+          .maxCoeff();
+  if (!(largest >= 0) || !std::isfinite(largest)) return kInfinity;
+  return std::sqrt(sigma_sq * largest) * 180.0 / M_PI;
+}
+
 }  // namespace
 
 Eigen::Matrix3d EssentialFromPose(const Eigen::Matrix3d& R,
@@ -61,7 +91,10 @@ double SampsonDistance(const Eigen::Matrix3d& E, const Eigen::Vector2d& x1,
 void RefineRelativePose(const std::vector<Eigen::Vector2d>& points1,
                         const std::vector<Eigen::Vector2d>& points2,
                         double loss_scale, Eigen::Matrix3d* R,
-                        Eigen::Vector3d* t) {
+                        Eigen::Vector3d* t, double* rotation_std_deg) {
+  if (rotation_std_deg != nullptr) {
+    *rotation_std_deg = std::numeric_limits<double>::infinity();
+  }
   double angle_axis[3];
   const double* rotation = R->data();  // column-major, as Eigen stores it
   ceres::RotationMatrixToAngleAxis(ceres::ColumnMajorAdapter3x3(rotation),
@@ -90,6 +123,10 @@ void RefineRelativePose(const std::vector<Eigen::Vector2d>& points1,
   ceres::AngleAxisToRotationMatrix(angle_axis,
                                    ceres::ColumnMajorAdapter3x3(R->data()));
   *t = translation.normalized();
+  if (rotation_std_deg != nullptr) {
+    *rotation_std_deg = RotationStdDeg(&problem, angle_axis, translation.data(),
+                                       summary.final_cost, points1.size());
+  }
 }
 
 }  // namespace vantage

@@ -14,11 +14,16 @@ namespace vantage {
 // `points1`/`points2` are normalised image coordinates of the inliers.
 // `R` and `t` (x2 = R x1 + t) are the starting point and are overwritten;
 // |t| stays 1. `loss_scale` is the Cauchy loss scale in normalised units.
+// If `rotation_std_deg` is given, it receives the standard deviation of the
+// refined rotation: the square root of the largest eigenvalue of the
+// rotation block of sigma^2 (J'J)^-1 (robustified J, sigma^2 from the final
+// residuals over n - 5 degrees of freedom), in degrees; infinity when the
+// pose is not determined (rank-deficient J'J or too few matches).
 // Deterministic (one thread).
 void RefineRelativePose(const std::vector<Eigen::Vector2d>& points1,
                         const std::vector<Eigen::Vector2d>& points2,
                         double loss_scale, Eigen::Matrix3d* R,
-                        Eigen::Vector3d* t);
+                        Eigen::Vector3d* t, double* rotation_std_deg = nullptr);
 
 // Sampson distance of a correspondence to the epipolar geometry E, in the
 // units of the (normalised) points.

@@ -71,6 +71,7 @@ std::string VerificationOptions::Check() const {
   if (!(min_triangulation_angle_deg >= 0)) {
     return "min_triangulation_angle_deg must be >= 0";
   }
+  if (!(max_rotation_std_deg > 0)) return "max_rotation_std_deg must be > 0";
   return "";
 }
 
@@ -177,6 +178,11 @@ TwoViewGeometry VerifyPair(const std::vector<Keypoint>& keypoints1,
     // As COLMAP: keep whichever model explains more matches.
     geometry.inlier_matches = Select(
         matches, geometry.num_inliers_H > model_inliers ? h_mask : model_mask);
+  } else if (calibrated &&
+             !(geometry.rotation_std_deg <= options.max_rotation_std_deg)) {
+    // Undetermined relative pose: rejected, counts and std kept to say why.
+    geometry.type = TwoViewGeometryType::kDegenerate;
+    geometry.has_relative_pose = false;
   } else {
     geometry.type = calibrated ? TwoViewGeometryType::kCalibrated
                                : TwoViewGeometryType::kUncalibrated;

@@ -29,6 +29,11 @@ struct VerificationOptions {
   // the pair planar (or panoramic when the baseline is negligible).
   double planar_inlier_ratio = 0.8;
   double min_triangulation_angle_deg = 1.0;  // below: panoramic
+  // A calibrated pair whose refined rotation is less certain than this
+  // (standard deviation from the covariance, degrees) is rejected: its
+  // geometry is not pinned down by its inliers, and on fountain-P11 such
+  // pairs (wide baselines, 15..30 inliers) were off by 1..20 degrees.
+  double max_rotation_std_deg = 0.1;
   uint64_t seed = 0;  // RANSAC seed; same seed, same result
   RobustMethod method = RobustMethod::kMagsac;  // USAC variant
 

@@ -50,7 +50,9 @@ std::optional<PlyType> TypeFromName(std::string_view name) {
   return std::nullopt;
 }
 
-size_t TypeSize(PlyType type) {
+}  // namespace
+
+size_t PlyTypeSize(PlyType type) {
   switch (type) {
     case PlyType::kInt8:
     case PlyType::kUInt8:
@@ -67,6 +69,10 @@ size_t TypeSize(PlyType type) {
   }
   return 0;
 }
+
+namespace {
+
+size_t TypeSize(PlyType type) { return PlyTypeSize(type); }
 
 [[noreturn]] void Fail(const std::string& path, const std::string& problem) {
   throw InputError(path + ": " + problem);
@@ -221,13 +227,31 @@ double PlyBodyReader::ReadBinary(PlyType type, const PlyElement& element,
                                  uint64_t index) {
   const size_t size = TypeSize(type);
   if (size > data_.size() - pos_) FailTruncated(element, index);
-  // Assembling the value byte by byte makes the host's byte order irrelevant.
   const auto* bytes =
       reinterpret_cast<const unsigned char*>(data_.data() + pos_);
   pos_ += size;
+  return DecodePlyValue(bytes, type, format_ == PlyFormat::kBinaryBigEndian);
+}
+
+std::string_view PlyBodyReader::TakeFixedRecords(const PlyElement& element,
+                                                 size_t record_size) {
+  const size_t available = data_.size() - pos_;
+  if (record_size == 0 || available / record_size < element.count) {
+    FailTruncated(element, record_size ? available / record_size : 0);
+  }
+  const size_t bytes = static_cast<size_t>(element.count) * record_size;
+  const std::string_view records = data_.substr(pos_, bytes);
+  pos_ += bytes;
+  return records;
+}
+
+double DecodePlyValue(const unsigned char* bytes, PlyType type,
+                      bool big_endian) {
+  const size_t size = TypeSize(type);
+  // Assembling the value byte by byte makes the host's byte order irrelevant.
   uint64_t bits = 0;
   for (size_t i = 0; i < size; ++i) {
-    const size_t k = format_ == PlyFormat::kBinaryBigEndian ? i : size - 1 - i;
+    const size_t k = big_endian ? i : size - 1 - i;
     bits = (bits << 8) | bytes[k];
   }
   switch (type) {

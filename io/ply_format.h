@@ -51,6 +51,12 @@ struct PlyHeader {
 // the data is not PLY or the header is malformed or incomplete.
 PlyHeader ParsePlyHeader(std::string_view data, const std::string& path);
 
+// Bytes of one value of `type`; the size of a fixed record is their sum.
+size_t PlyTypeSize(PlyType type);
+// The value at `bytes`, stored in `type` and the given byte order.
+double DecodePlyValue(const unsigned char* bytes, PlyType type,
+                      bool big_endian);
+
 // Reads the body record by record, elements in header order.
 class PlyBodyReader {
  public:
@@ -62,6 +68,13 @@ class PlyBodyReader {
   // properties are skipped and leave their slot untouched. Throws
   // InputError when the body ends early or, for ascii, holds a non-number.
   void ReadRecord(const PlyElement& element, uint64_t index, double* values);
+
+  // For a binary body and an element of scalar properties only (fixed-size
+  // records): the bytes of all its `element.count` records at once, which
+  // are then skipped. Throws InputError naming the first incomplete record
+  // if the body ends early. The fast path for large vertex lists.
+  std::string_view TakeFixedRecords(const PlyElement& element,
+                                    size_t record_size);
 
  private:
   double ReadBinary(PlyType type, const PlyElement& element, uint64_t index);

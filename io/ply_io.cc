@@ -46,15 +46,21 @@ std::string ReadWholeFile(const std::string& path) {
   std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "rb"),
                                              &std::fclose);
   if (!file) throw InputError(path + ": cannot open: " + std::strerror(errno));
-  struct stat info;
+  struct stat info = {};
   if (fstat(fileno(file.get()), &info) == 0 && S_ISDIR(info.st_mode)) {
     throw InputError(path + ": cannot open: " + std::strerror(EISDIR));
   }
+  // One read into a buffer of the file's size (growing a string chunk by
+  // chunk copied a 1M-point file several times over).
   std::string data;
+  if (info.st_size > 0) {
+    data.resize(static_cast<size_t>(info.st_size));
+    data.resize(std::fread(data.data(), 1, data.size(), file.get()));
+  }
   char chunk[1 << 16];
   size_t n;
   while ((n = std::fread(chunk, 1, sizeof(chunk), file.get())) > 0) {
-    data.append(chunk, n);
+    data.append(chunk, n);  // a file that grew meanwhile, or a pipe
   }
   if (std::ferror(file.get())) {
     throw InputError(path + ": cannot read: " + std::strerror(errno));
@@ -82,6 +88,42 @@ bool FindColour(const PlyElement& vertex, int index[3]) {
     if (index[0] >= 0 && index[1] >= 0 && index[2] >= 0) return true;
   }
   return false;
+}
+
+// The fast path for binary vertices with no list property (every writer
+// we know of): fixed-size records decoded in place, about 3x faster than
+// record by record. False (nothing read) when a list property is present.
+bool ReadFixedVertices(PlyBodyReader* body, const PlyElement& vertex,
+                       const int xyz[3], const int* rgb, bool big_endian,
+                       PointCloud* cloud) {
+  std::vector<size_t> offset(vertex.properties.size());
+  size_t record_size = 0;
+  for (size_t p = 0; p < vertex.properties.size(); ++p) {
+    if (vertex.properties[p].is_list) return false;
+    offset[p] = record_size;
+    record_size += io_internal::PlyTypeSize(vertex.properties[p].type);
+  }
+  const std::string_view records = body->TakeFixedRecords(vertex, record_size);
+  const auto* bytes = reinterpret_cast<const unsigned char*>(records.data());
+  auto value = [&](const unsigned char* record, int p) {
+    return io_internal::DecodePlyValue(record + offset[p],
+                                       vertex.properties[p].type, big_endian);
+  };
+  for (uint64_t i = 0; i < vertex.count; ++i) {
+    const unsigned char* record = bytes + i * record_size;
+    cloud->xyz.emplace_back(static_cast<float>(value(record, xyz[0])),
+                            static_cast<float>(value(record, xyz[1])),
+                            static_cast<float>(value(record, xyz[2])));
+    if (rgb != nullptr) {
+      std::array<uint8_t, 3> colour;
+      for (int c = 0; c < 3; ++c) {
+        colour[c] =
+            ToColour(value(record, rgb[c]), vertex.properties[rgb[c]].type);
+      }
+      cloud->rgb.push_back(colour);
+    }
+  }
+  return true;
 }
 
 }  // namespace
@@ -137,11 +179,17 @@ PointCloud ReadPly(const std::string& path) {
   const std::string data = ReadWholeFile(path);
   const PlyHeader header = io_internal::ParsePlyHeader(data, path);
   const PlyElement* vertex = header.Find("vertex");
-  if (vertex == nullptr) {
-    throw InputError(path + ": PLY has no vertex element");
-  }
-  if (vertex->count == 0) {
-    throw InputError(path + ": PLY has no vertices (element vertex 0)");
+  if (vertex == nullptr || vertex->count == 0) {
+    // A mesh's faces are no use without the vertices they index.
+    const PlyElement* face = header.Find("face");
+    const std::string what = vertex == nullptr
+                                 ? "no vertex element"
+                                 : "no vertices (element vertex 0)";
+    if (face != nullptr && face->count > 0) {
+      throw InputError(path + ": PLY has faces only (" +
+                       std::to_string(face->count) + " faces, " + what + ")");
+    }
+    throw InputError(path + ": PLY has " + what);
   }
   const int xyz[3] = {vertex->FindScalar("x"), vertex->FindScalar("y"),
                       vertex->FindScalar("z")};
@@ -170,6 +218,13 @@ PointCloud ReadPly(const std::string& path) {
   for (const PlyElement& element : header.elements) {
     values.assign(element.properties.size(), 0.0);
     const bool is_vertex = &element == vertex;
+    if (is_vertex && header.format != io_internal::PlyFormat::kAscii &&
+        ReadFixedVertices(
+            &body, element, xyz, has_rgb ? rgb : nullptr,
+            header.format == io_internal::PlyFormat::kBinaryBigEndian,
+            &cloud)) {
+      continue;
+    }
     for (uint64_t i = 0; i < element.count; ++i) {
       body.ReadRecord(element, i, values.data());
       if (!is_vertex) continue;

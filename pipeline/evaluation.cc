@@ -30,6 +30,7 @@ std::optional<PoseEvaluation> EvaluatePoses(
   const Eigen::Matrix4d sim = Eigen::umeyama(src, dst, true);
   const Eigen::Matrix3d sr = sim.topLeftCorner<3, 3>();
   out.scale = std::cbrt(sr.determinant());
+  out.similarity = sim;
   // Rotation errors use the rotation that best aligns the orientations
   // (chordal mean of R_gt^T R_est): it stays defined when the centres are
   // nearly collinear, where the similarity's rotation is not.

@@ -29,6 +29,8 @@ struct PoseEvaluation {
   std::vector<ImagePoseError> images;  // in name order
   std::vector<std::string> missing;    // ground truth with no estimate
   double scale = 1;                    // of the aligning similarity
+  // The similarity itself: maps estimated world points onto true ones.
+  Eigen::Matrix4d similarity = Eigen::Matrix4d::Identity();
   double median_rotation_deg = 0, max_rotation_deg = 0;
   double median_position = 0, max_position = 0;
   double scene_extent = 0;  // largest distance between true centres

@@ -92,6 +92,16 @@ MapperModel GrowModel(internal::ModelBuilder& builder,
   builder.AdjustGlobally(false);
   builder.FilterPoints(all);
   builder.AdjustGlobally(true);
+  // Images never tried had too few 2D-3D correspondences: say how few.
+  for (const auto& [id, image] : builder.reconstruction().images()) {
+    if (image.registered || failures->count(id)) continue;
+    const size_t seen = builder.VisiblePoints(id).size();
+    if (seen == 0) continue;  // not connected: said later
+    (*failures)[id] = "sees only " + std::to_string(seen) +
+                      " points of model " + std::to_string(model_index) +
+                      " (registration needs " +
+                      std::to_string(options.registration.min_inliers) + ")";
+  }
 
   MapperModel model;
   model.registration_order = builder.order();

@@ -177,6 +177,7 @@ OptionsFingerprint MatchingStageOptions::Fingerprint() const {
       {"planar_inlier_ratio", OptionText(v.planar_inlier_ratio)},
       {"min_triangulation_angle_deg",
        OptionText(v.min_triangulation_angle_deg)},
+      {"max_rotation_std_deg", OptionText(v.max_rotation_std_deg)},
       {"seed", std::to_string(v.seed)},
       {"method", RobustMethodName(v.method)},
   };

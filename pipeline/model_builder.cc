@@ -204,13 +204,7 @@ std::vector<ImageId> ModelBuilder::NextImages() const {
   std::vector<std::pair<double, ImageId>> ranked;
   for (const auto& [id, image] : rec_.images()) {
     if (image.registered) continue;
-    std::vector<Eigen::Vector2d> seen;
-    for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
-      const TrackId* t = tracks_.Find(id, k);
-      if (t && track_point_[*t] != kNoPoint3D) {
-        seen.push_back(image.observations[k].xy);
-      }
-    }
+    const std::vector<Eigen::Vector2d> seen = VisiblePoints(id);
     if (static_cast<int>(seen.size()) < options_.registration.min_inliers) {
       continue;
     }
@@ -223,6 +217,19 @@ std::vector<ImageId> ModelBuilder::NextImages() const {
   std::vector<ImageId> out;
   for (const auto& [score, id] : ranked) out.push_back(id);
   return out;
+}
+
+std::vector<Eigen::Vector2d> ModelBuilder::VisiblePoints(
+    ImageId image_id) const {
+  const Image& image = rec_.image(image_id);
+  std::vector<Eigen::Vector2d> seen;
+  for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+    const TrackId* t = tracks_.Find(image_id, k);
+    if (t && track_point_[*t] != kNoPoint3D) {
+      seen.push_back(image.observations[k].xy);
+    }
+  }
+  return seen;
 }
 
 bool ModelBuilder::RegisterImage(ImageId image_id, std::string* why_not) {

@@ -23,6 +23,9 @@ class ModelBuilder {
   bool Initialize(std::string* why_not);
   // Unregistered images ranked by how well they see the model.
   std::vector<ImageId> NextImages() const;
+  // Pixels of the image's features whose track has a 3D point: its 2D-3D
+  // correspondences.
+  std::vector<Eigen::Vector2d> VisiblePoints(ImageId image_id) const;
   bool RegisterImage(ImageId image_id, std::string* why_not);
   size_t TriangulateImage(ImageId image_id);
   void AdjustLocally(ImageId image_id);

@@ -164,6 +164,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   }
   ExportModel(result.models[0].reconstruction, output.path(),
               options.ply_with_cameras);
+  if (options.write_extra_outputs) {
+    options.write_extra_outputs(result.models[0].reconstruction, output.path());
+  }
 
   const ModelStatistics stats =
       ComputeModelStatistics(result.models[0].reconstruction);

@@ -4,6 +4,7 @@
 // report.json.
 #pragma once
 
+#include <functional>
 #include <ostream>
 #include <string>
 
@@ -23,6 +24,11 @@ struct ReconstructOptions {
   bool overwrite = false;         // replace the output folder
   bool ply_with_cameras = false;  // also scene.ply: points and frusta
   ProgressMode progress = ProgressMode::kAuto;
+  // Called with the largest model and the staging folder before it is
+  // committed, for outputs made outside pipeline/ (the CLI's preview.png);
+  // they appear all at once with the rest. May be empty.
+  std::function<void(const Reconstruction&, const std::string& dir)>
+      write_extra_outputs;
 
   std::string Check() const;
 };

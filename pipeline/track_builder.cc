@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <numeric>
+#include <tuple>
 
 namespace vantage {
 
@@ -26,6 +27,29 @@ class UnionFind {
   std::vector<size_t> parent_;
 };
 
+// canonical[k]: the lowest index of a keypoint at exactly keypoint k's
+// location and scale. SIFT gives a location with two orientation peaks two
+// keypoints; matched separately they would make two tracks, i.e. two 3D
+// points on top of each other, so both stand for one node.
+std::vector<Point2DIdx> CanonicalKeypoints(const std::vector<Keypoint>& kps) {
+  std::vector<Point2DIdx> order(kps.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&kps](Point2DIdx k) {
+    return std::make_tuple(kps[k].x, kps[k].y, kps[k].scale, k);
+  };
+  std::sort(order.begin(), order.end(),
+            [&key](Point2DIdx a, Point2DIdx b) { return key(a) < key(b); });
+  std::vector<Point2DIdx> canonical(kps.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Keypoint& k = kps[order[i]];
+    const bool twin = i > 0 && kps[order[i - 1]].x == k.x &&
+                      kps[order[i - 1]].y == k.y &&
+                      kps[order[i - 1]].scale == k.scale;
+    canonical[order[i]] = twin ? canonical[order[i - 1]] : order[i];
+  }
+  return canonical;
+}
+
 }  // namespace
 
 TrackSet BuildTracks(const MapperInput& input) {
@@ -37,10 +61,14 @@ TrackSet BuildTracks(const MapperInput& input) {
     num_nodes += image.keypoints.size();
   }
   std::vector<std::pair<ImageId, Point2DIdx>> node_of(num_nodes);
+  std::vector<size_t> canonical_node(num_nodes);
   for (const MapperImage& image : input.images) {
+    const size_t first = offset[image.image_id];
+    const std::vector<Point2DIdx> canonical =
+        CanonicalKeypoints(image.keypoints);
     for (size_t k = 0; k < image.keypoints.size(); ++k) {
-      node_of[offset[image.image_id] + k] = {image.image_id,
-                                             static_cast<Point2DIdx>(k)};
+      node_of[first + k] = {image.image_id, static_cast<Point2DIdx>(k)};
+      canonical_node[first + k] = first + canonical[k];
     }
   }
   UnionFind uf(num_nodes);
@@ -50,7 +78,8 @@ TrackSet BuildTracks(const MapperInput& input) {
     auto o1 = offset.find(pair.image_id1), o2 = offset.find(pair.image_id2);
     if (o1 == offset.end() || o2 == offset.end()) continue;
     for (const FeatureMatch& m : pair.geometry.inlier_matches) {
-      const size_t a = o1->second + m.idx1, b = o2->second + m.idx2;
+      const size_t a = canonical_node[o1->second + m.idx1];
+      const size_t b = canonical_node[o2->second + m.idx2];
       uf.Union(a, b);
       edges.emplace_back(a, b);
     }

@@ -2,7 +2,9 @@
 // nodes are (image, keypoint) and whose edges are inlier matches, found by
 // union-find. A component holding two keypoints of one image is
 // inconsistent; it is split by keeping, per image, the keypoint with the
-// most matches inside the component and dropping the others.
+// most matches inside the component and dropping the others. Keypoints of
+// one image at the same location and scale (SIFT's orientation twins) are
+// one node: the lowest-indexed of them stands for all.
 #pragma once
 
 #include <cstdint>

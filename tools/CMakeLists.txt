@@ -1,3 +1,6 @@
+add_subdirectory(render)
+add_subdirectory(inspect)
+
 # The `vantage` CLI: one thin file per subcommand.
 add_executable(vantage
   cli/vantage_main.cc
@@ -8,6 +11,7 @@ add_executable(vantage
   cli/features_command.cc
   cli/match_command.cc
   cli/evaluate_command.cc
+  cli/inspect_command.cc
   cli/huge_pages.cc
   cli/option_parsing.cc
   cli/reconstruct_command.cc)
@@ -15,6 +19,8 @@ target_link_libraries(vantage PRIVATE vantage_ba vantage_io vantage_datasets
   vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(vantage PRIVATE vantage_pipeline)
 target_link_libraries(vantage PRIVATE vantage_mapper)  # evaluate: EvaluatePoses
+target_link_libraries(vantage PRIVATE vantage_render)  # preview.png
+target_link_libraries(vantage PRIVATE vantage_inspect vantage_render)  # inspect
 target_compile_definitions(vantage PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -78,6 +78,9 @@ TEST(VerificationOptionsTest, DefaultsAreValidAndBadValuesAreNamed) {
   options = {};
   options.max_iterations = 0;
   EXPECT_NE(options.Check().find("max_iterations"), std::string::npos);
+  options = {};
+  options.max_rotation_std_deg = 0;
+  EXPECT_NE(options.Check().find("max_rotation_std_deg"), std::string::npos);
   EXPECT_THROW(Verify(MakeTwoViewScene(GeneralScene()), true, options),
                InputError);
 }
@@ -115,6 +118,58 @@ TEST(VerifyPairTest, EssentialMatrixRecoversTheRelativePose) {
       "recall %.3f\n",
       RotationAngleDeg(g.R.transpose() * scene.R),
       AngleBetweenDeg(g.t, scene.t), g.num_inliers_E, precision, recall);
+}
+
+// The rotation's standard deviation follows the data: more noise or fewer
+// points, a larger value; and it predicts the actual error (over several
+// scenes, errors beyond 4 sigma do not occur).
+TEST(VerifyPairTest, RotationUncertaintyFollowsNoiseAndPointCount) {
+  auto run = [](double noise_px, int points, uint32_t seed) {
+    TwoViewSceneOptions options = GeneralScene();
+    options.noise_px = noise_px;
+    options.num_points = points;
+    options.outlier_fraction = 0.1;
+    options.seed = seed;
+    const TwoViewScene scene = MakeTwoViewScene(options);
+    VerificationOptions loose;
+    loose.max_rotation_std_deg = 180;  // report, do not reject
+    return std::make_pair(scene, Verify(scene, true, loose));
+  };
+  const auto [base_scene, base] = run(0.5, 400, 1);
+  const auto [noisy_scene, noisy] = run(2.0, 400, 1);
+  const auto [few_scene, few] = run(0.5, 40, 1);
+  ASSERT_TRUE(base.has_relative_pose && noisy.has_relative_pose &&
+              few.has_relative_pose);
+  EXPECT_GT(base.rotation_std_deg, 0);
+  EXPECT_GT(noisy.rotation_std_deg, 2.5 * base.rotation_std_deg);
+  EXPECT_GT(few.rotation_std_deg, 2 * base.rotation_std_deg);
+  std::vector<double> ratios;
+  for (uint32_t seed = 1; seed <= 20; ++seed) {
+    const auto [scene, g] = run(1.0, 100, seed);
+    ASSERT_TRUE(g.has_relative_pose) << "seed " << seed;
+    ratios.push_back(RotationAngleDeg(g.R.transpose() * scene.R) /
+                     g.rotation_std_deg);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  std::printf("rotation error / std over 20 scenes: median %.2f max %.2f\n",
+              ratios[10], ratios.back());
+  // |error| of a 3-D Gaussian rotation error is ~1.6 sigma on average (the
+  // std is the largest axis', so a little less): the std is the right size.
+  // The tail is heavier (outliers inside the threshold), but bounded.
+  EXPECT_GT(ratios[10], 0.5);
+  EXPECT_LT(ratios[10], 2.5);
+  EXPECT_LT(ratios.back(), 10.0);
+  // The default threshold rejects the pair when the noise is large enough.
+  TwoViewSceneOptions options = GeneralScene();
+  options.noise_px = 3.0;
+  options.num_points = 30;
+  options.outlier_fraction = 0;
+  const TwoViewGeometry rejected = Verify(MakeTwoViewScene(options), true);
+  EXPECT_EQ(rejected.type, TwoViewGeometryType::kDegenerate);
+  EXPECT_FALSE(rejected.has_relative_pose);
+  EXPECT_TRUE(rejected.inlier_matches.empty());
+  EXPECT_GT(rejected.rotation_std_deg,
+            VerificationOptions().max_rotation_std_deg);
 }
 
 TEST(VerifyPairTest, AccurateMethodAlsoRecoversThePose) {
@@ -260,10 +315,7 @@ std::vector<const ImageFeatures*> Features(const std::string& set,
                                        testing_data::kTestMaxFeatures);
 }
 
-// A pose from this many inliers or more must be right; below it, pairs
-// ~90 degrees apart verify with 15..39 inliers and errors of 0.5..15
-// degrees (too few correct matches to pin a pose down), which callers
-// should weigh by inlier count.
+// Neighbours must verify with at least this many inliers.
 constexpr int kTrustedInliers = 40;
 
 TEST(FountainVerificationTest, RelativePosesAgreeWithGroundTruth) {
@@ -330,17 +382,20 @@ TEST(FountainVerificationTest, RelativePosesAgreeWithGroundTruth) {
           << r.i << "-" << r.j << ": " << ToString(g.type);
       EXPECT_GE(g.num_inliers_E, kTrustedInliers) << r.i << "-" << r.j;
     }
-    if (!g.has_relative_pose) continue;
+    if (!g.has_relative_pose) {
+      std::printf(
+          "rejected pair %d-%d: %d E inliers, rotation std %.3f deg (error "
+          "%.2f deg)\n",
+          r.i, r.j, g.num_inliers_E, g.rotation_std_deg, r.rotation_error);
+      continue;
+    }
     ++with_pose;
     // No pure rotations in this set.
     EXPECT_NE(g.type, TwoViewGeometryType::kPanoramic) << r.i << "-" << r.j;
-    if (g.num_inliers_E < kTrustedInliers) {
-      std::printf(
-          "weak pair %d-%d: %d inliers, rotation error %.2f deg, "
-          "translation error %.2f deg\n",
-          r.i, r.j, g.num_inliers_E, r.rotation_error, r.translation_error);
-      continue;
-    }
+    // Every verified pair: weak ones (few inliers, wide baseline) are
+    // rejected by their rotation uncertainty rather than kept with a
+    // wrong pose.
+    EXPECT_FALSE(g.inlier_matches.empty()) << r.i << "-" << r.j;
     rotation.push_back(r.rotation_error);
     translation.push_back(r.translation_error);
     EXPECT_LT(r.rotation_error, 0.5) << r.i << "-" << r.j;
@@ -352,12 +407,12 @@ TEST(FountainVerificationTest, RelativePosesAgreeWithGroundTruth) {
     return v[v.size() / 2];
   };
   std::printf(
-      "fountain-P11 (%d px, %d features): %d of %zu pairs with a pose, %zu "
-      "with %d+ inliers: rotation error median %.3f max %.3f deg, "
+      "fountain-P11 (%d px, %d features): %d of %zu pairs verified with a "
+      "pose: rotation error median %.3f max %.3f deg, "
       "translation error median %.3f max %.3f deg; verification %.3f s per "
       "pair\n",
       testing_data::kTestImageSize, testing_data::kTestMaxFeatures, with_pose,
-      results.size(), rotation.size(), kTrustedInliers, median(rotation),
+      results.size(), median(rotation),
       *std::max_element(rotation.begin(), rotation.end()), median(translation),
       *std::max_element(translation.begin(), translation.end()),
       seconds / results.size());

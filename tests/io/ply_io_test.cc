@@ -5,13 +5,18 @@
 #include <unistd.h>
 #include <assimp/Importer.hpp>
 
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "pipeline/model/error.h"
@@ -244,6 +249,159 @@ TEST_F(PlyIoTest, WriteRejectsMismatchedColours) {
 TEST_F(PlyIoTest, WriteIntoAMissingFolderThrows) {
   EXPECT_THROW(WritePly(ColouredCloud(5), Path("no/such/dir/a.ply")),
                InputError);
+}
+
+// The same small cloud in the layouts other tools write: ASCII with
+// normals, alpha, comments and faces (MeshLab); big-endian doubles with an
+// extra property and faces; little-endian with float colours in 0..1.
+class PlyLayouts {
+ public:
+  PlyLayouts() {
+    for (int i = 0; i < 7; ++i) {
+      // Values exact in float, so every layout must give the same bits.
+      cloud_.xyz.emplace_back(0.5f * i - 1.25f, 100.0f + i, -0.125f * i);
+      cloud_.rgb.push_back({static_cast<uint8_t>(40 * i), 255, 0});
+    }
+  }
+  const PointCloud& cloud() const { return cloud_; }
+
+  std::string Ascii() const {
+    std::ostringstream out;
+    out << "ply\nformat ascii 1.0\ncomment VCGLIB generated\n"
+           "obj_info a note\nelement vertex "
+        << cloud_.xyz.size()
+        << "\nproperty float x\nproperty float y\nproperty float z\n"
+           "property float nx\nproperty float ny\nproperty float nz\n"
+           "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+           "property uchar alpha\nelement face 2\n"
+           "property list uchar int vertex_indices\nend_header\n";
+    out.precision(9);
+    for (size_t i = 0; i < cloud_.xyz.size(); ++i) {
+      const Eigen::Vector3f& p = cloud_.xyz[i];
+      out << p.x() << " " << p.y() << " " << p.z() << " 0 0 1 "
+          << int{cloud_.rgb[i][0]} << " " << int{cloud_.rgb[i][1]} << " "
+          << int{cloud_.rgb[i][2]} << " 255\n";
+    }
+    out << "3 0 1 2\n3 2 3 4\n";
+    return out.str();
+  }
+
+  std::string BigEndianDoubles() const {
+    std::string out =
+        "ply\nformat binary_big_endian 1.0\ncomment CloudCompare-like\n"
+        "element vertex " +
+        std::to_string(cloud_.xyz.size()) +
+        "\nproperty double x\nproperty double y\nproperty double z\n"
+        "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+        "property float scalar_quality\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    for (size_t i = 0; i < cloud_.xyz.size(); ++i) {
+      for (int k = 0; k < 3; ++k)
+        Put<uint64_t>(double{cloud_.xyz[i][k]}, true, &out);
+      for (int c = 0; c < 3; ++c) out += static_cast<char>(cloud_.rgb[i][c]);
+      Put<uint32_t>(0.75f, true, &out);
+    }
+    out += '\3';
+    for (int v : {0, 1, 2}) Put<uint32_t>(v, true, &out);
+    return out;
+  }
+
+  std::string LittleEndianFloatColour() const {
+    std::string out =
+        "ply\nformat binary_little_endian 1.0\nelement vertex " +
+        std::to_string(cloud_.xyz.size()) +
+        "\nproperty float x\nproperty float y\nproperty float z\n"
+        "property float red\nproperty float green\nproperty float blue\n"
+        "property uchar alpha\nend_header\n";
+    for (size_t i = 0; i < cloud_.xyz.size(); ++i) {
+      for (int k = 0; k < 3; ++k) Put<uint32_t>(cloud_.xyz[i][k], false, &out);
+      for (int c = 0; c < 3; ++c) {
+        Put<uint32_t>(cloud_.rgb[i][c] / 255.0f, false, &out);
+      }
+      out += '\xff';
+    }
+    return out;
+  }
+
+ private:
+  // Appends `value` (a float, a double or an int, stored as Bits' size).
+  template <typename Bits, typename T>
+  static void Put(T value, bool big_endian, std::string* out) {
+    Bits bits;
+    if constexpr (std::is_integral_v<T>) {
+      bits = static_cast<Bits>(value);
+    } else {
+      static_assert(sizeof(T) == sizeof(Bits));
+      std::memcpy(&bits, &value, sizeof(bits));
+    }
+    for (size_t i = 0; i < sizeof(Bits); ++i) {
+      const size_t k = big_endian ? sizeof(Bits) - 1 - i : i;
+      *out += static_cast<char>(bits >> (8 * k));
+    }
+  }
+
+  PointCloud cloud_;
+};
+
+TEST_F(PlyIoTest, AsciiBigEndianAndFloatColourLayoutsReadTheSame) {
+  const PlyLayouts layouts;
+  WriteBytes(Path("ascii.ply"), layouts.Ascii());
+  WriteBytes(Path("be.ply"), layouts.BigEndianDoubles());
+  WriteBytes(Path("le.ply"), layouts.LittleEndianFloatColour());
+  for (const char* name : {"ascii.ply", "be.ply", "le.ply"}) {
+    SCOPED_TRACE(name);
+    ExpectSameCloud(layouts.cloud(), ReadPly(Path(name)));
+  }
+}
+
+TEST_F(PlyIoTest, AssimpAgreesOnAsciiAndBigEndian) {
+  const PlyLayouts layouts;
+  WriteBytes(Path("ascii.ply"), layouts.Ascii());
+  WriteBytes(Path("be.ply"), layouts.BigEndianDoubles());
+  for (const char* name : {"ascii.ply", "be.ply"}) {
+    SCOPED_TRACE(name);
+    const PointCloud ours = ReadPly(Path(name));
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile(Path(name), 0);
+    ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+    // assimp splits faces and the points they leave out into meshes; what
+    // matters is that every vertex is there with its value.
+    std::vector<std::array<float, 3>> theirs;
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+      const aiMesh* mesh = scene->mMeshes[m];
+      for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+        theirs.push_back(
+            {mesh->mVertices[i].x, mesh->mVertices[i].y, mesh->mVertices[i].z});
+      }
+    }
+    for (const Eigen::Vector3f& p : ours.xyz) {
+      EXPECT_NE(std::find(theirs.begin(), theirs.end(),
+                          std::array<float, 3>{p.x(), p.y(), p.z()}),
+                theirs.end())
+          << p.transpose();
+    }
+  }
+}
+
+TEST_F(PlyIoTest, ReadsAMillionPointsQuickly) {
+  PointCloud cloud;
+  for (int i = 0; i < 1'000'000; ++i) {
+    cloud.xyz.emplace_back(i * 1e-3f, (i % 1000) * 1e-2f, 0.5f);
+    cloud.rgb.push_back({static_cast<uint8_t>(i), 2, 3});
+  }
+  WritePly(cloud, Path("big.ply"));
+  const auto start = std::chrono::steady_clock::now();
+  const PointCloud read = ReadPly(Path("big.ply"));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  ASSERT_EQ(read.xyz.size(), cloud.xyz.size());
+  EXPECT_EQ(read.xyz.back(), cloud.xyz.back());
+  EXPECT_EQ(read.rgb[777], cloud.rgb[777]);
+  // Well under a second on one core; the limit leaves room for a busy
+  // machine.
+  EXPECT_LT(seconds, 1.0);
+  std::printf("ReadPly: 1M coloured points in %.3f s\n", seconds);
 }
 
 // --- Malformed input ------------------------------------------------------

@@ -36,6 +36,7 @@ TEST(TrackBuilder, ChainsMatchesAndSplitsInconsistentComponents) {
     MapperImage image;
     image.image_id = id;
     image.keypoints.resize(10);
+    for (int k = 0; k < 10; ++k) image.keypoints[k].x = 10.0f * k;
     input.images.push_back(image);
   }
   auto pair = [&](ImageId a, ImageId b, std::vector<FeatureMatch> m) {
@@ -63,6 +64,33 @@ TEST(TrackBuilder, ChainsMatchesAndSplitsInconsistentComponents) {
   }
   ASSERT_NE(tracks.Find(3, 0), nullptr);
   EXPECT_EQ(*tracks.Find(3, 0), *tracks.Find(1, 0));
+}
+
+// Two orientations of one location in each image, matched twin to twin,
+// make one track (not two points on top of each other), and the twins do
+// not count as an inconsistency.
+TEST(TrackBuilder, OrientationTwinsAreOneTrack) {
+  MapperInput input;
+  for (ImageId id = 1; id <= 2; ++id) {
+    MapperImage image;
+    image.image_id = id;
+    image.keypoints.resize(4);
+    for (int k = 0; k < 4; ++k) image.keypoints[k].x = 10.0f * k;
+    image.keypoints[3] = image.keypoints[1];  // twin of 1
+    image.keypoints[3].orientation = 2.0f;
+    input.images.push_back(image);
+  }
+  MapperPair p;
+  p.image_id1 = 1;
+  p.image_id2 = 2;
+  p.geometry.inlier_matches = {{0, 0}, {1, 1}, {3, 3}};
+  input.pairs.push_back(p);
+  const TrackSet tracks = BuildTracks(input);
+  ASSERT_EQ(tracks.tracks.size(), 2u);
+  EXPECT_EQ(tracks.num_inconsistent_split, 0u);
+  ASSERT_NE(tracks.Find(1, 1), nullptr);
+  EXPECT_EQ(*tracks.Find(1, 1), *tracks.Find(2, 1));
+  EXPECT_EQ(tracks.Find(1, 3), nullptr);  // the twin stands behind keypoint 1
 }
 
 TEST(Triangulation, DltIsExactWithoutNoiseAndChecksRejectBadPoints) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -13,6 +14,7 @@
 #include "datasets/ground_truth.h"
 #include "io/colmap_model.h"
 #include "pipeline/evaluation.h"
+#include "tests/mapper/vantage_cli.h"
 
 namespace vantage {
 namespace {
@@ -22,38 +24,37 @@ namespace fs = std::filesystem;
 const std::string kSample =
     std::string(VANTAGE_SOURCE_DIR) + "/datasets/sample/fountain-P11";
 
-struct CommandRun {
-  int exit_code;
-  std::string output;
-};
-
-CommandRun RunVantage(const std::string& args) {
-  const std::string cmd = std::string(VANTAGE_BINARY) + " " + args + " 2>&1";
-  CommandRun run{-1, ""};
-  FILE* pipe = popen(cmd.c_str(), "r");
-  char buffer[4096];
-  while (fgets(buffer, sizeof buffer, pipe)) run.output += buffer;
-  const int status = pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("vantage_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using testing::CommandRun;
+using testing::RunVantage;
+using testing::TempDir;
 
 std::string SampleIntrinsics() {
-  std::ifstream in(kSample + "/K.txt");
-  double k[9];
-  for (double& v : k) in >> v;
-  std::ostringstream s;
-  s.precision(17);
-  s << k[0] << "," << k[4] << "," << k[2] << "," << k[5];
-  return s.str();
+  return testing::IntrinsicsFromK(kSample + "/K.txt");
+}
+
+// preview.png (a 2x2 orbit of the model) shows the points and the red
+// camera frusta.
+void ExpectPreviewShowsTheScene(const std::string& path) {
+  const cv::Mat preview = cv::imread(path, cv::IMREAD_COLOR);
+  ASSERT_FALSE(preview.empty()) << path;
+  const cv::Vec3b background = preview.at<cv::Vec3b>(0, 0);
+  size_t scene = 0, red = 0;
+  for (int y = 0; y < preview.rows; ++y) {
+    for (int x = 0; x < preview.cols; ++x) {
+      const cv::Vec3b p = preview.at<cv::Vec3b>(y, x);
+      const cv::Vec3i d = cv::Vec3i(p) - cv::Vec3i(background);
+      scene += std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > 12;
+      red += p[2] > 180 && p[1] < 60 && p[0] < 60;
+    }
+  }
+  const double share = static_cast<double>(scene) / preview.total();
+  std::cout << "preview.png: " << 100 * share << " % not background, " << red
+            << " red pixels\n";
+  // Measured: 58 % (the wall's sparse cloud drawn as a surface, framed on
+  // its dense part; the rest is sky and the open sides) and about 15,000
+  // red pixels (the cameras in front of the wall).
+  EXPECT_GT(share, 0.5);
+  EXPECT_GT(red, 2000u);
 }
 
 TEST(ReconstructCli, EmbeddedSampleMatchesGroundTruth) {
@@ -63,10 +64,12 @@ TEST(ReconstructCli, EmbeddedSampleMatchesGroundTruth) {
       RunVantage("reconstruct " + kSample + "/images -o " + out.string() +
                  " --intrinsics " + SampleIntrinsics() + " --quiet");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  for (const char* file : {"points.ply", "cameras.ply", "report.json",
-                           "sparse/images.txt", "models/0/points.ply"}) {
+  for (const char* file :
+       {"points.ply", "cameras.ply", "report.json", "sparse/images.txt",
+        "models/0/points.ply", "preview.png"}) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
   }
+  ExpectPreviewShowsTheScene((out / "preview.png").string());
   const Reconstruction model = ReadColmapText((out / "sparse").string());
   EXPECT_EQ(model.images().size(), 11u);
   EXPECT_GT(model.points().size(), 3000u);

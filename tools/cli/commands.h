@@ -13,5 +13,6 @@ void RegisterFeaturesCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 void RegisterReconstructCommand(CLI::App& app);
+void RegisterInspectCommand(CLI::App& app);
 
 }  // namespace vantage::cli

@@ -4,10 +4,12 @@
 #include <memory>
 
 #include "ba/bundle_adjustment.h"
+#include "io/ply_io.h"
 #include "pipeline/model/error.h"
 #include "pipeline/reconstruct_stage.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
+#include "tools/render/scene_render.h"
 
 namespace vantage::cli {
 namespace {
@@ -49,6 +51,15 @@ void RunReconstruct(ReconstructArgs& args) {
     o.matching.num_threads = args.threads;
   }
   o.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
+  o.write_extra_outputs = [](const Reconstruction& model,
+                             const std::string& dir) {
+    // One front view: the subject fills the picture (orbit tiles of a
+    // facade seen edge-on are mostly background).
+    RenderOptions render;
+    render.view = RenderView::kFront;
+    WriteRenderPng(CloudFromReconstruction(model), &model, render,
+                   dir + "/preview.png");
+  };
   const ReconstructSummary s = RunReconstruction(o, std::cerr);
   if (!args.quiet) {
     std::cout << "reconstruct: " << s.registered << " / " << s.total_images

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   vantage::cli::RegisterMatchCommand(app);
   vantage::cli::RegisterReconstructCommand(app);
   vantage::cli::RegisterEvaluateCommand(app);
+  vantage::cli::RegisterInspectCommand(app);
 
   try {
     app.parse(argc, argv);

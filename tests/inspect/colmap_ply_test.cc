@@ -1,0 +1,75 @@
+// COLMAP's exported PLY of a model and our PLY of the same model read the
+// same, by our reader and by assimp as an independent one. The model is
+// tests/data/inspect/colmap_model (see the README there for how it was made).
+#include <assimp/scene.h>
+#include <gtest/gtest.h>
+#include <assimp/Importer.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <tuple>
+
+#include "io/colmap_model.h"
+#include "io/ply_io.h"
+#include "tests/io/temp_dir_test.h"
+
+namespace vantage {
+namespace {
+
+const std::string kData =
+    std::string(VANTAGE_SOURCE_DIR) + "/tests/data/inspect";
+
+using Row = std::tuple<float, float, float, int, int, int>;
+
+// Points as sorted rows: COLMAP's writers and ours need not share an order.
+std::vector<Row> Rows(const PointCloud& cloud) {
+  std::vector<Row> rows;
+  for (size_t i = 0; i < cloud.xyz.size(); ++i) {
+    rows.emplace_back(cloud.xyz[i].x(), cloud.xyz[i].y(), cloud.xyz[i].z(),
+                      cloud.rgb[i][0], cloud.rgb[i][1], cloud.rgb[i][2]);
+  }
+  std::sort(rows.begin(), rows.end());
+  return rows;
+}
+
+class ColmapPlyTest : public TempDirTest {};
+
+TEST_F(ColmapPlyTest, OursAndColmapsPlyOfTheSameModelAgree) {
+  const Reconstruction model = ReadColmapText(kData + "/colmap_model");
+  const PointCloud from_colmap = ReadPly(kData + "/colmap_points.ply");
+  const std::string ours_path = (dir_ / "ours.ply").string();
+  WritePly(CloudFromReconstruction(model), ours_path);
+  const PointCloud ours = ReadPly(ours_path);
+
+  ASSERT_EQ(model.points().size(), 560u);
+  ASSERT_EQ(from_colmap.xyz.size(), model.points().size());
+  ASSERT_EQ(ours.xyz.size(), from_colmap.xyz.size());
+  ASSERT_EQ(from_colmap.rgb.size(), from_colmap.xyz.size());
+  EXPECT_EQ(Rows(ours), Rows(from_colmap));
+}
+
+TEST_F(ColmapPlyTest, AssimpReadsColmapsPlyAsWeDo) {
+  const std::string path = kData + "/colmap_points.ply";
+  const PointCloud cloud = ReadPly(path);
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(path, 0);
+  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+  ASSERT_EQ(scene->mNumMeshes, 1u);
+  const aiMesh* mesh = scene->mMeshes[0];
+  ASSERT_EQ(mesh->mNumVertices, cloud.xyz.size());
+  ASSERT_TRUE(mesh->HasVertexColors(0));
+  PointCloud theirs;
+  for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+    theirs.xyz.emplace_back(mesh->mVertices[i].x, mesh->mVertices[i].y,
+                            mesh->mVertices[i].z);
+    theirs.rgb.push_back(
+        {static_cast<uint8_t>(std::lround(mesh->mColors[0][i].r * 255)),
+         static_cast<uint8_t>(std::lround(mesh->mColors[0][i].g * 255)),
+         static_cast<uint8_t>(std::lround(mesh->mColors[0][i].b * 255))});
+  }
+  EXPECT_EQ(Rows(theirs), Rows(cloud));
+}
+
+}  // namespace
+}  // namespace vantage
