@@ -19,6 +19,33 @@ function floatsOf(id) {
   return new Float32Array(bytes.buffer, 0, bytes.byteLength / 4);
 }
 
+// Shuffles the points in place with a fixed seed (xorshift32), so that
+// any prefix of them is an even sample of the cloud: the level of detail
+// below draws a prefix while the view moves.
+function shufflePoints(xyz, rgb) {
+  let state = 2463534242;
+  for (let i = xyz.length / 3 - 1; i > 0; --i) {
+    state ^= state << 13;
+    state ^= state >>> 17;
+    state ^= state << 5;
+    state >>>= 0;
+    const j = state % (i + 1);
+    for (let c = 0; c < 3; ++c) {
+      const x = xyz[3 * i + c];
+      xyz[3 * i + c] = xyz[3 * j + c];
+      xyz[3 * j + c] = x;
+      const r = rgb[3 * i + c];
+      rgb[3 * i + c] = rgb[3 * j + c];
+      rgb[3 * j + c] = r;
+    }
+  }
+}
+
+// While the view moves, frames should take about this long; fewer points
+// are drawn until they do (never fewer than kMinMovingPoints).
+const kFrameBudgetMs = 40;
+const kMinMovingPoints = 20000;
+
 function showError(message) {
   const box = document.getElementById('vantage-error');
   box.textContent = message;
@@ -45,11 +72,12 @@ function start() {
 
   // Points: positions are relative to the scene centre (Float32 keeps its
   // precision near the origin), colours 0..255.
+  const xyz = floatsOf('vantage-xyz');
+  const rgb = bytesOf('vantage-rgb');
+  shufflePoints(xyz, rgb);
   const geometry = new THREE.BufferGeometry();
-  geometry.setAttribute('position',
-                        new THREE.BufferAttribute(floatsOf('vantage-xyz'), 3));
-  geometry.setAttribute(
-      'color', new THREE.BufferAttribute(bytesOf('vantage-rgb'), 3, true));
+  geometry.setAttribute('position', new THREE.BufferAttribute(xyz, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(rgb, 3, true));
   geometry.computeBoundingSphere();
   const material = new THREE.PointsMaterial(
       { size: meta.point_size, sizeAttenuation: false, vertexColors: true });
@@ -81,8 +109,39 @@ function start() {
     camera.lookAt(0, 0, 0);
     controls.update();
   }
-  function render() { renderer.render(scene, camera); }
-  controls.addEventListener('change', render);
+  // Level of detail: during a drag only a prefix of the (shuffled) points
+  // is drawn, halved while frames come slower than the budget and doubled
+  // while they come much faster; the whole cloud is drawn when it ends.
+  const total = xyz.length / 3;
+  let moving = false;
+  let movingCount = total;
+  let lastChange = 0;
+  function adapt(frameMs) {
+    if (frameMs > 1.5 * kFrameBudgetMs) {
+      movingCount = Math.max(Math.min(total, kMinMovingPoints),
+                             Math.floor(movingCount / 2));
+    } else if (frameMs < 0.5 * kFrameBudgetMs) {
+      movingCount = Math.min(total, 2 * movingCount);
+    }
+  }
+  function render() {
+    geometry.setDrawRange(0, moving ? movingCount : total);
+    renderer.render(scene, camera);
+  }
+  controls.addEventListener('start', () => {
+    moving = true;
+    lastChange = 0;
+  });
+  controls.addEventListener('change', () => {
+    const now = performance.now();
+    if (moving && lastChange > 0) adapt(now - lastChange);
+    lastChange = now;
+    render();
+  });
+  controls.addEventListener('end', () => {
+    moving = false;
+    render();
+  });
   resetView();
 
   const size = document.getElementById('vantage-size');
@@ -131,8 +190,39 @@ function start() {
   }
 
   render();
-  // For scripted checks (tests): the first frame is drawn.
-  window.vantageViewer = { ready: true, pointsShown: meta.points_shown };
+  // For scripted checks (tests, tools/bench-viewer): the first frame is
+  // drawn; orbitStep turns the view about the target as one step of a
+  // mouse drag would (level of detail included) and returns the time the
+  // frame took, once drawn; orbitEnd ends the drag and draws every point.
+  const upAxis = up.clone().normalize();
+  const pixel = new Uint8Array(4);
+  function finishedFrameMs() {
+    const t0 = performance.now();
+    render();
+    // Reading a pixel back waits for the frame (Chromium's finish() does
+    // not).
+    const gl = renderer.getContext();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    return performance.now() - t0;
+  }
+  window.vantageViewer = {
+    ready: true,
+    pointsShown: meta.points_shown,
+    orbitStep(radians) {
+      const offset = camera.position.clone().sub(controls.target);
+      offset.applyAxisAngle(upAxis, radians);
+      camera.position.copy(controls.target.clone().add(offset));
+      camera.lookAt(controls.target);
+      moving = true;
+      const ms = finishedFrameMs();
+      adapt(ms);
+      return { ms, points: movingCount };
+    },
+    orbitEnd() {
+      moving = false;
+      return { ms: finishedFrameMs(), points: total };
+    },
+  };
 }
 
 try {
