@@ -40,4 +40,11 @@ void WriteColmapText(const Reconstruction& reconstruction,
 // or a track and a 2D point that disagree about which point they belong to.
 Reconstruction ReadColmapText(const std::string& dir);
 
+// The folder of a text model inside DIR: DIR itself, DIR/sparse (our
+// output folders) or DIR/sparse/0 (COLMAP's mapper output once converted),
+// the first holding cameras.txt; "" when none does. Throws InputError when
+// one of them holds a binary model (cameras.bin) instead, saying how to
+// convert it.
+std::string FindColmapTextModel(const std::string& dir);
+
 }  // namespace vantage

@@ -248,4 +248,19 @@ Reconstruction ReadColmapText(const std::string& dir) {
   return ColmapTextReader(dir).Read();
 }
 
+std::string FindColmapTextModel(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const fs::path& candidate : {fs::path(dir), fs::path(dir) / "sparse",
+                                    fs::path(dir) / "sparse" / "0"}) {
+    if (fs::exists(candidate / "cameras.txt", ec)) return candidate.string();
+    if (fs::exists(candidate / "cameras.bin", ec)) {
+      throw InputError(candidate.string() +
+                       ": holds a binary COLMAP model (cameras.bin); convert "
+                       "it with `colmap model_converter --output_type TXT`");
+    }
+  }
+  return "";
+}
+
 }  // namespace vantage

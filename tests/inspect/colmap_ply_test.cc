@@ -1,9 +1,7 @@
 // COLMAP's exported PLY of a model and our PLY of the same model read the
 // same, by our reader and by assimp as an independent one. The model is
 // tests/data/inspect/colmap_model (see the README there for how it was made).
-#include <assimp/scene.h>
 #include <gtest/gtest.h>
-#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +10,7 @@
 
 #include "io/colmap_model.h"
 #include "io/ply_io.h"
+#include "tests/io/assimp_cloud.h"
 #include "tests/io/temp_dir_test.h"
 
 namespace vantage {
@@ -52,22 +51,8 @@ TEST_F(ColmapPlyTest, OursAndColmapsPlyOfTheSameModelAgree) {
 TEST_F(ColmapPlyTest, AssimpReadsColmapsPlyAsWeDo) {
   const std::string path = kData + "/colmap_points.ply";
   const PointCloud cloud = ReadPly(path);
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path, 0);
-  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
-  ASSERT_EQ(scene->mNumMeshes, 1u);
-  const aiMesh* mesh = scene->mMeshes[0];
-  ASSERT_EQ(mesh->mNumVertices, cloud.xyz.size());
-  ASSERT_TRUE(mesh->HasVertexColors(0));
-  PointCloud theirs;
-  for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
-    theirs.xyz.emplace_back(mesh->mVertices[i].x, mesh->mVertices[i].y,
-                            mesh->mVertices[i].z);
-    theirs.rgb.push_back(
-        {static_cast<uint8_t>(std::lround(mesh->mColors[0][i].r * 255)),
-         static_cast<uint8_t>(std::lround(mesh->mColors[0][i].g * 255)),
-         static_cast<uint8_t>(std::lround(mesh->mColors[0][i].b * 255))});
-  }
+  const PointCloud theirs = ReadPlyWithAssimp(path);
+  ASSERT_EQ(theirs.xyz.size(), cloud.xyz.size());
   EXPECT_EQ(Rows(theirs), Rows(cloud));
 }
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "pipeline/model/error.h"
+#include "tests/io/assimp_cloud.h"
 
 namespace vantage {
 namespace {
@@ -161,20 +162,11 @@ TEST_F(PlyIoTest, AssimpReadsTheWrittenFile) {
   const std::string path = Path("cloud.ply");
   WritePly(cloud, path);
 
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path, 0);
-  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
-  ASSERT_EQ(scene->mNumMeshes, 1u);
-  const aiMesh* mesh = scene->mMeshes[0];
-  ASSERT_EQ(mesh->mNumVertices, cloud.xyz.size());
-  ASSERT_TRUE(mesh->HasVertexColors(0));
-  for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
-    EXPECT_EQ(mesh->mVertices[i].x, cloud.xyz[i].x());
-    EXPECT_EQ(mesh->mVertices[i].y, cloud.xyz[i].y());
-    EXPECT_EQ(mesh->mVertices[i].z, cloud.xyz[i].z());
-    EXPECT_EQ(std::lround(mesh->mColors[0][i].r * 255), cloud.rgb[i][0]);
-    EXPECT_EQ(std::lround(mesh->mColors[0][i].g * 255), cloud.rgb[i][1]);
-    EXPECT_EQ(std::lround(mesh->mColors[0][i].b * 255), cloud.rgb[i][2]);
+  const PointCloud theirs = ReadPlyWithAssimp(path);
+  ASSERT_EQ(theirs.xyz.size(), cloud.xyz.size());
+  for (size_t i = 0; i < theirs.xyz.size(); ++i) {
+    EXPECT_EQ(theirs.xyz[i], cloud.xyz[i]);
+    EXPECT_EQ(theirs.rgb[i], cloud.rgb[i]);
   }
 }
 

@@ -38,15 +38,8 @@ std::string FindModel(const std::string& dir) {
   if (!fs::is_directory(dir, ec)) {
     throw InputError(dir + ": not a folder");
   }
-  for (const fs::path& candidate : {fs::path(dir), fs::path(dir) / "sparse",
-                                    fs::path(dir) / "sparse" / "0"}) {
-    if (fs::exists(candidate / "cameras.txt", ec)) return candidate.string();
-    if (fs::exists(candidate / "cameras.bin", ec)) {
-      throw InputError(candidate.string() +
-                       ": holds a binary COLMAP model (cameras.bin); convert "
-                       "it with `colmap model_converter --output_type TXT`");
-    }
-  }
+  const std::string model = FindColmapTextModel(dir);
+  if (!model.empty()) return model;
   throw InputError(dir +
                    ": no COLMAP text model (cameras.txt, images.txt, "
                    "points3D.txt) in it, in sparse/ or in sparse/0/");

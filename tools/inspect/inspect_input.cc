@@ -12,22 +12,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The folder of cameras.txt: PATH, PATH/sparse (ours) or PATH/sparse/0
-// (COLMAP's mapper output once converted to text).
-std::string FindTextModel(const std::string& dir) {
-  std::error_code ec;
-  for (const fs::path& candidate : {fs::path(dir), fs::path(dir) / "sparse",
-                                    fs::path(dir) / "sparse" / "0"}) {
-    if (fs::exists(candidate / "cameras.txt", ec)) return candidate.string();
-    if (fs::exists(candidate / "cameras.bin", ec)) {
-      throw InputError(candidate.string() +
-                       ": holds a binary COLMAP model (cameras.bin); convert "
-                       "it with `colmap model_converter --output_type TXT`");
-    }
-  }
-  return "";
-}
-
 nlohmann::json ReadReport(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open");
@@ -54,7 +38,7 @@ InspectInput LoadInspectInput(const std::string& path) {
     input.cloud = ReadPly(path);
     return input;
   }
-  input.model_dir = FindTextModel(path);
+  input.model_dir = FindColmapTextModel(path);
   if (input.model_dir.empty()) {
     // A folder with only a cloud in it is still worth a look.
     const fs::path ply = fs::path(path) / "points.ply";

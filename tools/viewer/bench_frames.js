@@ -7,26 +7,19 @@
 // Usage: NODE_PATH=BUILD/viewer/node_modules node bench_frames.js CHROMIUM
 //        PAGE.html [FRAMES]
 'use strict';
-const { chromium } = require('playwright-core');
+const {openOfflinePage} = require('./headless_chromium.js');
 
 async function main() {
   const [executable, page_path, frames_arg] = process.argv.slice(2);
   const frames = Number(frames_arg || 60);
-  const browser = await chromium.launch({
-    executablePath: executable,
-    // No GPU on these machines: WebGL through SwiftShader (on the CPU).
-    args: ['--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-           '--ignore-gpu-blocklist'],
-  });
+  const {browser, page} =
+      await openOfflinePage(executable, {width: 1280, height: 800});
   try {
-    const context = await browser.newContext(
-        { viewport: { width: 1280, height: 800 }, offline: true });
-    const page = await context.newPage();
     const start = Date.now();
     await page.goto('file://' + page_path);
     await page.waitForFunction(
         () => window.vantageViewer && window.vantageViewer.ready, null,
-        { timeout: 120000 });
+        {timeout: 120000});
     const load_s = (Date.now() - start) / 1000;
     // A drag of `frames` steps around the scene: the first half lets the
     // level of detail settle, the second half is timed.
@@ -43,12 +36,19 @@ async function main() {
         }
       }
       v.orbitEnd();
-      return { total: v.pointsShown, still_ms: still.ms,
-               moving_ms: ms / (n - Math.ceil(n / 2)), moving_points: points };
+      return {
+        total: v.pointsShown,
+        still_ms: still.ms,
+        moving_ms: ms / (n - Math.ceil(n / 2)),
+        moving_points: points
+      };
     }, frames);
     console.log(JSON.stringify({
-      load_s, points: result.total, full_frame_ms: result.still_ms,
-      moving_frame_ms: result.moving_ms, moving_fps: 1000 / result.moving_ms,
+      load_s,
+      points: result.total,
+      full_frame_ms: result.still_ms,
+      moving_frame_ms: result.moving_ms,
+      moving_fps: 1000 / result.moving_ms,
       moving_points: result.moving_points,
     }));
   } finally {
