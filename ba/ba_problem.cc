@@ -10,6 +10,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "ba/reprojection_cache.h"
 #include "ba/reprojection_cost.h"
 
 namespace vantage::internal {
@@ -61,8 +62,10 @@ BaProblem::BaProblem(const BundleAdjustmentConfig& config,
                      const BundleAdjustmentOptions& options,
                      Reconstruction* reconstruction)
     : reconstruction_(reconstruction),
-      loss_(MakeLoss(options.loss, options.loss_scale)) {
+      loss_(MakeLoss(options.loss, options.loss_scale)),
+      cache_(std::make_unique<ReprojectionCache>(options.num_threads)) {
   ceres::Problem::Options problem_options;
+  problem_options.evaluation_callback = cache_.get();
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
@@ -117,26 +120,42 @@ void BaProblem::AddImages(const BundleAdjustmentConfig& config,
   LayOutCameraBlocks(&shared_intrinsics);
   LayOutPoints(chosen, config.points);
 
+  // Residuals in the order of their points: Ceres evaluates them in that
+  // order for the Schur solvers, so the cache is then read front to back.
+  struct Residual {
+    uint32_t slot;
+    uint32_t block;
+    const Observation* obs;
+  };
+  std::vector<Residual> residuals;
   for (size_t b = 0; b < chosen.size(); ++b) {
-    const Image& image = *chosen[b];
-    const PoseBlock& block = pose_blocks_[b];
+    for (const Observation& obs : chosen[b]->observations) {
+      auto slot = point_slot_.find(obs.point3d_id);
+      if (slot == point_slot_.end()) continue;  // no point, or not chosen
+      residuals.push_back({slot->second, static_cast<uint32_t>(b), &obs});
+    }
+  }
+  std::stable_sort(
+      residuals.begin(), residuals.end(),
+      [](const Residual& a, const Residual& b) { return a.slot < b.slot; });
+  for (const Residual& r : residuals) {
+    const Image& image = *chosen[r.block];
+    const PoseBlock& block = pose_blocks_[r.block];
     const Camera& camera = cameras.at(image.camera_id);
     const CostLayout layout =
         block.merged ? CostLayout::kMerged : CostLayout::kSplit;
-    for (const Observation& obs : image.observations) {
-      auto slot = point_slot_.find(obs.point3d_id);
-      if (slot == point_slot_.end()) continue;  // no point, or not chosen
-      double* xyz = point_blocks_[slot->second];
-      ceres::CostFunction* cost =
-          CreateReprojectionCost(camera.model, layout, obs.xy);
-      if (block.merged) {
-        problem_->AddResidualBlock(cost, loss_.get(), block.data, xyz);
-      } else {
-        problem_->AddResidualBlock(cost, loss_.get(), block.data,
-                                   shared_intrinsics[camera.camera_id], xyz);
-      }
-      ++num_observations_;
+    double* xyz = point_blocks_[r.slot];
+    double* intrinsics =
+        block.merged ? nullptr : shared_intrinsics[camera.camera_id];
+    ceres::CostFunction* cost = cache_->AddObservation(
+        camera.model, layout, block.data, intrinsics, xyz, r.obs->xy);
+    if (block.merged) {
+      problem_->AddResidualBlock(cost, loss_.get(), block.data, xyz);
+    } else {
+      problem_->AddResidualBlock(cost, loss_.get(), block.data, intrinsics,
+                                 xyz);
     }
+    ++num_observations_;
   }
   for (size_t i = 0; i < point_ids_.size(); ++i) {
     if (config.constant_points.count(point_ids_[i])) {
@@ -210,11 +229,9 @@ void BaProblem::LayOutCameraBlocks(
   }
 }
 
-// Ceres eliminates points in the order of their addresses and hands out
-// consecutive runs of them to its threads. Stored in order of the images
-// that see them, the points processed at the same time by two threads touch
-// mostly different camera blocks of the reduced system, so the threads
-// rarely wait for each other's locks and the memory is read in order.
+// Ceres eliminates points in the order of their addresses. Stored in
+// order of the images that see them, consecutive points update the same
+// camera blocks of the reduced system, and memory is read in order.
 void BaProblem::LayOutPoints(const std::vector<Image*>& chosen,
                              const std::set<Point3DId>& only) {
   const auto& points = reconstruction_->points();

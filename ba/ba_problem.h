@@ -19,6 +19,8 @@
 
 namespace vantage::internal {
 
+class ReprojectionCache;
+
 struct PoseBlock {
   ImageId image_id = 0;
   CameraId camera_id = 0;
@@ -73,7 +75,8 @@ class BaProblem {
 
   Reconstruction* reconstruction_;
   std::unique_ptr<ceres::LossFunction> loss_;  // shared by every residual
-  std::unique_ptr<ceres::Problem> problem_;    // destroyed before loss_
+  std::unique_ptr<ReprojectionCache> cache_;   // evaluates every residual
+  std::unique_ptr<ceres::Problem> problem_;    // destroyed before both
   std::vector<PoseBlock> pose_blocks_;
   std::vector<IntrinsicsBlock> intrinsics_blocks_;
   std::vector<double*> point_blocks_;  // into point_storage_

@@ -1,5 +1,7 @@
 #include "ba/lm_solver_options.h"
 
+#include "ba/reprojection_cache.h"
+
 namespace vantage {
 
 ceres::Solver::Options MakeLmSolverOptions(
@@ -8,7 +10,8 @@ ceres::Solver::Options MakeLmSolverOptions(
   s.minimizer_type = ceres::TRUST_REGION;
   s.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   s.max_num_iterations = options.max_iterations;
-  s.num_threads = options.num_threads;
+  // options.num_threads evaluate the residuals (ReprojectionCache).
+  s.num_threads = internal::kCeresThreads;
   s.function_tolerance = options.function_tolerance;
   s.gradient_tolerance = options.gradient_tolerance;
   s.parameter_tolerance = options.parameter_tolerance;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "ba/reprojection_cache.h"
 #include "ba/rotation_jacobian.h"
 
 namespace vantage::internal {
@@ -43,13 +44,13 @@ Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& s) {
 
 }  // namespace
 
-PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba, int num_threads) {
+PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba) {
   ceres::Problem& problem = ba.problem();
   PoseCovarianceResult result;
 
   // Columns: variable camera-side blocks first, then the variable points.
   ceres::Problem::EvaluateOptions eval;
-  eval.num_threads = num_threads;
+  eval.num_threads = kCeresThreads;  // the cache evaluates in parallel
   std::vector<CameraColumns> pose_columns(ba.pose_blocks().size());
   int n_c = 0;
   bool any_pose_held = false;

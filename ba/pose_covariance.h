@@ -15,6 +15,6 @@ struct PoseCovarianceResult {
   std::map<ImageId, PoseUncertainty> per_image;
 };
 
-PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba, int num_threads);
+PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba);
 
 }  // namespace vantage::internal

@@ -1,9 +1,12 @@
 add_subdirectory(render)
 add_subdirectory(inspect)
 
-# The `vantage` CLI: one thin file per subcommand.
-add_executable(vantage
-  cli/vantage_main.cc
+# The `vantage` CLI: one thin file per subcommand. `vantage` itself is a
+# launcher (cli/launcher_main.cc) that executes vantage-ba for `vantage ba`
+# and vantage-full for everything else; building `vantage` builds all three.
+add_executable(vantage-full
+  cli/full_main.cc
+  cli/cli_main.cc
   cli/ba_command.cc
   cli/ba_report.cc
   cli/bench_ba_command.cc
@@ -12,18 +15,32 @@ add_executable(vantage
   cli/match_command.cc
   cli/evaluate_command.cc
   cli/inspect_command.cc
-  cli/huge_pages.cc
   cli/option_parsing.cc
   cli/reconstruct_command.cc)
-target_link_libraries(vantage PRIVATE vantage_ba vantage_io vantage_datasets
-  vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_link_libraries(vantage PRIVATE vantage_pipeline)
-target_link_libraries(vantage PRIVATE vantage_mapper)  # evaluate: EvaluatePoses
-target_link_libraries(vantage PRIVATE vantage_render)  # preview.png
-target_link_libraries(vantage PRIVATE vantage_inspect vantage_render)  # inspect
-target_compile_definitions(vantage PRIVATE
+target_link_libraries(vantage-full PRIVATE vantage_ba vantage_io
+  vantage_datasets vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(vantage-full PRIVATE vantage_pipeline)
+target_link_libraries(vantage-full PRIVATE vantage_mapper)  # evaluate
+target_link_libraries(vantage-full PRIVATE vantage_render)  # preview.png
+target_link_libraries(vantage-full PRIVATE vantage_inspect vantage_render)
+target_compile_definitions(vantage-full PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# `vantage ba` alone. --as-needed drops the shared libraries that vantage_io
+# declares for images (OpenCV and everything it loads) but `ba` never calls.
+add_executable(vantage-ba
+  cli/ba_main.cc
+  cli/cli_main.cc
+  cli/ba_command.cc
+  cli/ba_report.cc)
+target_link_libraries(vantage-ba PRIVATE vantage_ba vantage_io CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+target_link_options(vantage-ba PRIVATE -Wl,--as-needed)
+
+add_executable(vantage cli/launcher_main.cc cli/huge_pages.cc)
+target_include_directories(vantage PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(vantage vantage-full vantage-ba)
 
 # `vantage bench-ba`'s parts: child processes, the Ceres reference, reports.
 add_library(vantage_bench

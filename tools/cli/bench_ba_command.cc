@@ -19,16 +19,19 @@
 namespace vantage::cli {
 namespace {
 
-// This executable; the reference and the caches live next to it.
-std::filesystem::path ThisExecutable() {
-  return std::filesystem::read_symlink("/proc/self/exe");
+// The folder of this executable (vantage-full): the `vantage` launcher,
+// the reference and the caches live there.
+std::filesystem::path OwnFolder() {
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path();
 }
 
 void RunBenchBaCommand(const bench::BenchBaOptions& parsed) {
   bench::BenchBaOptions options = parsed;
-  const std::filesystem::path executable = ThisExecutable();
-  options.vantage_executable = executable.string();
-  options.work_dir = executable.parent_path().string();
+  const std::filesystem::path folder = OwnFolder();
+  // Ours runs the way users run it: through the launcher, so with huge
+  // pages and from the light vantage-ba.
+  options.vantage_executable = (folder / "vantage").string();
+  options.work_dir = folder.string();
   options.ceres_examples_dir = VANTAGE_CERES_EXAMPLES;
   options.plot_script =
       std::string(VANTAGE_SOURCE_DIR) + "/tools/plot_cost_time.py";

@@ -1,0 +1,20 @@
+// `vantage-full`: every subcommand. Started by the `vantage` launcher
+// (launcher_main.cc), which also serves `vantage ba` from the lighter
+// `vantage-ba`; runnable on its own too.
+#include <CLI/CLI.hpp>
+
+#include "tools/cli/cli_main.h"
+#include "tools/cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Vantage: structure from motion and bundle adjustment"};
+  vantage::cli::RegisterBaCommand(app);
+  vantage::cli::RegisterBenchBaCommand(app);
+  vantage::cli::RegisterSynthBaCommand(app);
+  vantage::cli::RegisterFeaturesCommand(app);
+  vantage::cli::RegisterMatchCommand(app);
+  vantage::cli::RegisterReconstructCommand(app);
+  vantage::cli::RegisterEvaluateCommand(app);
+  vantage::cli::RegisterInspectCommand(app);
+  return vantage::cli::RunCommandLine(app, argc, argv);
+}
