@@ -28,6 +28,12 @@
 namespace vantage {
 namespace {
 
+// Angle between the two cameras' optical axes, for x2 = R x1 + t: camera
+// 1's axis seen from camera 2 is R e_z.
+double ViewingAngleDeg(const Eigen::Matrix3d& R) {
+  return std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
 double MeanFocal(const Camera& camera) {
   return MeanFocalLength(camera.model, camera.params.data());
 }
@@ -72,6 +78,9 @@ std::string VerificationOptions::Check() const {
     return "min_triangulation_angle_deg must be >= 0";
   }
   if (!(max_rotation_std_deg > 0)) return "max_rotation_std_deg must be > 0";
+  if (!(max_viewing_angle_deg > 0 && max_viewing_angle_deg <= 180)) {
+    return "max_viewing_angle_deg must be in (0, 180]";
+  }
   return "";
 }
 
@@ -179,8 +188,10 @@ TwoViewGeometry VerifyPair(const std::vector<Keypoint>& keypoints1,
     geometry.inlier_matches = Select(
         matches, geometry.num_inliers_H > model_inliers ? h_mask : model_mask);
   } else if (calibrated &&
-             !(geometry.rotation_std_deg <= options.max_rotation_std_deg)) {
-    // Undetermined relative pose: rejected, counts and std kept to say why.
+             (!(geometry.rotation_std_deg <= options.max_rotation_std_deg) ||
+              ViewingAngleDeg(geometry.R) > options.max_viewing_angle_deg)) {
+    // Undetermined or biased relative pose: rejected, counts and std kept
+    // to say why.
     geometry.type = TwoViewGeometryType::kDegenerate;
     geometry.has_relative_pose = false;
   } else {

@@ -34,6 +34,14 @@ struct VerificationOptions {
   // geometry is not pinned down by its inliers, and on fountain-P11 such
   // pairs (wide baselines, 15..30 inliers) were off by 1..20 degrees.
   double max_rotation_std_deg = 0.1;
+  // A calibrated pair whose viewing directions are further apart than this
+  // (degrees) is rejected. SIFT is not affine-invariant: under that much
+  // foreshortening few features survive, and their positions shift
+  // together, so the pose is off by more than its covariance says. On
+  // fountain-P11 at full size, 0000-0008 (85 deg apart, 88 inliers) came
+  // out 0.60 deg off with a standard deviation of 0.05 deg; every pair
+  // under 70 deg was within 0.15 deg.
+  double max_viewing_angle_deg = 75;
   uint64_t seed = 0;  // RANSAC seed; same seed, same result
   RobustMethod method = RobustMethod::kMagsac;  // USAC variant
 

@@ -178,6 +178,7 @@ OptionsFingerprint MatchingStageOptions::Fingerprint() const {
       {"min_triangulation_angle_deg",
        OptionText(v.min_triangulation_angle_deg)},
       {"max_rotation_std_deg", OptionText(v.max_rotation_std_deg)},
+      {"max_viewing_angle_deg", OptionText(v.max_viewing_angle_deg)},
       {"seed", std::to_string(v.seed)},
       {"method", RobustMethodName(v.method)},
   };

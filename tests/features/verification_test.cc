@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "features/matcher.h"
+#include "fountain_pairs.h"
 #include "pipeline/model/error.h"
 #include "strecha_data.h"
 #include "synthetic_two_view.h"
@@ -81,6 +82,9 @@ TEST(VerificationOptionsTest, DefaultsAreValidAndBadValuesAreNamed) {
   options = {};
   options.max_rotation_std_deg = 0;
   EXPECT_NE(options.Check().find("max_rotation_std_deg"), std::string::npos);
+  options = VerificationOptions();
+  options.max_viewing_angle_deg = 0;
+  EXPECT_NE(options.Check().find("max_viewing_angle_deg"), std::string::npos);
   EXPECT_THROW(Verify(MakeTwoViewScene(GeneralScene()), true, options),
                InputError);
 }
@@ -170,6 +174,40 @@ TEST(VerifyPairTest, RotationUncertaintyFollowsNoiseAndPointCount) {
   EXPECT_TRUE(rejected.inlier_matches.empty());
   EXPECT_GT(rejected.rotation_std_deg,
             VerificationOptions().max_rotation_std_deg);
+}
+
+// Camera 2 on a circle around the middle of the point volume, looking at
+// it from `degrees` away from camera 1's viewing direction.
+TwoViewSceneOptions SceneSeenFrom(double degrees) {
+  TwoViewSceneOptions options;
+  const double a = degrees * M_PI / 180.0;
+  options.R = Rotation(degrees, Eigen::Vector3d(0, 1, 0));
+  options.center2 = Eigen::Vector3d(9 * std::sin(a), 0.1, 9 - 9 * std::cos(a));
+  return options;
+}
+
+TEST(VerifyPairTest, ViewsTooFarApartAreRejected) {
+  const TwoViewGeometry wide =
+      Verify(MakeTwoViewScene(SceneSeenFrom(60)), true);
+  EXPECT_EQ(wide.type, TwoViewGeometryType::kCalibrated) << ToString(wide.type);
+  EXPECT_TRUE(wide.has_relative_pose);
+  EXPECT_LT(RotationAngleDeg(wide.R.transpose() *
+                             Rotation(60, Eigen::Vector3d(0, 1, 0))),
+            0.1);
+
+  const TwoViewGeometry too_wide =
+      Verify(MakeTwoViewScene(SceneSeenFrom(80)), true);
+  EXPECT_EQ(too_wide.type, TwoViewGeometryType::kDegenerate)
+      << ToString(too_wide.type);
+  EXPECT_FALSE(too_wide.has_relative_pose);
+  EXPECT_TRUE(too_wide.inlier_matches.empty());
+  EXPECT_GT(too_wide.num_inliers_E, 200);  // the counts still say why
+
+  VerificationOptions accept_all;
+  accept_all.max_viewing_angle_deg = 180;
+  const TwoViewGeometry allowed =
+      Verify(MakeTwoViewScene(SceneSeenFrom(80)), true, accept_all);
+  EXPECT_EQ(allowed.type, TwoViewGeometryType::kCalibrated);
 }
 
 TEST(VerifyPairTest, AccurateMethodAlsoRecoversThePose) {
@@ -315,107 +353,12 @@ std::vector<const ImageFeatures*> Features(const std::string& set,
                                        testing_data::kTestMaxFeatures);
 }
 
-// Neighbours must verify with at least this many inliers.
-constexpr int kTrustedInliers = 40;
-
 TEST(FountainVerificationTest, RelativePosesAgreeWithGroundTruth) {
   if (!testing_data::HaveStrecha("fountain-P11")) {
     GTEST_SKIP() << "fountain-P11 not found under " VANTAGE_SHARED_DATASETS;
   }
-  std::vector<int> all(11);
-  for (int i = 0; i < 11; ++i) all[i] = i;
-  const auto features = Features("fountain-P11", all);
-  const Camera camera = testing_data::StrechaCamera("fountain-P11");
-  std::vector<std::unique_ptr<PreparedDescriptors>> prepared;
-  for (const ImageFeatures* f : features) {
-    prepared.push_back(PrepareDescriptors(f->descriptors));
-  }
-  struct Result {
-    int i, j;
-    TwoViewGeometry geometry;
-    double rotation_error = 0, translation_error = 0, seconds = 0;
-  };
-  std::vector<Result> results;
-  for (int i = 0; i < 11; ++i) {
-    for (int j = i + 1; j < 11; ++j) {
-      Result r;
-      r.i = i;
-      r.j = j;
-      results.push_back(r);
-    }
-  }
-  // Every pair, on two threads across pairs as the matching stage does.
-  auto work = [&](size_t first) {
-    for (size_t k = first; k < results.size(); k += 2) {
-      Result& r = results[k];
-      const auto matches =
-          MatchDescriptors(*prepared[r.i], *prepared[r.j], MatchOptions());
-      const auto start = std::chrono::steady_clock::now();
-      r.geometry =
-          VerifyPair(features[r.i]->keypoints, features[r.j]->keypoints,
-                     matches, &camera, &camera, VerificationOptions());
-      r.seconds = std::chrono::duration<double>(
-                      std::chrono::steady_clock::now() - start)
-                      .count();
-      Eigen::Matrix3d R;
-      Eigen::Vector3d t;
-      testing_data::GroundTruthRelativePose(
-          testing_data::StrechaPose("fountain-P11", r.i),
-          testing_data::StrechaPose("fountain-P11", r.j), &R, &t);
-      r.rotation_error = RotationAngleDeg(r.geometry.R.transpose() * R);
-      r.translation_error = AngleBetweenDeg(r.geometry.t, t);
-    }
-  };
-  std::thread helper(work, 1);
-  work(0);
-  helper.join();
-
-  std::vector<double> rotation, translation;
-  double seconds = 0;
-  int with_pose = 0;
-  for (const Result& r : results) {
-    seconds += r.seconds;
-    const TwoViewGeometry& g = r.geometry;
-    // Neighbours and second neighbours share most of the scene.
-    if (r.j - r.i <= 2) {
-      EXPECT_EQ(g.type, TwoViewGeometryType::kCalibrated)
-          << r.i << "-" << r.j << ": " << ToString(g.type);
-      EXPECT_GE(g.num_inliers_E, kTrustedInliers) << r.i << "-" << r.j;
-    }
-    if (!g.has_relative_pose) {
-      std::printf(
-          "rejected pair %d-%d: %d E inliers, rotation std %.3f deg (error "
-          "%.2f deg)\n",
-          r.i, r.j, g.num_inliers_E, g.rotation_std_deg, r.rotation_error);
-      continue;
-    }
-    ++with_pose;
-    // No pure rotations in this set.
-    EXPECT_NE(g.type, TwoViewGeometryType::kPanoramic) << r.i << "-" << r.j;
-    // Every verified pair: weak ones (few inliers, wide baseline) are
-    // rejected by their rotation uncertainty rather than kept with a
-    // wrong pose.
-    EXPECT_FALSE(g.inlier_matches.empty()) << r.i << "-" << r.j;
-    rotation.push_back(r.rotation_error);
-    translation.push_back(r.translation_error);
-    EXPECT_LT(r.rotation_error, 0.5) << r.i << "-" << r.j;
-    EXPECT_LT(r.translation_error, 2.0) << r.i << "-" << r.j;
-  }
-  ASSERT_FALSE(rotation.empty());
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  std::printf(
-      "fountain-P11 (%d px, %d features): %d of %zu pairs verified with a "
-      "pose: rotation error median %.3f max %.3f deg, "
-      "translation error median %.3f max %.3f deg; verification %.3f s per "
-      "pair\n",
-      testing_data::kTestImageSize, testing_data::kTestMaxFeatures, with_pose,
-      results.size(), median(rotation),
-      *std::max_element(rotation.begin(), rotation.end()), median(translation),
-      *std::max_element(translation.begin(), translation.end()),
-      seconds / results.size());
+  testing_data::CheckFountainPairs(testing_data::kTestImageSize,
+                                   testing_data::kTestMaxFeatures);
 }
 
 TEST(FountainVerificationTest, AnUnrelatedSceneIsRejected) {
