@@ -12,40 +12,38 @@ namespace {
 // (the mapper's pose-only and local adjustments).
 constexpr size_t kMinObservationsPerThread = 2048;
 
-int NumIntrinsics(CameraModelId model) { return ModelInfo(model).num_params; }
+// Sizes of the cost function's parameter blocks; returns how many.
+int BlockSizes(CameraModelId model, CostLayout layout, int sizes[3]) {
+  const int n = ModelInfo(model).num_params;
+  if (layout == CostLayout::kMerged) {
+    sizes[0] = 6 + n, sizes[1] = 3;
+    return 2;
+  }
+  sizes[0] = 6, sizes[1] = n, sizes[2] = 3;
+  return 3;
+}
 
-// Doubles of Jacobian stored after the 2 residuals: the camera block (pose
-// and intrinsics interleaved when merged), the intrinsics block when split,
-// then the point block, each row-major as Ceres wants them.
+// Doubles of Jacobian stored after the 2 residuals: one row-major 2 x size
+// block per parameter block, as Ceres wants them (the same total for
+// either layout).
 int JacobianSize(CameraModelId model) {
-  return 2 * (6 + NumIntrinsics(model)) + 2 * 3;
+  return 2 * (6 + ModelInfo(model).num_params) + 2 * 3;
 }
 
 // Residual and (optionally) Jacobians of one entry into `out`, in the
 // cache's layout.
 bool EvaluateInto(const ReprojectionCache::Entry& e, bool jacobians,
                   double* out) {
-  const int n = NumIntrinsics(e.model);
-  if (!jacobians) {
-    return EvaluateReprojection(e.model, e.camera, e.intrinsics, e.point,
-                                e.observed, out, nullptr, nullptr, nullptr);
+  int sizes[3];
+  const int count = BlockSizes(e.model, e.layout, sizes);
+  double* blocks[3];
+  double* next = out + 2;
+  for (int b = 0; b < count; ++b) {
+    blocks[b] = next;
+    next += 2 * sizes[b];
   }
-  double* j_point = out + 2 + 2 * (6 + n);
-  if (e.layout == CostLayout::kSplit) {
-    return EvaluateReprojection(e.model, e.camera, e.intrinsics, e.point,
-                                e.observed, out, out + 2, out + 14, j_point);
-  }
-  double j_pose[12], j_intr[10];
-  if (!EvaluateReprojection(e.model, e.camera, e.intrinsics, e.point,
-                            e.observed, out, j_pose, j_intr, j_point)) {
-    return false;
-  }
-  double* j_camera = out + 2;
-  for (int r = 0; r < 2; ++r) {
-    std::memcpy(j_camera + r * (6 + n), j_pose + r * 6, 6 * sizeof(double));
-    std::memcpy(j_camera + r * (6 + n) + 6, j_intr + r * n, n * sizeof(double));
-  }
-  return true;
+  return EvaluateReprojectionBlocks(e.model, e.layout, e.blocks, e.observed,
+                                    out, jacobians ? blocks : nullptr);
 }
 
 // What Ceres sees: the blocks' sizes, and values copied out of the cache.
@@ -54,13 +52,10 @@ class CachedReprojectionCost : public ceres::CostFunction {
   CachedReprojectionCost(const ReprojectionCache* cache, size_t index)
       : cache_(cache), index_(index) {
     const ReprojectionCache::Entry& e = cache->entry(index);
-    const int n = NumIntrinsics(e.model);
+    int sizes[3];
+    const int count = BlockSizes(e.model, e.layout, sizes);
     set_num_residuals(2);
-    if (e.layout == CostLayout::kMerged) {
-      *mutable_parameter_block_sizes() = {6 + n, 3};
-    } else {
-      *mutable_parameter_block_sizes() = {6, n, 3};
-    }
+    mutable_parameter_block_sizes()->assign(sizes, sizes + count);
   }
 
   bool Evaluate(double const* const* /*parameters*/, double* residuals,
@@ -79,24 +74,18 @@ class CachedReprojectionCost : public ceres::CostFunction {
     residuals[0] = values[0];
     residuals[1] = values[1];
     if (jacobians == nullptr) return true;
-    const int n = NumIntrinsics(e.model);
     const double* j = values + 2;
-    if (e.layout == CostLayout::kMerged) {
-      Copy(j, 2 * (6 + n), jacobians[0]);
-      Copy(j + 2 * (6 + n), 6, jacobians[1]);
-    } else {
-      Copy(j, 12, jacobians[0]);
-      Copy(j + 12, 2 * n, jacobians[1]);
-      Copy(j + 12 + 2 * n, 6, jacobians[2]);
+    const std::vector<int32_t>& sizes = parameter_block_sizes();
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      if (jacobians[b]) {
+        std::memcpy(jacobians[b], j, 2 * sizes[b] * sizeof(double));
+      }
+      j += 2 * sizes[b];
     }
     return true;
   }
 
  private:
-  static void Copy(const double* from, int count, double* to) {
-    if (to) std::memcpy(to, from, count * sizeof(double));
-  }
-
   const ReprojectionCache* cache_;
   size_t index_;
 };
@@ -113,9 +102,9 @@ ceres::CostFunction* ReprojectionCache::AddObservation(
     const double* intrinsics, const double* point,
     const Eigen::Vector2d& observed) {
   Entry e;
-  e.camera = camera;
-  e.intrinsics = layout == CostLayout::kMerged ? camera + 6 : intrinsics;
-  e.point = point;
+  e.blocks[0] = camera;
+  e.blocks[1] = layout == CostLayout::kMerged ? point : intrinsics;
+  e.blocks[2] = layout == CostLayout::kMerged ? nullptr : point;
   e.observed[0] = observed.x();
   e.observed[1] = observed.y();
   e.offset = entries_.empty() ? 0

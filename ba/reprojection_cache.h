@@ -48,9 +48,9 @@ class ReprojectionCache : public ceres::EvaluationCallback {
                             bool new_evaluation_point) override;
 
   struct Entry {
-    const double* camera;
-    const double* intrinsics;  // camera + 6 when merged
-    const double* point;
+    // The cost function's parameter blocks: (camera, point) when merged,
+    // (pose, intrinsics, point) when split.
+    const double* blocks[3];
     double observed[2];
     uint64_t offset;  // of the residual, then the Jacobians, in values_
     CameraModelId model;

@@ -106,6 +106,38 @@ bool EvaluateModel(const double* pose, const double* k, const double* point,
   return true;
 }
 
+// One observation in a cost function's block layout (see the header).
+template <CameraModelId M>
+bool EvaluateBlocks(CostLayout layout, double const* const* blocks,
+                    const double* observed, double* residual,
+                    double** jacobians) {
+  constexpr int kN = Traits<M>::kNumParams;
+  if (layout == CostLayout::kSplit) {
+    return EvaluateModel<M>(blocks[0], blocks[1], blocks[2], observed, residual,
+                            jacobians ? jacobians[0] : nullptr,
+                            jacobians ? jacobians[1] : nullptr,
+                            jacobians ? jacobians[2] : nullptr);
+  }
+  double* j_camera = jacobians ? jacobians[0] : nullptr;
+  double* j_point = jacobians ? jacobians[1] : nullptr;
+  if (!j_camera) {
+    return EvaluateModel<M>(blocks[0], blocks[0] + 6, blocks[1], observed,
+                            residual, nullptr, nullptr, j_point);
+  }
+  double j_pose[12], j_intr[2 * kN];
+  if (!EvaluateModel<M>(blocks[0], blocks[0] + 6, blocks[1], observed, residual,
+                        j_pose, j_intr, j_point)) {
+    return false;
+  }
+  // Interleave into the row-major 2 x (6 + N) camera block.
+  for (int r = 0; r < 2; ++r) {
+    std::memcpy(j_camera + r * (6 + kN), j_pose + r * 6, 6 * sizeof(double));
+    std::memcpy(j_camera + r * (6 + kN) + 6, j_intr + r * kN,
+                kN * sizeof(double));
+  }
+  return true;
+}
+
 template <CameraModelId M>
 class SplitCost
     : public ceres::SizedCostFunction<2, 6, Traits<M>::kNumParams, 3> {
@@ -113,10 +145,8 @@ class SplitCost
   explicit SplitCost(const Eigen::Vector2d& observed) : observed_(observed) {}
   bool Evaluate(double const* const* params, double* residuals,
                 double** jacobians) const override {
-    return EvaluateModel<M>(params[0], params[1], params[2], observed_.data(),
-                            residuals, jacobians ? jacobians[0] : nullptr,
-                            jacobians ? jacobians[1] : nullptr,
-                            jacobians ? jacobians[2] : nullptr);
+    return EvaluateBlocks<M>(CostLayout::kSplit, params, observed_.data(),
+                             residuals, jacobians);
   }
 
  private:
@@ -127,28 +157,11 @@ template <CameraModelId M>
 class MergedCost
     : public ceres::SizedCostFunction<2, 6 + Traits<M>::kNumParams, 3> {
  public:
-  static constexpr int kN = Traits<M>::kNumParams;
   explicit MergedCost(const Eigen::Vector2d& observed) : observed_(observed) {}
   bool Evaluate(double const* const* params, double* residuals,
                 double** jacobians) const override {
-    double* j_camera = jacobians ? jacobians[0] : nullptr;
-    if (!j_camera) {
-      return EvaluateModel<M>(params[0], params[0] + 6, params[1],
-                              observed_.data(), residuals, nullptr, nullptr,
-                              jacobians ? jacobians[1] : nullptr);
-    }
-    double j_pose[12], j_intr[2 * kN];
-    if (!EvaluateModel<M>(params[0], params[0] + 6, params[1], observed_.data(),
-                          residuals, j_pose, j_intr, jacobians[1])) {
-      return false;
-    }
-    // Interleave into the row-major 2 x (6 + N) camera block.
-    for (int r = 0; r < 2; ++r) {
-      std::memcpy(j_camera + r * (6 + kN), j_pose + r * 6, 6 * sizeof(double));
-      std::memcpy(j_camera + r * (6 + kN) + 6, j_intr + r * kN,
-                  kN * sizeof(double));
-    }
-    return true;
+    return EvaluateBlocks<M>(CostLayout::kMerged, params, observed_.data(),
+                             residuals, jacobians);
   }
 
  private:
@@ -185,6 +198,27 @@ bool EvaluateReprojection(CameraModelId model, const double* pose,
       return EvaluateModel<CameraModelId::kBal>(
           pose, intrinsics, point, observed, residual, jacobian_pose,
           jacobian_intrinsics, jacobian_point);
+  }
+  return false;
+}
+
+bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
+                                double const* const* blocks,
+                                const double* observed, double* residual,
+                                double** jacobians) {
+  switch (model) {
+    case CameraModelId::kPinhole:
+      return EvaluateBlocks<CameraModelId::kPinhole>(layout, blocks, observed,
+                                                     residual, jacobians);
+    case CameraModelId::kSimpleRadial:
+      return EvaluateBlocks<CameraModelId::kSimpleRadial>(
+          layout, blocks, observed, residual, jacobians);
+    case CameraModelId::kRadial:
+      return EvaluateBlocks<CameraModelId::kRadial>(layout, blocks, observed,
+                                                    residual, jacobians);
+    case CameraModelId::kBal:
+      return EvaluateBlocks<CameraModelId::kBal>(layout, blocks, observed,
+                                                 residual, jacobians);
   }
   return false;
 }

@@ -26,6 +26,15 @@ bool EvaluateReprojection(CameraModelId model, const double* pose,
                           double* jacobian_pose, double* jacobian_intrinsics,
                           double* jacobian_point);
 
+// The same in a cost function's block layout, as Ceres passes them:
+// `blocks` are (camera, point) when merged and (pose, intrinsics, point)
+// when split; `jacobians` is null or holds one row-major 2 x block-size
+// array per block, any of them null.
+bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
+                                double const* const* blocks,
+                                const double* observed, double* residual,
+                                double** jacobians);
+
 // A new cost function (the caller or the ceres::Problem owns it).
 ceres::CostFunction* CreateReprojectionCost(CameraModelId model,
                                             CostLayout layout,
