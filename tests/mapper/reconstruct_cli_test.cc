@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -57,19 +58,9 @@ void ExpectPreviewShowsTheScene(const std::string& path) {
   EXPECT_GT(red, 2000u);
 }
 
-TEST(ReconstructCli, EmbeddedSampleMatchesGroundTruth) {
-  const fs::path dir = TempDir("sample");
-  const fs::path out = dir / "out";
-  const CommandRun run =
-      RunVantage("reconstruct " + kSample + "/images -o " + out.string() +
-                 " --intrinsics " + SampleIntrinsics() + " --quiet");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  for (const char* file :
-       {"points.ply", "cameras.ply", "report.json", "sparse/images.txt",
-        "models/0/points.ply", "preview.png"}) {
-    EXPECT_TRUE(fs::exists(out / file)) << file;
-  }
-  ExpectPreviewShowsTheScene((out / "preview.png").string());
+// The sample's model in `out`: every image registered, poses within the
+// issue's bounds of the ground truth.
+void ExpectSampleModelMatchesGroundTruth(const fs::path& out) {
   const Reconstruction model = ReadColmapText((out / "sparse").string());
   EXPECT_EQ(model.images().size(), 11u);
   EXPECT_GT(model.points().size(), 3000u);
@@ -88,6 +79,51 @@ TEST(ReconstructCli, EmbeddedSampleMatchesGroundTruth) {
   EXPECT_TRUE(eval->missing.empty());
   EXPECT_LT(eval->median_rotation_deg, 0.2);
   EXPECT_LT(eval->median_position, 0.01 * eval->scene_extent);
+}
+
+TEST(ReconstructCli, EmbeddedSampleMatchesGroundTruth) {
+  const fs::path dir = TempDir("sample");
+  const fs::path out = dir / "out";
+  const CommandRun run =
+      RunVantage("reconstruct " + kSample + "/images -o " + out.string() +
+                 " --intrinsics " + SampleIntrinsics() + " --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  for (const char* file :
+       {"points.ply", "cameras.ply", "report.json", "sparse/images.txt",
+        "models/0/points.ply", "preview.png"}) {
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+  ExpectPreviewShowsTheScene((out / "preview.png").string());
+  ExpectSampleModelMatchesGroundTruth(out);
+  fs::remove_all(dir);
+}
+
+// --seed reaches every RANSAC (verification and registration) and
+// --loss-scale every bundle adjustment, as report.json records; another
+// seed and a wider Huber kernel still give a model within the bounds.
+TEST(ReconstructCli, SeedAndLossScaleReachTheStagesAndStillGiveTheModel) {
+  const fs::path dir = TempDir("seed");
+  const fs::path out = dir / "out";
+  const CommandRun run =
+      RunVantage("reconstruct " + kSample + "/images -o " + out.string() +
+                 " --intrinsics " + SampleIntrinsics() +
+                 " --seed 7 --loss-scale 2 --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(out / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  const nlohmann::json& options = report.at("options");
+  EXPECT_EQ(options.at("mapper").at("seed"), 7);
+  EXPECT_EQ(options.at("mapper").at("loss_scale_px"), 2.0);
+  EXPECT_EQ(options.at("matching").at("seed"), "7");
+  ExpectSampleModelMatchesGroundTruth(out);
+
+  // A kernel that does not bend is refused before anything is written.
+  const CommandRun bad =
+      RunVantage("reconstruct " + kSample + "/images -o " +
+                 (dir / "bad").string() + " --loss-scale 0 --quiet");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--loss-scale"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
   fs::remove_all(dir);
 }
 

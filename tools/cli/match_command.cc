@@ -67,6 +67,9 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("--min-inliers", stage.verification.min_inliers,
                   "Fewer inliers: the pair is not verified")
       ->capture_default_str();
+  cmd->add_option("--seed", stage.verification.seed,
+                  "RANSAC seed, mixed with each pair's id")
+      ->capture_default_str();
   cmd->add_option("--threads", stage.num_threads, "Pairs matched at once")
       ->capture_default_str();
   cmd->add_flag("--quiet", args->quiet, "Only warnings and errors");

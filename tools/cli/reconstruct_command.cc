@@ -21,6 +21,7 @@ struct ReconstructArgs {
   std::string matcher = "exhaustive";
   std::string refine;
   int threads = 0;
+  uint64_t seed = 0;
   bool quiet = false;
 };
 
@@ -50,6 +51,10 @@ void RunReconstruct(ReconstructArgs& args) {
     o.features.num_threads = args.threads;
     o.matching.num_threads = args.threads;
   }
+  // One seed for every RANSAC: verification mixes it with each pair id,
+  // registration with each image id.
+  o.matching.verification.seed = args.seed;
+  o.mapper.seed = static_cast<int>(args.seed);
   o.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
   o.write_extra_outputs = [](const Reconstruction& model,
                              const std::string& dir) {
@@ -112,8 +117,17 @@ void RegisterReconstructCommand(CLI::App& app) {
   cmd->add_option("--max-image-size", o.features.sift.max_image_size,
                   "Longest image side used for extraction, px")
       ->capture_default_str();
+  cmd->add_option("--loss-scale", o.mapper.loss_scale_px,
+                  "Where every bundle adjustment's Huber loss bends, px")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--threads", args->threads,
                   "Threads for extraction and matching (default: all cores)");
+  cmd->add_option("--seed", args->seed,
+                  "RANSAC seed: another seed gives another, equally valid "
+                  "sample of the result (same seed, same result)")
+      ->check(CLI::Range(0, 1 << 30))
+      ->capture_default_str();
   cmd->add_flag("--overwrite", o.overwrite,
                 "Replace an existing output folder (the workspace is "
                 "reused)");
