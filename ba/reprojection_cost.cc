@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstring>
+#include <type_traits>
 
 #include "ba/rotation_jacobian.h"
 
@@ -168,75 +169,48 @@ class MergedCost
   const Eigen::Vector2d observed_;
 };
 
-template <CameraModelId M>
-ceres::CostFunction* Create(CostLayout layout, const Eigen::Vector2d& obs) {
-  if (layout == CostLayout::kMerged) return new MergedCost<M>(obs);
-  return new SplitCost<M>(obs);
+// Calls f(std::integral_constant<CameraModelId, M>) for the model M that
+// `model` names: the one place that turns the run-time model into the
+// compile-time one; `fallback` for a value outside the enum.
+template <typename R, typename F>
+R WithModel(CameraModelId model, R fallback, F&& f) {
+  switch (model) {
+    case CameraModelId::kPinhole:
+      return f(
+          std::integral_constant<CameraModelId, CameraModelId::kPinhole>());
+    case CameraModelId::kSimpleRadial:
+      return f(std::integral_constant<CameraModelId,
+                                      CameraModelId::kSimpleRadial>());
+    case CameraModelId::kRadial:
+      return f(std::integral_constant<CameraModelId, CameraModelId::kRadial>());
+    case CameraModelId::kBal:
+      return f(std::integral_constant<CameraModelId, CameraModelId::kBal>());
+  }
+  return fallback;
 }
 
 }  // namespace
-
-bool EvaluateReprojection(CameraModelId model, const double* pose,
-                          const double* intrinsics, const double* point,
-                          const double* observed, double* residual,
-                          double* jacobian_pose, double* jacobian_intrinsics,
-                          double* jacobian_point) {
-  switch (model) {
-    case CameraModelId::kPinhole:
-      return EvaluateModel<CameraModelId::kPinhole>(
-          pose, intrinsics, point, observed, residual, jacobian_pose,
-          jacobian_intrinsics, jacobian_point);
-    case CameraModelId::kSimpleRadial:
-      return EvaluateModel<CameraModelId::kSimpleRadial>(
-          pose, intrinsics, point, observed, residual, jacobian_pose,
-          jacobian_intrinsics, jacobian_point);
-    case CameraModelId::kRadial:
-      return EvaluateModel<CameraModelId::kRadial>(
-          pose, intrinsics, point, observed, residual, jacobian_pose,
-          jacobian_intrinsics, jacobian_point);
-    case CameraModelId::kBal:
-      return EvaluateModel<CameraModelId::kBal>(
-          pose, intrinsics, point, observed, residual, jacobian_pose,
-          jacobian_intrinsics, jacobian_point);
-  }
-  return false;
-}
 
 bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
                                 double const* const* blocks,
                                 const double* observed, double* residual,
                                 double** jacobians) {
-  switch (model) {
-    case CameraModelId::kPinhole:
-      return EvaluateBlocks<CameraModelId::kPinhole>(layout, blocks, observed,
-                                                     residual, jacobians);
-    case CameraModelId::kSimpleRadial:
-      return EvaluateBlocks<CameraModelId::kSimpleRadial>(
-          layout, blocks, observed, residual, jacobians);
-    case CameraModelId::kRadial:
-      return EvaluateBlocks<CameraModelId::kRadial>(layout, blocks, observed,
-                                                    residual, jacobians);
-    case CameraModelId::kBal:
-      return EvaluateBlocks<CameraModelId::kBal>(layout, blocks, observed,
-                                                 residual, jacobians);
-  }
-  return false;
+  return WithModel(model, false, [&](auto m) {
+    return EvaluateBlocks<decltype(m)::value>(layout, blocks, observed,
+                                              residual, jacobians);
+  });
 }
 
 ceres::CostFunction* CreateReprojectionCost(CameraModelId model,
                                             CostLayout layout,
                                             const Eigen::Vector2d& observed) {
-  switch (model) {
-    case CameraModelId::kPinhole:
-      return Create<CameraModelId::kPinhole>(layout, observed);
-    case CameraModelId::kSimpleRadial:
-      return Create<CameraModelId::kSimpleRadial>(layout, observed);
-    case CameraModelId::kRadial:
-      return Create<CameraModelId::kRadial>(layout, observed);
-    case CameraModelId::kBal:
-      return Create<CameraModelId::kBal>(layout, observed);
-  }
-  return nullptr;
+  return WithModel(model, static_cast<ceres::CostFunction*>(nullptr),
+                   [&](auto m) -> ceres::CostFunction* {
+                     constexpr CameraModelId M = decltype(m)::value;
+                     if (layout == CostLayout::kMerged)
+                       return new MergedCost<M>(observed);
+                     return new SplitCost<M>(observed);
+                   });
 }
 
 }  // namespace vantage

@@ -17,19 +17,11 @@ namespace vantage {
 
 enum class CostLayout { kSplit, kMerged };
 
-// Residual and Jacobians of one observation. Jacobians are row-major 2x6,
-// 2xN and 2x3; any may be null. Returns false if the point is on the
-// camera plane (no projection).
-bool EvaluateReprojection(CameraModelId model, const double* pose,
-                          const double* intrinsics, const double* point,
-                          const double* observed, double* residual,
-                          double* jacobian_pose, double* jacobian_intrinsics,
-                          double* jacobian_point);
-
-// The same in a cost function's block layout, as Ceres passes them:
-// `blocks` are (camera, point) when merged and (pose, intrinsics, point)
-// when split; `jacobians` is null or holds one row-major 2 x block-size
-// array per block, any of them null.
+// Residual and Jacobians of one observation, in a cost function's block
+// layout as Ceres passes them: `blocks` are (camera, point) when merged and
+// (pose, intrinsics, point) when split; `jacobians` is null or holds one
+// row-major 2 x block-size array per block, any of them null. Returns false
+// if the point is on the camera plane (no projection).
 bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
                                 double const* const* blocks,
                                 const double* observed, double* residual,
