@@ -12,6 +12,7 @@ add_library(vantage_features
   relative_pose_refinement.cc
   essential_pose.cc
   usac_params.cc
+  chance_inliers.cc
   two_view_verification.cc)
 target_include_directories(vantage_features PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_features

@@ -1,5 +1,7 @@
 #include "features/feature_types.h"
 
+#include <utility>
+
 namespace vantage {
 
 const char* ToString(TwoViewGeometryType type) {
@@ -18,6 +20,37 @@ const char* ToString(TwoViewGeometryType type) {
       return "panoramic";
   }
   return "unknown";
+}
+
+const char* ToString(PairRejection rejection) {
+  switch (rejection) {
+    case PairRejection::kNone:
+      return "none";
+    case PairRejection::kTooFewMatches:
+      return "too_few_matches";
+    case PairRejection::kTooFewInliers:
+      return "too_few_inliers";
+    case PairRejection::kUndeterminedPose:
+      return "undetermined_pose";
+    case PairRejection::kChanceInliers:
+      return "chance_inliers";
+  }
+  return "unknown";
+}
+
+std::string RiskNames(uint32_t risks) {
+  static constexpr std::pair<uint32_t, const char*> kNames[] = {
+      {kRiskUncertainPose, "uncertain_pose"},
+      {kRiskWideViewpoint, "wide_viewpoint"},
+      {kRiskCalibrationMismatch, "calibration_mismatch"},
+  };
+  std::string out;
+  for (const auto& [bit, name] : kNames) {
+    if ((risks & bit) == 0) continue;
+    if (!out.empty()) out += "+";
+    out += name;
+  }
+  return out.empty() ? "none" : out;
 }
 
 }  // namespace vantage

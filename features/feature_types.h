@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace vantage {
@@ -47,6 +48,38 @@ enum class TwoViewGeometryType {
 
 const char* ToString(TwoViewGeometryType type);
 
+// Why a pair was not verified (type kDegenerate); counted in report.json.
+enum class PairRejection {
+  kNone = 0,              // verified, or not tried
+  kTooFewMatches = 1,     // fewer descriptor matches than the inliers needed
+  kTooFewInliers = 2,     // no model (E, F or H) explained enough matches
+  kUndeterminedPose = 3,  // an E, but its pose is not determined by the
+                          // inliers (rank-deficient covariance, cheirality)
+  kChanceInliers = 4,     // as many inliers as random matches would give
+                          // (VerificationOptions::max_false_alarms)
+};
+
+const char* ToString(PairRejection rejection);
+
+// Why a verified pair is weaker evidence than its inlier count says. Such
+// pairs are kept (their matches make tracks) and the mapper down-weights
+// them when it ranks initial pairs and next images. A bit set.
+enum PairRisk : uint32_t {
+  kRiskNone = 0,
+  // The refined rotation is less certain, in pixels at the image, than the
+  // inlier threshold: the inlier set itself may be wrong.
+  kRiskUncertainPose = 1,
+  // The optical axes are further apart than SIFT's foreshortening limit:
+  // the surviving features may shift together and bias the pose.
+  kRiskWideViewpoint = 2,
+  // The intrinsics prior explains markedly fewer matches than a
+  // fundamental matrix: the pair was verified with F instead.
+  kRiskCalibrationMismatch = 4,
+};
+
+// The names of the set bits, joined by '+' ("none" when none is set).
+std::string RiskNames(uint32_t risks);
+
 struct TwoViewGeometry {
   TwoViewGeometryType type = TwoViewGeometryType::kUndefined;
   std::vector<FeatureMatch> inlier_matches;  // of the chosen model
@@ -64,10 +97,14 @@ struct TwoViewGeometry {
   int num_inliers_F = 0;
   int num_inliers_H = 0;
   double triangulation_angle_deg = 0;  // median, when the pose is known
-  // Standard deviation of R from the refinement's covariance (degrees);
-  // a pose less certain than VerificationOptions::max_rotation_std_deg is
-  // not kept (has_relative_pose false). Not stored in the workspace.
+  // Standard deviation of R from the refinement's covariance (degrees),
+  // and the same angle as pixels at the image (times the focal length):
+  // the resolution-independent measure the verification judges. Infinite
+  // when the pose is undetermined. Only the pixel value is stored.
   double rotation_std_deg = 0;
+  double rotation_std_px = 0;
+  PairRejection rejection = PairRejection::kNone;  // when kDegenerate
+  uint32_t risks = kRiskNone;                      // PairRisk bits
 };
 
 }  // namespace vantage

@@ -20,7 +20,9 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
+#include "features/chance_inliers.h"
 #include "features/essential_pose.h"
+#include "features/relative_pose_refinement.h"
 #include "features/usac_params.h"
 #include "pipeline/model/camera_model.h"
 #include "pipeline/model/error.h"
@@ -64,6 +66,73 @@ std::vector<FeatureMatch> Select(const std::vector<FeatureMatch>& matches,
   return out;
 }
 
+struct Extent {
+  double width = 0, height = 0;
+};
+
+// The image's size: the camera's, or without one the keypoints' extent
+// (keypoints cover the image nearly edge to edge).
+Extent ImageExtent(const Camera* camera, const std::vector<Keypoint>& keys) {
+  if (camera != nullptr) return {double(camera->width), double(camera->height)};
+  Extent e;
+  for (const Keypoint& k : keys) {
+    e.width = std::max(e.width, double(k.x));
+    e.height = std::max(e.height, double(k.y));
+  }
+  return e;
+}
+
+// Normalised (undistorted) coordinates of pixel rows.
+cv::Mat Normalize(const Camera& camera, const cv::Mat& pixels) {
+  cv::Mat out(pixels.rows, 2, CV_64F);
+  for (int i = 0; i < pixels.rows; ++i) {
+    const Eigen::Vector2d u =
+        PixelToNormalized(camera.model, camera.params.data(),
+                          {pixels.at<double>(i, 0), pixels.at<double>(i, 1)});
+    out.at<double>(i, 0) = u.x();
+    out.at<double>(i, 1) = u.y();
+  }
+  return out;
+}
+
+// Rows whose Sampson distance to `model` (E or F, in the points' units)
+// is within `threshold`.
+int CountEpipolarInliers(const Eigen::Matrix3d& model, const cv::Mat& points1,
+                         const cv::Mat& points2, double threshold) {
+  int count = 0;
+  for (int i = 0; i < points1.rows; ++i) {
+    const Eigen::Vector2d x1(points1.at<double>(i, 0),
+                             points1.at<double>(i, 1));
+    const Eigen::Vector2d x2(points2.at<double>(i, 0),
+                             points2.at<double>(i, 1));
+    count += SampsonDistance(model, x1, x2) <= threshold;
+  }
+  return count;
+}
+
+// Fundamental matrix by USAC on pixels; fills F and num_inliers_F (the
+// matches within the threshold of F's Sampson distance, the same measure
+// E's inliers are counted with) and returns that mask (empty if none).
+cv::Mat EstimateFundamental(const cv::Mat& pixels1, const cv::Mat& pixels2,
+                            const VerificationOptions& options,
+                            TwoViewGeometry* geometry) {
+  cv::Mat mask;
+  const cv::Mat f = cv::findFundamentalMat(
+      pixels1, pixels2, mask, MakeUsacParams(options, UsacModel::kFundamental));
+  if (f.rows != 3 || f.cols != 3) return cv::Mat();
+  geometry->F = ToEigen(f);
+  for (int i = 0; i < pixels1.rows; ++i) {
+    const Eigen::Vector2d x1(pixels1.at<double>(i, 0),
+                             pixels1.at<double>(i, 1));
+    const Eigen::Vector2d x2(pixels2.at<double>(i, 0),
+                             pixels2.at<double>(i, 1));
+    mask.at<uchar>(i) =
+        SampsonDistance(geometry->F, x1, x2) <= options.max_error_px;
+  }
+  geometry->num_inliers_F = cv::countNonZero(mask);
+  return mask;
+}
+
 }  // namespace
 
 std::string VerificationOptions::Check() const {
@@ -74,13 +143,15 @@ std::string VerificationOptions::Check() const {
   }
   if (max_iterations < 1) return "max_iterations must be >= 1";
   if (!(planar_inlier_ratio > 0)) return "planar_inlier_ratio must be > 0";
-  if (!(min_triangulation_angle_deg >= 0)) {
-    return "min_triangulation_angle_deg must be >= 0";
-  }
-  if (!(max_rotation_std_deg > 0)) return "max_rotation_std_deg must be > 0";
+  if (!(min_parallax_px >= 0)) return "min_parallax_px must be >= 0";
+  if (!(max_rotation_std_px > 0)) return "max_rotation_std_px must be > 0";
   if (!(max_viewing_angle_deg > 0 && max_viewing_angle_deg <= 180)) {
     return "max_viewing_angle_deg must be in (0, 180]";
   }
+  if (!(min_e_f_inlier_ratio > 0 && min_e_f_inlier_ratio <= 1)) {
+    return "min_e_f_inlier_ratio must be in (0, 1]";
+  }
+  if (!(max_false_alarms > 0)) return "max_false_alarms must be > 0";
   return "";
 }
 
@@ -88,7 +159,8 @@ TwoViewGeometry VerifyPair(const std::vector<Keypoint>& keypoints1,
                            const std::vector<Keypoint>& keypoints2,
                            const std::vector<FeatureMatch>& matches,
                            const Camera* camera1, const Camera* camera2,
-                           const VerificationOptions& options) {
+                           const VerificationOptions& options,
+                           CalibrationTrust trust) {
   const std::string problem = options.Check();
   if (!problem.empty()) throw InputError("verification options: " + problem);
   for (const FeatureMatch& m : matches) {
@@ -104,59 +176,48 @@ TwoViewGeometry VerifyPair(const std::vector<Keypoint>& keypoints1,
 
   TwoViewGeometry geometry;
   geometry.type = TwoViewGeometryType::kDegenerate;
-  if (static_cast<int>(matches.size()) < options.min_inliers) return geometry;
+  if (static_cast<int>(matches.size()) < options.min_inliers) {
+    geometry.rejection = PairRejection::kTooFewMatches;
+    return geometry;
+  }
 
-  // Pixels (uncalibrated) or normalised coordinates scaled by `focal`.
+  // Pixels, and (calibrated) normalised coordinates and the same scaled by
+  // one common focal length, which is what USAC is given for E and H.
   const int n = static_cast<int>(matches.size());
-  cv::Mat points1(n, 2, CV_64F), points2(n, 2, CV_64F);
-  cv::Mat normalized1, normalized2;
-  double focal = 1;
+  cv::Mat pixels1(n, 2, CV_64F), pixels2(n, 2, CV_64F);
   for (int i = 0; i < n; ++i) {
     const Keypoint& k1 = keypoints1[matches[i].idx1];
     const Keypoint& k2 = keypoints2[matches[i].idx2];
-    points1.at<double>(i, 0) = k1.x;
-    points1.at<double>(i, 1) = k1.y;
-    points2.at<double>(i, 0) = k2.x;
-    points2.at<double>(i, 1) = k2.y;
+    pixels1.at<double>(i, 0) = k1.x;
+    pixels1.at<double>(i, 1) = k1.y;
+    pixels2.at<double>(i, 0) = k2.x;
+    pixels2.at<double>(i, 1) = k2.y;
   }
+  cv::Mat normalized1, normalized2, scaled1 = pixels1, scaled2 = pixels2;
+  double focal = 1;
   if (calibrated) {
     focal = 0.5 * (MeanFocal(*camera1) + MeanFocal(*camera2));
-    normalized1.create(n, 2, CV_64F);
-    normalized2.create(n, 2, CV_64F);
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector2d u1 = PixelToNormalized(
-          camera1->model, camera1->params.data(),
-          {points1.at<double>(i, 0), points1.at<double>(i, 1)});
-      const Eigen::Vector2d u2 = PixelToNormalized(
-          camera2->model, camera2->params.data(),
-          {points2.at<double>(i, 0), points2.at<double>(i, 1)});
-      normalized1.at<double>(i, 0) = u1.x();
-      normalized1.at<double>(i, 1) = u1.y();
-      normalized2.at<double>(i, 0) = u2.x();
-      normalized2.at<double>(i, 1) = u2.y();
-    }
-    points1 = normalized1 * focal;
-    points2 = normalized2 * focal;
+    normalized1 = Normalize(*camera1, pixels1);
+    normalized2 = Normalize(*camera2, pixels2);
+    scaled1 = normalized1 * focal;
+    scaled2 = normalized2 * focal;
   }
 
-  cv::Mat model_mask;  // inliers of E (in front of both cameras) or F
+  cv::Mat e_mask;  // inliers of E in front of both cameras
   if (calibrated) {
-    model_mask = EstimateEssentialPose(points1, points2, normalized1,
-                                       normalized2, focal, options, &geometry);
-  } else {
-    const cv::Mat f = cv::findFundamentalMat(
-        points1, points2, model_mask,
-        MakeUsacParams(options, UsacModel::kFundamental));
-    if (f.rows == 3 && f.cols == 3) {
-      geometry.F = ToEigen(f);
-      geometry.num_inliers_F = cv::countNonZero(model_mask);
-    } else {
-      model_mask.release();
-    }
+    e_mask = EstimateEssentialPose(scaled1, scaled2, normalized1, normalized2,
+                                   focal, options, &geometry);
+    geometry.rotation_std_px = geometry.rotation_std_deg * M_PI / 180.0 * focal;
+  }
+  cv::Mat f_mask;  // inliers of F (pixels)
+  int f_epipolar = 0;
+  if (!calibrated || trust == CalibrationTrust::kPrior) {
+    f_mask = EstimateFundamental(pixels1, pixels2, options, &geometry);
+    f_epipolar = geometry.num_inliers_F;
   }
   cv::Mat h_mask;
   const cv::Mat h =
-      cv::findHomography(points1, points2, h_mask,
+      cv::findHomography(scaled1, scaled2, h_mask,
                          MakeUsacParams(options, UsacModel::kHomography));
   if (h.rows == 3 && h.cols == 3) {
     geometry.H = ToEigen(h);
@@ -169,35 +230,87 @@ TwoViewGeometry VerifyPair(const std::vector<Keypoint>& keypoints1,
     h_mask.release();
   }
 
+  // The prior checked against the data: E must explain nearly as many
+  // matches (on the epipolar constraint alone, before cheirality, which F
+  // has no equivalent of) as F does.
+  bool use_essential = calibrated;
+  if (calibrated && trust == CalibrationTrust::kPrior && f_epipolar > 0) {
+    const int e_epipolar = CountEpipolarInliers(
+        geometry.E, normalized1, normalized2, options.max_error_px / focal);
+    if (e_epipolar < options.min_e_f_inlier_ratio * f_epipolar) {
+      use_essential = false;
+      geometry.risks |= kRiskCalibrationMismatch;
+    }
+  }
   const int model_inliers =
-      calibrated ? geometry.num_inliers_E : geometry.num_inliers_F;
+      use_essential ? geometry.num_inliers_E : geometry.num_inliers_F;
+  const cv::Mat& model_mask = use_essential ? e_mask : f_mask;
   if (std::max(model_inliers, geometry.num_inliers_H) < options.min_inliers) {
+    geometry.rejection = PairRejection::kTooFewInliers;
     return geometry;  // kDegenerate, no inlier matches, no pose
   }
-  geometry.has_relative_pose =
-      calibrated && geometry.num_inliers_E >= options.min_inliers;
-  if (geometry.num_inliers_H >= options.planar_inlier_ratio * model_inliers) {
+  // Which models explain more than chance would.
+  const Extent extent1 = ImageExtent(camera1, keypoints1);
+  const Extent extent2 = ImageExtent(camera2, keypoints2);
+  const double log_max_nfa = std::log(options.max_false_alarms);
+  const double line_chance =
+      0.5 *
+      (EpipolarChance(options.max_error_px, extent1.width, extent1.height) +
+       EpipolarChance(options.max_error_px, extent2.width, extent2.height));
+  const double point_chance =
+      0.5 * (PointChance(options.max_error_px, extent1.width, extent1.height) +
+             PointChance(options.max_error_px, extent2.width, extent2.height));
+  const bool model_significant =
+      model_inliers >= options.min_inliers &&
+      LogFalseAlarms(n, model_inliers, use_essential ? 5 : 7, line_chance) <
+          log_max_nfa;
+  const bool h_significant =
+      geometry.num_inliers_H >= options.min_inliers &&
+      LogFalseAlarms(n, geometry.num_inliers_H, 4, point_chance) < log_max_nfa;
+  if (!model_significant && !h_significant) {
+    geometry.rejection = PairRejection::kChanceInliers;
+    return geometry;
+  }
+  geometry.has_relative_pose = use_essential && model_significant;
+  if (!model_significant ||
+      geometry.num_inliers_H >= options.planar_inlier_ratio * model_inliers) {
     // A plane or a rotation explains the matches. Without intrinsics there
     // is no angle to tell them apart: call it planar.
-    const bool panoramic =
-        calibrated &&
-        geometry.triangulation_angle_deg < options.min_triangulation_angle_deg;
+    const double parallax_px =
+        geometry.triangulation_angle_deg * M_PI / 180.0 * focal;
+    const bool panoramic = use_essential && geometry.has_relative_pose &&
+                           parallax_px < options.min_parallax_px;
     geometry.type = panoramic ? TwoViewGeometryType::kPanoramic
                               : TwoViewGeometryType::kPlanar;
     // As COLMAP: keep whichever model explains more matches.
-    geometry.inlier_matches = Select(
-        matches, geometry.num_inliers_H > model_inliers ? h_mask : model_mask);
-  } else if (calibrated &&
-             (!(geometry.rotation_std_deg <= options.max_rotation_std_deg) ||
-              ViewingAngleDeg(geometry.R) > options.max_viewing_angle_deg)) {
-    // Undetermined or biased relative pose: rejected, counts and std kept
-    // to say why.
+    const bool h_wins =
+        !model_significant || geometry.num_inliers_H > model_inliers;
+    geometry.inlier_matches = Select(matches, h_wins ? h_mask : model_mask);
+    return geometry;
+  }
+  if (!use_essential) {
+    geometry.type = TwoViewGeometryType::kUncalibrated;
+    geometry.inlier_matches = Select(matches, f_mask);
+    return geometry;
+  }
+  if (!std::isfinite(geometry.rotation_std_px) || !geometry.has_relative_pose) {
+    // Enough inliers, but they do not determine a pose.
     geometry.type = TwoViewGeometryType::kDegenerate;
+    geometry.rejection = PairRejection::kUndeterminedPose;
     geometry.has_relative_pose = false;
-  } else {
-    geometry.type = calibrated ? TwoViewGeometryType::kCalibrated
-                               : TwoViewGeometryType::kUncalibrated;
-    geometry.inlier_matches = Select(matches, model_mask);
+    return geometry;
+  }
+  geometry.type = TwoViewGeometryType::kCalibrated;
+  geometry.inlier_matches = Select(matches, e_mask);
+  if (!(geometry.rotation_std_px <= options.max_rotation_std_px)) {
+    geometry.risks |= kRiskUncertainPose;
+  }
+  if (ViewingAngleDeg(geometry.R) > options.max_viewing_angle_deg) {
+    geometry.risks |= kRiskWideViewpoint;
+  }
+  // A flagged pose is not offered as a relative pose; its matches stay.
+  if ((geometry.risks & (kRiskUncertainPose | kRiskWideViewpoint)) != 0) {
+    geometry.has_relative_pose = false;
   }
   return geometry;
 }

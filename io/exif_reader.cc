@@ -65,6 +65,8 @@ ExifInfo FromImage(Exiv2::Image& image) {
     const double mm = static_cast<double>(focal->toLong());
     if (mm > 0) info.focal_length_35mm = mm;
   }
+  info.header_width = image.pixelWidth();
+  info.header_height = image.pixelHeight();
   if (const auto* orientation = Find(exif, "Exif.Image.Orientation")) {
     const long value = orientation->toLong();
     if (value >= 1 && value <= 8) info.orientation = static_cast<int>(value);

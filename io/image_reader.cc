@@ -76,6 +76,21 @@ cv::Mat ToEightBitGreyOrBgr(const std::string& path, cv::Mat image) {
 
 }  // namespace
 
+namespace {
+
+// A folder Vantage wrote (an output folder or a workspace) or a hidden
+// one: its images (preview.png, checkpoints) are not photos of the scene.
+bool SkipFolder(const fs::path& dir) {
+  const std::string name = dir.filename().string();
+  if (!name.empty() && name[0] == '.') return true;
+  std::error_code error;
+  return fs::exists(dir / "database.db", error) ||
+         (fs::exists(dir / "report.json", error) &&
+          fs::exists(dir / "sparse", error));
+}
+
+}  // namespace
+
 std::vector<std::string> ListImageFiles(const std::string& dir) {
   std::error_code error;
   if (!fs::is_directory(dir, error)) {
@@ -83,11 +98,19 @@ std::vector<std::string> ListImageFiles(const std::string& dir) {
                     : std::string("not a folder"));
   }
   std::vector<std::string> names;
-  fs::directory_iterator it(dir, error);
-  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+  // Subfolders too (shoots kept in folders of their own); links to
+  // folders are not followed, so a loop of links cannot trap the walk.
+  fs::recursive_directory_iterator it(
+      dir, fs::directory_options::skip_permission_denied, error);
+  for (; !error && it != fs::recursive_directory_iterator();
+       it.increment(error)) {
     std::error_code type_error;  // a dangling link is skipped, not fatal
+    if (it->is_directory(type_error)) {
+      if (SkipFolder(it->path())) it.disable_recursion_pending();
+      continue;
+    }
     if (it->is_regular_file(type_error) && HasImageSuffix(it->path())) {
-      names.push_back(it->path().filename().string());
+      names.push_back(ImageNameInFolder(dir, it->path().string()));
     }
   }
   if (error) Fail(dir, "cannot read folder: " + error.message());
@@ -98,6 +121,15 @@ std::vector<std::string> ListImageFiles(const std::string& dir) {
     paths.push_back((fs::path(dir) / name).string());
   }
   return paths;
+}
+
+std::string ImageNameInFolder(const std::string& dir, const std::string& path) {
+  std::error_code error;
+  const fs::path relative = fs::path(path).lexically_relative(dir);
+  if (relative.empty() || *relative.begin() == "..") {
+    return fs::path(path).filename().generic_string();
+  }
+  return relative.generic_string();
 }
 
 cv::Mat ReadImage(const std::string& path, ImageInfo* info) {

@@ -60,7 +60,10 @@ CREATE TABLE two_view_geometries (
   num_inliers_E INTEGER NOT NULL,
   num_inliers_F INTEGER NOT NULL,
   num_inliers_H INTEGER NOT NULL,
-  triangulation_angle_deg REAL NOT NULL);
+  triangulation_angle_deg REAL NOT NULL,
+  rejection INTEGER NOT NULL DEFAULT 0,
+  risks INTEGER NOT NULL DEFAULT 0,
+  rotation_std_px REAL NOT NULL DEFAULT 0);
 CREATE TABLE failed_images (
   name TEXT PRIMARY KEY NOT NULL,
   reason TEXT NOT NULL,
@@ -68,8 +71,22 @@ CREATE TABLE failed_images (
   file_mtime_ns INTEGER NOT NULL);
 )sql";
 
+// Version 1 -> 2: why a pair was rejected and how risky a verified one is.
+// The stored pairs were judged by older gates, so they are redone; the
+// features stay.
+constexpr const char* kMigrateFrom1 = R"sql(
+ALTER TABLE two_view_geometries ADD COLUMN rejection INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE two_view_geometries ADD COLUMN risks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE two_view_geometries ADD COLUMN rotation_std_px REAL NOT NULL DEFAULT 0;
+DELETE FROM matches; DELETE FROM two_view_geometries;
+DELETE FROM meta WHERE key = 'matching_options';
+)sql";
+
+// The focal-length check (pipeline/focal_check_stage.h) was made from the
+// pairs, so it goes with them.
 constexpr const char* kClearMatches =
-    "DELETE FROM matches; DELETE FROM two_view_geometries;";
+    "DELETE FROM matches; DELETE FROM two_view_geometries; DELETE FROM meta "
+    "WHERE key = 'focal_calibration';";
 
 // The stored schema version; nullopt for a database without any table
 // (new, or a zero-byte file). Throws InputError when the file is not a
@@ -179,7 +196,14 @@ WorkspaceDatabase::WorkspaceDatabase(const std::string& folder, OpenMode mode,
   }
 
   db_ = std::make_unique<SqliteDatabase>(path_, /*create=*/true);
-  const std::optional<int> version = ReadSchemaVersion(*db_);
+  std::optional<int> version = ReadSchemaVersion(*db_);
+  if (version && *version == 1) {
+    SqliteTransaction transaction(db_.get());
+    db_->Execute(kMigrateFrom1);
+    WriteMeta("schema_version", std::to_string(kSchemaVersion));
+    transaction.Commit();
+    version = kSchemaVersion;
+  }
   if (version && *version != kSchemaVersion) {
     throw InputError(path_ + ": workspace schema version " +
                      std::to_string(*version) + ", but this vantage uses " +

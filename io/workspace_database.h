@@ -93,11 +93,13 @@ struct PairSummary {
   TwoViewGeometryType type = TwoViewGeometryType::kUndefined;
   int num_matches = 0;
   int num_inliers = 0;
+  PairRejection rejection = PairRejection::kNone;
+  uint32_t risks = kRiskNone;  // PairRisk bits
 };
 
 class WorkspaceDatabase {
  public:
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   static constexpr const char* kFileName = "database.db";
 
   enum class OpenMode {

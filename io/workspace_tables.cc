@@ -1,6 +1,8 @@
 // WorkspaceDatabase's table reads and writes (opening and versioning are in
 // workspace_database.cc).
 #include <chrono>
+#include <cmath>
+#include <limits>
 
 #include "io/sqlite_database.h"
 #include "io/workspace_blobs.h"
@@ -26,6 +28,16 @@ TwoViewGeometryType GeometryType(int64_t value, const std::string& path,
                      std::to_string(value) + " (corrupt workspace)");
   }
   return static_cast<TwoViewGeometryType>(value);
+}
+
+PairRejection Rejection(int64_t value, const std::string& path,
+                        PairId pair_id) {
+  if (value < 0 || value > static_cast<int>(PairRejection::kChanceInliers)) {
+    throw InputError(path + ": two_view_geometries of " +
+                     std::to_string(pair_id) + ": unknown rejection " +
+                     std::to_string(value) + " (corrupt workspace)");
+  }
+  return static_cast<PairRejection>(value);
 }
 
 }  // namespace
@@ -193,8 +205,9 @@ void WorkspaceDatabase::WritePairResults(
   SqliteStatement insert_geometry = db_->Prepare(
       "INSERT OR REPLACE INTO two_view_geometries (pair_id, type, rows, data, "
       "E, F, H, R, t, has_relative_pose, num_inliers_E, num_inliers_F, "
-      "num_inliers_H, triangulation_angle_deg) VALUES (?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?, ?, ?, ?, ?)");
+      "num_inliers_H, triangulation_angle_deg, rejection, risks, "
+      "rotation_std_px) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?)");
   for (const PairResult& r : results) {
     const auto pair_id = static_cast<int64_t>(r.pair_id);
     insert_matches.BindInt(1, pair_id)
@@ -216,6 +229,12 @@ void WorkspaceDatabase::WritePairResults(
         .BindInt(12, g.num_inliers_F)
         .BindInt(13, g.num_inliers_H)
         .BindDouble(14, g.triangulation_angle_deg)
+        .BindInt(15, static_cast<int>(g.rejection))
+        .BindInt(16, static_cast<int64_t>(g.risks))
+        // SQLite has no infinity literal problem, but keep the column
+        // finite: an undetermined pose is stored as -1.
+        .BindDouble(17,
+                    std::isfinite(g.rotation_std_px) ? g.rotation_std_px : -1.0)
         .Run();
   }
   transaction.Commit();
@@ -231,7 +250,8 @@ std::set<PairId> WorkspaceDatabase::ReadTriedPairIds() {
 
 std::vector<PairSummary> WorkspaceDatabase::ReadPairSummaries() {
   SqliteStatement select = db_->Prepare(
-      "SELECT g.pair_id, g.type, COALESCE(m.rows, 0), g.rows FROM "
+      "SELECT g.pair_id, g.type, COALESCE(m.rows, 0), g.rows, g.rejection, "
+      "g.risks FROM "
       "two_view_geometries g LEFT JOIN matches m USING (pair_id) ORDER BY "
       "g.pair_id");
   std::vector<PairSummary> pairs;
@@ -241,6 +261,8 @@ std::vector<PairSummary> WorkspaceDatabase::ReadPairSummaries() {
     s.type = GeometryType(select.ColumnInt(1), path_, s.pair_id);
     s.num_matches = static_cast<int>(select.ColumnInt(2));
     s.num_inliers = static_cast<int>(select.ColumnInt(3));
+    s.rejection = Rejection(select.ColumnInt(4), path_, s.pair_id);
+    s.risks = static_cast<uint32_t>(select.ColumnInt(5));
     pairs.push_back(s);
   }
   return pairs;
@@ -260,8 +282,9 @@ std::optional<TwoViewGeometry> WorkspaceDatabase::ReadTwoViewGeometry(
     PairId pair_id) {
   SqliteStatement select = db_->Prepare(
       "SELECT type, rows, data, E, F, H, R, t, has_relative_pose, "
-      "num_inliers_E, num_inliers_F, num_inliers_H, triangulation_angle_deg "
-      "FROM two_view_geometries WHERE pair_id = ?");
+      "num_inliers_E, num_inliers_F, num_inliers_H, triangulation_angle_deg, "
+      "rejection, risks, rotation_std_px FROM two_view_geometries WHERE "
+      "pair_id = ?");
   select.BindInt(1, static_cast<int64_t>(pair_id));
   if (!select.Step()) return std::nullopt;
   const BlobSource source{path_, "two_view_geometries",
@@ -280,6 +303,11 @@ std::optional<TwoViewGeometry> WorkspaceDatabase::ReadTwoViewGeometry(
   g.num_inliers_F = static_cast<int>(select.ColumnInt(10));
   g.num_inliers_H = static_cast<int>(select.ColumnInt(11));
   g.triangulation_angle_deg = select.ColumnDouble(12);
+  g.rejection = Rejection(select.ColumnInt(13), path_, pair_id);
+  g.risks = static_cast<uint32_t>(select.ColumnInt(14));
+  const double std_px = select.ColumnDouble(15);
+  g.rotation_std_px =
+      std_px < 0 ? std::numeric_limits<double>::infinity() : std_px;
   return g;
 }
 

@@ -10,6 +10,8 @@ target_link_libraries(vantage_model PUBLIC Eigen3::Eigen Ceres::ceres)
 add_library(vantage_pipeline
   camera_prior.cc
   feature_stage.cc
+  focal_check_stage.cc
+  focal_self_calibration.cc
   matching_stage.cc
   progress.cc)
 target_include_directories(vantage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
@@ -25,6 +27,7 @@ add_library(vantage_mapper
   evaluation.cc
   incremental_mapper.cc
   mapper_input_loader.cc
+  model_alignment.cc
   reconstruction_report.cc
   model_export.cc
   reconstruct_stage.cc

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "pipeline/option_text.h"
 
@@ -89,10 +90,26 @@ FocalPrior FocalFromExif(const ExifInfo& exif, int width, int height) {
   return {1.2 * size, false, "guess"};
 }
 
+bool ExiflessImagesPerImage(const std::vector<ExifInfo>& exif) {
+  std::set<std::pair<int, int>> sizes;
+  for (const ExifInfo& e : exif) {
+    if (e.NamesCamera()) return true;
+    sizes.emplace(e.header_width, e.header_height);
+  }
+  return sizes.size() > 1;
+}
+
 std::string CameraGroupingKey(const CameraOptions& options,
                               const ImageInfo& image) {
-  if (options.intrinsics) return "intrinsics";
+  if (options.intrinsics) return kGivenIntrinsicsKey;
   if (options.single_camera) return "single";
+  if (options.exifless_per_image && !image.exif.NamesCamera()) {
+    // Nothing says which camera took it: sharing intrinsics by image size
+    // alone would be a guess, so it gets a camera of its own
+    // (--single-camera forces one).
+    return "image|" + image.name + "|" + std::to_string(image.width) + "x" +
+           std::to_string(image.height);
+  }
   return image.exif.make + "|" + image.exif.model + "|" +
          OptionText(image.exif.focal_length_mm) + "|" +
          OptionText(image.exif.focal_length_35mm) + "|" +

@@ -1,13 +1,15 @@
 // Initial cameras at feature time: one PINHOLE camera from given
 // intrinsics, or one camera per distinct (EXIF make, model, focal length,
-// image size) whose focal length comes from EXIF when it can (the mapper
-// refines it later). Verification uses the essential matrix only when the
-// focal length is a prior, not a guess.
+// image size) whose focal length comes from EXIF when it can (checked
+// against the pairs after matching, refined by the mapper), or one per
+// image when its EXIF says nothing of the camera. Verification uses the
+// essential matrix only when the focal length is a prior, not a guess.
 #pragma once
 
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "io/image_reader.h"
 #include "io/workspace_database.h"
@@ -21,6 +23,9 @@ struct CameraOptions {
   // Model of the EXIF-initialised cameras (PINHOLE, SIMPLE_RADIAL, RADIAL).
   CameraModelId model = CameraModelId::kSimpleRadial;
   bool single_camera = false;  // one camera for all images, from the first
+  // Images whose EXIF names no camera: one camera each (true), or one per
+  // image size (false). Decided per folder by ExiflessImagesPerImage.
+  bool exifless_per_image = false;
 
   std::string Check() const;  // empty if valid, else what is wrong
 };
@@ -40,8 +45,22 @@ struct FocalPrior {
 // f35 / 36 * max(w, h) with a 35 mm equivalent; else 1.2 * max(w, h).
 FocalPrior FocalFromExif(const ExifInfo& exif, int width, int height);
 
-// Which images share a camera: "intrinsics", "single" or the EXIF fields
-// and the image size joined by '|'.
+// Whether a folder's images without camera EXIF get a camera each: yes
+// when the folder mixes them with photos that have it, or holds them in
+// several sizes (internet photos, crops, exports: nothing says they share
+// a lens); no when every image lacks it and all have one size (a stripped
+// set from one camera: frames of a video, a turntable, a benchmark), which
+// then shares one camera per size. `exif` has one entry per image.
+bool ExiflessImagesPerImage(const std::vector<ExifInfo>& exif);
+
+// The grouping key of the camera made from --intrinsics: the one camera
+// whose calibration is given, not a prior to check against the data.
+inline constexpr const char* kGivenIntrinsicsKey = "intrinsics";
+
+// Which images share a camera: kGivenIntrinsicsKey, "single", the EXIF
+// fields and the image size joined by '|', or, for an image whose EXIF
+// names no camera and no focal length and exifless_per_image,
+// "image|NAME|WxH": a camera of its own.
 std::string CameraGroupingKey(const CameraOptions& options,
                               const ImageInfo& image);
 

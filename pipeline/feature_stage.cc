@@ -77,7 +77,8 @@ struct ExtractionPlan {
   int skipped = 0;
 };
 
-ExtractionPlan PlanExtraction(const std::vector<std::string>& paths,
+ExtractionPlan PlanExtraction(const std::string& image_dir,
+                              const std::vector<std::string>& paths,
                               WorkspaceDatabase& db) {
   std::set<std::string> done;
   for (const WorkspaceImage& image : db.ReadImages()) done.insert(image.name);
@@ -88,7 +89,7 @@ ExtractionPlan PlanExtraction(const std::vector<std::string>& paths,
   }
   ExtractionPlan plan;
   for (const std::string& path : paths) {
-    const std::string name = fs::path(path).filename().string();
+    const std::string name = ImageNameInFolder(image_dir, path);
     if (done.count(name)) {
       ++plan.skipped;
       continue;
@@ -107,29 +108,52 @@ ExtractionPlan PlanExtraction(const std::vector<std::string>& paths,
   return plan;
 }
 
+// Whether images without camera EXIF get a camera each
+// (ExiflessImagesPerImage), decided from the whole folder's headers on
+// the first run and kept in the workspace, so that a resumed or grown
+// folder keeps its cameras.
+bool ExiflessGrouping(const std::vector<std::string>& paths,
+                      WorkspaceDatabase& db) {
+  constexpr const char* kKey = "exifless_cameras";
+  if (const std::optional<std::string> stored = db.ReadMeta(kKey)) {
+    return *stored == "per_image";
+  }
+  std::vector<ExifInfo> exif;
+  exif.reserve(paths.size());
+  for (const std::string& path : paths) exif.push_back(ReadExif(path));
+  const bool per_image = ExiflessImagesPerImage(exif);
+  db.WriteMeta(kKey, per_image ? "per_image" : "by_size");
+  return per_image;
+}
+
 // Writes each extraction result as it arrives (in name order): the image
 // with its camera, or the failure.
 class ImageCommitter {
  public:
-  ImageCommitter(WorkspaceDatabase* db, const CameraOptions& camera_options,
-                 Progress* progress, FeatureStageSummary* summary)
+  ImageCommitter(WorkspaceDatabase* db, const std::string& image_dir,
+                 const CameraOptions& camera_options, Progress* progress,
+                 FeatureStageSummary* summary)
       : db_(db),
+        image_dir_(image_dir),
         cameras_(camera_options, db->ReadCameras()),
         camera_options_(camera_options),
         progress_(progress),
         summary_(summary) {}
 
   void Commit(const std::string& path, const ExtractionResult& result) {
+    // Named by its path in the folder, which per-image cameras key on.
+    ImageInfo info = result.info;
+    info.name = ImageNameInFolder(image_dir_, path);
     if (!result.ok()) {
       Fail(path, ReasonOf(result.error, path));
-    } else if (const std::string why = CannotShare(result.info); !why.empty()) {
+    } else if (const std::string why = CannotShare(info); !why.empty()) {
       Fail(path, why);
     } else {
-      const WorkspaceCamera* existing = cameras_.Find(result.info);
+      const WorkspaceCamera* existing = cameras_.Find(info);
       const WorkspaceCamera camera =
-          existing != nullptr ? *existing : cameras_.New(result.info);
+          existing != nullptr ? *existing : cameras_.New(info);
       WorkspaceImage image;
-      image.name = fs::path(path).filename().string();
+      image.name = info.name;
       image.camera_id = camera.camera.camera_id;
       image.width = result.info.width;
       image.height = result.info.height;
@@ -159,7 +183,7 @@ class ImageCommitter {
   }
 
   void Fail(const std::string& path, const std::string& reason) {
-    const std::string name = fs::path(path).filename().string();
+    const std::string name = ImageNameInFolder(image_dir_, path);
     const FailedImage failure = FailureOf(path, name, reason);
     db_->RecordFailedImage(failure);
     summary_->failed.push_back(failure);
@@ -167,6 +191,7 @@ class ImageCommitter {
   }
 
   WorkspaceDatabase* db_;
+  const std::string image_dir_;
   CameraAssigner cameras_;
   const CameraOptions& camera_options_;
   Progress* progress_;
@@ -254,7 +279,9 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
   db.CheckExtractionOptions(options.Fingerprint());
   db.WriteMeta("image_dir", fs::absolute(options.image_dir).string());
 
-  const ExtractionPlan plan = PlanExtraction(paths, db);
+  const ExtractionPlan plan = PlanExtraction(options.image_dir, paths, db);
+  CameraOptions camera = options.camera;
+  camera.exifless_per_image = ExiflessGrouping(paths, db);
   FeatureStageSummary summary;
   summary.images_found = static_cast<int>(paths.size());
   summary.images_skipped = plan.skipped;
@@ -270,7 +297,7 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
                   " (failed before and unchanged; not retried)");
     summary.failed.push_back(f);
   }
-  ImageCommitter committer(&db, options.camera, &progress, &summary);
+  ImageCommitter committer(&db, options.image_dir, camera, &progress, &summary);
   ExtractImagesInParallel(plan.todo, options.sift, options.num_threads,
                           [&](size_t index, ExtractionResult result) {
                             committer.Commit(plan.todo[index], result);

@@ -29,6 +29,9 @@ struct MapperInput {
   std::map<CameraId, Camera> cameras;
   // Whether each camera's focal length is trusted (given or from EXIF).
   std::map<CameraId, bool> prior_focal_known;
+  // Whether each camera's intrinsics were given by the user (--intrinsics):
+  // a calibration, not a prior to check against the data.
+  std::map<CameraId, bool> calibration_given;
   std::vector<MapperImage> images;  // sorted by image id
   std::vector<MapperPair> pairs;    // verified pairs only
 };

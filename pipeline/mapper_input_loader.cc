@@ -1,5 +1,8 @@
 #include "pipeline/mapper_input_loader.h"
 
+#include "pipeline/camera_prior.h"
+#include "pipeline/focal_check_stage.h"
+
 namespace vantage {
 
 namespace {
@@ -15,9 +18,11 @@ bool IsVerified(TwoViewGeometryType type) {
 
 MapperInput LoadMapperInput(WorkspaceDatabase& db) {
   MapperInput input;
-  for (const WorkspaceCamera& wc : db.ReadCameras()) {
+  for (const WorkspaceCamera& wc : ReadCalibratedCameras(db)) {
     input.cameras[wc.camera.camera_id] = wc.camera;
     input.prior_focal_known[wc.camera.camera_id] = wc.prior_focal_length;
+    input.calibration_given[wc.camera.camera_id] =
+        wc.grouping_key == kGivenIntrinsicsKey;
   }
   for (const WorkspaceImage& wi : db.ReadImages()) {
     MapperImage image;

@@ -7,6 +7,8 @@
 
 #include "features/pair_selection.h"
 #include "io/workspace_report.h"
+#include "pipeline/camera_prior.h"
+#include "pipeline/focal_check_stage.h"
 #include "pipeline/model/error.h"
 #include "pipeline/model/process_memory.h"
 #include "pipeline/option_text.h"
@@ -20,6 +22,7 @@ struct ImageData {
   std::vector<Keypoint> keypoints;
   std::unique_ptr<PreparedDescriptors> descriptors;
   const Camera* camera = nullptr;  // null: focal unknown, verify with F
+  CalibrationTrust trust = CalibrationTrust::kPrior;
 };
 
 // The images of the current batch of pairs, loaded from the workspace and
@@ -30,7 +33,7 @@ class ImageCache {
  public:
   ImageCache(WorkspaceDatabase* db, const MatchOptions& match)
       : db_(db), match_(match) {
-    for (WorkspaceCamera& c : db_->ReadCameras()) {
+    for (WorkspaceCamera& c : ReadCalibratedCameras(*db_)) {
       const CameraId id = c.camera.camera_id;
       cameras_.emplace(id, std::move(c));
     }
@@ -52,6 +55,7 @@ class ImageCache {
       ImageData& data = images_[id];
       data.keypoints = db_->ReadKeypoints(id);
       data.camera = CameraOf(id);
+      data.trust = TrustOf(id);
       to_prepare.emplace_back(id, db_->ReadDescriptors(id));
     }
     ParallelFor(to_prepare.size(), num_threads, [&](size_t i) {
@@ -69,15 +73,20 @@ class ImageCache {
       for (const WorkspaceImage& image : db_->ReadImages()) {
         const WorkspaceCamera& c = cameras_.at(image.camera_id);
         camera_of_[image.image_id] = c.prior_focal_length ? &c.camera : nullptr;
+        trust_of_[image.image_id] = c.grouping_key == kGivenIntrinsicsKey
+                                        ? CalibrationTrust::kGiven
+                                        : CalibrationTrust::kPrior;
       }
     }
     return camera_of_.at(id);
   }
+  CalibrationTrust TrustOf(ImageId id) const { return trust_of_.at(id); }
 
   WorkspaceDatabase* db_;
   const MatchOptions& match_;
   std::unordered_map<CameraId, WorkspaceCamera> cameras_;
   std::unordered_map<ImageId, const Camera*> camera_of_;
+  std::unordered_map<ImageId, CalibrationTrust> trust_of_;
   std::unordered_map<ImageId, ImageData> images_;
 };
 
@@ -91,8 +100,14 @@ PairResult MatchPair(PairId pair_id, const ImageCache& cache,
   const ImageData& image2 = cache.at(b);
   r.matches = MatchDescriptors(*image1.descriptors, *image2.descriptors, match);
   verification.seed = PairSeed(verification.seed, pair_id);
+  // A pair is judged as given only when both calibrations are the user's.
+  const CalibrationTrust trust =
+      image1.trust == CalibrationTrust::kGiven &&
+              image2.trust == CalibrationTrust::kGiven
+          ? CalibrationTrust::kGiven
+          : CalibrationTrust::kPrior;
   r.geometry = VerifyPair(image1.keypoints, image2.keypoints, r.matches,
-                          image1.camera, image2.camera, verification);
+                          image1.camera, image2.camera, verification, trust);
   return r;
 }
 
@@ -137,6 +152,11 @@ void CountSelectedPairs(const std::vector<PairSummary>& stored,
     if (IsVerified(pair.type)) {
       ++summary->pairs_verified;
       summary->total_inliers += pair.num_inliers;
+      for (uint32_t bit = 1; bit <= kRiskCalibrationMismatch; bit <<= 1) {
+        if (pair.risks & bit) ++summary->pairs_flagged_by_risk[RiskNames(bit)];
+      }
+    } else if (pair.type == TwoViewGeometryType::kDegenerate) {
+      ++summary->pairs_rejected_by_reason[ToString(pair.rejection)];
     }
   }
 }
@@ -175,10 +195,11 @@ OptionsFingerprint MatchingStageOptions::Fingerprint() const {
       {"confidence", OptionText(v.confidence)},
       {"max_iterations", std::to_string(v.max_iterations)},
       {"planar_inlier_ratio", OptionText(v.planar_inlier_ratio)},
-      {"min_triangulation_angle_deg",
-       OptionText(v.min_triangulation_angle_deg)},
-      {"max_rotation_std_deg", OptionText(v.max_rotation_std_deg)},
+      {"min_parallax_px", OptionText(v.min_parallax_px)},
+      {"max_rotation_std_px", OptionText(v.max_rotation_std_px)},
       {"max_viewing_angle_deg", OptionText(v.max_viewing_angle_deg)},
+      {"min_e_f_inlier_ratio", OptionText(v.min_e_f_inlier_ratio)},
+      {"max_false_alarms", OptionText(v.max_false_alarms)},
       {"seed", std::to_string(v.seed)},
       {"method", RobustMethodName(v.method)},
   };
@@ -193,6 +214,10 @@ nlohmann::json MatchingStageSummary::ToJson() const {
           {"total_matches", total_matches},
           {"total_inliers", total_inliers},
           {"pairs_by_type", pairs_by_type},
+          {"pairs_rejected_by_reason", pairs_rejected_by_reason},
+          {"pairs_flagged_by_risk", pairs_flagged_by_risk},
+          {"focal_calibration", focal_calibration},
+          {"pairs_reverified", pairs_reverified},
           {"options_changed", options_changed},
           {"seconds", seconds},
           {"peak_memory_mb", peak_memory_mb}};
@@ -251,6 +276,10 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
     summary.pairs_tried += static_cast<int>(count);
   }
   progress.Finish();
+  const FocalCheckSummary focal = CheckFocalLengths(
+      db, options.verification, options.num_threads, log, options.progress);
+  summary.focal_calibration = focal.cameras;
+  summary.pairs_reverified = focal.pairs_reverified;
 
   CountSelectedPairs(db.ReadPairSummaries(), selected, &summary);
   summary.seconds = progress.ElapsedSeconds();

@@ -49,6 +49,14 @@ struct MatchingStageSummary {
   int64_t total_matches = 0;
   int64_t total_inliers = 0;  // inlier correspondences of verified pairs
   std::map<std::string, int> pairs_by_type;  // ToString(type) -> count
+  // Degenerate pairs by why (ToString(PairRejection)), and verified pairs
+  // kept with a risk flag by flag (RiskNames of one bit).
+  std::map<std::string, int> pairs_rejected_by_reason;
+  std::map<std::string, int> pairs_flagged_by_risk;
+  // The focal lengths checked against the pairs (focal_check_stage.h), per
+  // camera, and how many pairs were verified again with a replaced one.
+  nlohmann::json focal_calibration = nlohmann::json::array();
+  int pairs_reverified = 0;
   std::string options_changed;  // what was cleared, empty if nothing
   double seconds = 0;
   double peak_memory_mb = 0;

@@ -2,6 +2,9 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -30,21 +33,58 @@ double VisibilityScore(const std::vector<Eigen::Vector2d>& pixels, int width,
   return score;
 }
 
+// Standard deviation of the pixels along their narrowest direction: the
+// square root of the smaller eigenvalue of their 2x2 covariance.
+double NarrowestSpread(const std::vector<Eigen::Vector2d>& pixels) {
+  if (pixels.size() < 2) return 0;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : pixels) mean += p;
+  mean /= pixels.size();
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector2d& p : pixels) {
+    cov += (p - mean) * (p - mean).transpose();
+  }
+  cov /= pixels.size();
+  const double smallest =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()[0];
+  return std::sqrt(std::max(0.0, smallest));
+}
+
 double MeanFocal(const Camera& camera) {
   return MeanFocalLength(camera.model, camera.params.data());
 }
 
 }  // namespace
 
+std::vector<InitialPairLevel> InitialPairLevels(const MapperOptions& o) {
+  std::vector<InitialPairLevel> levels;
+  int inliers = o.init_min_inliers;
+  double angle = o.init_min_angle_deg;
+  levels.push_back({inliers, angle, false});
+  for (int k = 0; k < o.init_relaxations; ++k) {
+    inliers = std::max(o.init_min_inliers_floor, inliers / 2);
+    angle = std::max(o.init_min_angle_floor_deg, angle / 2);
+    // The first relaxation admits the risky pairs at the strict values.
+    if (k == 0) {
+      levels.push_back({o.init_min_inliers, o.init_min_angle_deg, true});
+    }
+    levels.push_back({inliers, angle, true});
+  }
+  return levels;
+}
+
 ModelBuilder::ModelBuilder(const MapperInput& input, const TrackSet& tracks,
                            const std::set<ImageId>& images,
-                           const MapperOptions& options)
+                           const MapperOptions& options,
+                           const std::map<CameraId, Camera>* cameras)
     : input_(input),
       tracks_(tracks),
       options_(options),
       allowed_(images),
       track_point_(tracks.tracks.size(), kNoPoint3D) {
-  for (const auto& [id, camera] : input.cameras) rec_.AddCamera(camera);
+  for (const auto& [id, camera] : cameras ? *cameras : input.cameras) {
+    rec_.AddCamera(camera);
+  }
   for (const MapperImage& mi : input.images) {
     if (!allowed_.count(mi.image_id)) continue;
     input_image_[mi.image_id] = &mi;
@@ -59,10 +99,27 @@ ModelBuilder::ModelBuilder(const MapperInput& input, const TrackSet& tracks,
     }
     rec_.AddImage(std::move(image));
   }
+  for (const MapperPair& pair : input.pairs) {
+    if (!allowed_.count(pair.image_id1) || !allowed_.count(pair.image_id2)) {
+      continue;
+    }
+    const double w = PairWeight(pair);
+    links_[pair.image_id1].emplace_back(pair.image_id2, w);
+    links_[pair.image_id2].emplace_back(pair.image_id1, w);
+  }
 }
 
-bool ModelBuilder::Initialize(std::string* why_not) {
-  std::vector<const MapperPair*> candidates;
+double ModelBuilder::PairWeight(const MapperPair& pair) const {
+  double w = 1;
+  for (uint32_t risk : {kRiskUncertainPose, kRiskWideViewpoint}) {
+    if (pair.geometry.risks & risk) w *= options_.risky_pair_weight;
+  }
+  return w;
+}
+
+bool ModelBuilder::Initialize(const InitialPairLevel& level,
+                              std::string* why_not, std::string* how) {
+  std::vector<std::pair<double, const MapperPair*>> candidates;
   for (const MapperPair& pair : input_.pairs) {
     const auto type = pair.geometry.type;
     if (!allowed_.count(pair.image_id1) || !allowed_.count(pair.image_id2)) {
@@ -72,20 +129,19 @@ bool ModelBuilder::Initialize(std::string* why_not) {
         type != TwoViewGeometryType::kUncalibrated) {
       continue;  // planar, panoramic or degenerate: no stable baseline
     }
-    if (static_cast<int>(pair.geometry.inlier_matches.size()) <
-        options_.init_min_inliers) {
-      continue;
-    }
-    candidates.push_back(&pair);
+    const double weight = PairWeight(pair);
+    if (weight < 1 && !level.allow_risky) continue;
+    const int inliers = static_cast<int>(pair.geometry.inlier_matches.size());
+    if (inliers < level.min_inliers) continue;
+    candidates.emplace_back(inliers * weight, &pair);
   }
-  std::stable_sort(candidates.begin(), candidates.end(),
-                   [](const MapperPair* a, const MapperPair* b) {
-                     return a->geometry.inlier_matches.size() >
-                            b->geometry.inlier_matches.size();
-                   });
+  // Best first; ties in pair order, so the choice is deterministic.
+  std::stable_sort(
+      candidates.begin(), candidates.end(),
+      [](const auto& a, const auto& b) { return a.first > b.first; });
   if (candidates.empty()) {
     *why_not = "no verified pair with at least " +
-               std::to_string(options_.init_min_inliers) +
+               std::to_string(level.min_inliers) +
                " inliers and a non-planar geometry";
     return false;
   }
@@ -93,15 +149,27 @@ bool ModelBuilder::Initialize(std::string* why_not) {
   const int tries =
       std::min<int>(candidates.size(), options_.init_max_pairs_tried);
   for (int i = 0; i < tries; ++i) {
-    if (InitializeFromPair(*candidates[i], &last)) return true;
+    if (InitializeFromPair(*candidates[i].second, level.min_angle_deg, &last,
+                           how)) {
+      return true;
+    }
   }
   *why_not = "no initial pair worked (" + std::to_string(tries) +
              " tried; last: " + last + ")";
   return false;
 }
 
+void ModelBuilder::InitializeFromPoses(const std::map<ImageId, Pose>& poses) {
+  for (const auto& [id, pose] : poses) Register(id, pose);
+  Retriangulate();
+  AdjustGlobally(false);
+  FilterPoints(std::set<ImageId>(order_.begin(), order_.end()));
+  Retriangulate();
+}
+
 bool ModelBuilder::InitializeFromPair(const MapperPair& pair,
-                                      std::string* why_not) {
+                                      double min_angle_deg,
+                                      std::string* why_not, std::string* how) {
   const Image& image1 = rec_.image(pair.image_id1);
   const Image& image2 = rec_.image(pair.image_id2);
   const Camera& camera1 = rec_.camera(image1.camera_id);
@@ -174,7 +242,7 @@ bool ModelBuilder::InitializeFromPair(const MapperPair& pair,
                    angles.end());
   const double median_angle = angles.empty() ? 0 : angles[angles.size() / 2];
   if (static_cast<int>(angles.size()) < options_.init_min_points ||
-      median_angle < options_.init_min_angle_deg) {
+      median_angle < min_angle_deg) {
     *why_not = "pair " + image1.name + " / " + image2.name + " gave " +
                std::to_string(angles.size()) + " points with median angle " +
                std::to_string(median_angle) + " deg";
@@ -190,6 +258,14 @@ bool ModelBuilder::InitializeFromPair(const MapperPair& pair,
   }
   AdjustGlobally(false);
   FilterPoints({pair.image_id1, pair.image_id2});
+  if (how != nullptr) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "%s / %s (%zu inliers, %zu points, median angle %.1f deg)",
+                  image1.name.c_str(), image2.name.c_str(), matches.size(),
+                  angles.size(), median_angle);
+    *how = text;
+  }
   return true;
 }
 
@@ -200,16 +276,23 @@ void ModelBuilder::Register(ImageId image_id, const Pose& pose) {
   order_.push_back(image_id);
 }
 
-std::vector<ImageId> ModelBuilder::NextImages() const {
+std::vector<ImageId> ModelBuilder::NextImages(int min_visible) const {
   std::vector<std::pair<double, ImageId>> ranked;
   for (const auto& [id, image] : rec_.images()) {
     if (image.registered) continue;
     const std::vector<Eigen::Vector2d> seen = VisiblePoints(id);
-    if (static_cast<int>(seen.size()) < options_.registration.min_inliers) {
-      continue;
+    if (static_cast<int>(seen.size()) < min_visible) continue;
+    // An image linked to the model only through risky pairs goes after
+    // those with a solid link.
+    double link = 0;
+    if (auto it = links_.find(id); it != links_.end()) {
+      for (const auto& [other, weight] : it->second) {
+        if (rec_.image(other).registered) link = std::max(link, weight);
+      }
     }
     const Camera& camera = rec_.camera(image.camera_id);
-    ranked.emplace_back(VisibilityScore(seen, camera.width, camera.height), id);
+    ranked.emplace_back(
+        link * VisibilityScore(seen, camera.width, camera.height), id);
   }
   std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first > b.first : a.second < b.second;
@@ -232,7 +315,9 @@ std::vector<Eigen::Vector2d> ModelBuilder::VisiblePoints(
   return seen;
 }
 
-bool ModelBuilder::RegisterImage(ImageId image_id, std::string* why_not) {
+bool ModelBuilder::RegisterImage(ImageId image_id,
+                                 const AbsolutePoseOptions& pnp_options,
+                                 double min_spread, std::string* why_not) {
   const Image& image = rec_.image(image_id);
   std::vector<Eigen::Vector2d> pixels;
   std::vector<Eigen::Vector3d> xyz;
@@ -244,13 +329,29 @@ bool ModelBuilder::RegisterImage(ImageId image_id, std::string* why_not) {
     xyz.push_back(rec_.point(track_point_[*t]).xyz);
     links.emplace_back(k, track_point_[*t]);
   }
-  AbsolutePoseOptions pnp = options_.registration;
+  AbsolutePoseOptions pnp = pnp_options;
   pnp.seed = options_.seed + static_cast<int>(image_id);
+  const Camera& camera = rec_.camera(image.camera_id);
   const AbsolutePoseResult result =
-      EstimateAbsolutePose(rec_.camera(image.camera_id), pixels, xyz, pnp);
+      EstimateAbsolutePose(camera, pixels, xyz, pnp);
   if (!result.success) {
     *why_not = result.failure;
     return false;
+  }
+  if (min_spread > 0) {
+    std::vector<Eigen::Vector2d> inlier_pixels;
+    for (size_t i : result.inliers) inlier_pixels.push_back(pixels[i]);
+    const double spread =
+        NarrowestSpread(inlier_pixels) / std::min(camera.width, camera.height);
+    if (spread < min_spread) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "PnP inliers clumped (spread %.2f of the image, "
+                    "relaxed registration needs %.2f)",
+                    spread, min_spread);
+      *why_not = text;
+      return false;
+    }
   }
   Register(image_id, result.pose);
   std::set<Point3DId> linked;

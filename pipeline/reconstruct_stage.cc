@@ -1,6 +1,7 @@
 #include "pipeline/reconstruct_stage.h"
 
 #include <chrono>
+#include <cstdio>
 
 #include "io/atomic_write.h"
 #include "io/image_reader.h"
@@ -120,6 +121,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   callbacks.on_registered = [&](size_t registered, size_t, const std::string&) {
     progress.Update(registered);
   };
+  callbacks.on_note = [&](const std::string& text) { progress.Info(text); };
   const std::string checkpoint_dir = options.workspace + "/checkpoint";
   callbacks.on_global_ba = [&](const Reconstruction& rec, size_t model) {
     // A crash or a collapse later in the run keeps the model built so far.

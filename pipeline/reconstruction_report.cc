@@ -38,6 +38,10 @@ nlohmann::json ModelToJson(const MapperModel& model, const MapperInput& input) {
   j["mean_reprojection_error_px"] = s.mean_reprojection_px;
   j["median_reprojection_error_px"] = s.median_reprojection_px;
   j["sigma_px"] = std::sqrt(std::max(0.0, model.final_ba.sigma2));
+  j["origin"] = model.origin;
+  j["initial_pair_relaxation"] = model.init_relaxation;
+  j["relaxed_registrations"] = model.relaxed_registrations;
+  j["merges"] = model.merges;
 
   nlohmann::json images = nlohmann::json::array();
   for (ImageId id : model.registration_order) {

@@ -17,14 +17,15 @@ Eigen::Matrix3d Rotation(double degrees, const Eigen::Vector3d& axis) {
 TwoViewScene MakeTwoViewScene(const TwoViewSceneOptions& options) {
   TwoViewScene scene;
   scene.camera.camera_id = 1;
-  scene.camera.width = 2000;
-  scene.camera.height = 1500;
+  const double w = options.width, h = 0.75 * w, f = 0.75 * w;
+  scene.camera.width = options.width;
+  scene.camera.height = static_cast<int>(h);
   if (options.radial_k != 0) {
     scene.camera.model = CameraModelId::kSimpleRadial;
-    scene.camera.params = {1500, 1000, 750, options.radial_k};
+    scene.camera.params = {f, w / 2, h / 2, options.radial_k};
   } else {
     scene.camera.model = CameraModelId::kPinhole;
-    scene.camera.params = {1500, 1500, 1000, 750};
+    scene.camera.params = {f, f, w / 2, h / 2};
   }
   scene.R = options.R;
   const Eigen::Vector3d t = -options.R * options.center2;

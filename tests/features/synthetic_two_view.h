@@ -25,6 +25,10 @@ struct TwoViewSceneOptions {
   double noise_px = 0.5;          // Gaussian, per coordinate
   double outlier_fraction = 0.3;  // matches whose image-2 point is random
   double radial_k = 0;            // != 0: SIMPLE_RADIAL cameras with this k
+  // Image width in pixels; the height and the focal length are 3/4 of it,
+  // so one scene at two widths has the same geometry, its pixels scaled,
+  // with the same noise and threshold in pixels.
+  int width = 2000;
   uint32_t seed = 1;
 };
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
 #include <thread>
@@ -79,8 +80,14 @@ TEST(VerificationOptionsTest, DefaultsAreValidAndBadValuesAreNamed) {
   options.max_iterations = 0;
   EXPECT_NE(options.Check().find("max_iterations"), std::string::npos);
   options = {};
-  options.max_rotation_std_deg = 0;
-  EXPECT_NE(options.Check().find("max_rotation_std_deg"), std::string::npos);
+  options.max_rotation_std_px = 0;
+  EXPECT_NE(options.Check().find("max_rotation_std_px"), std::string::npos);
+  options = {};
+  options.min_parallax_px = -1;
+  EXPECT_NE(options.Check().find("min_parallax_px"), std::string::npos);
+  options = {};
+  options.min_e_f_inlier_ratio = 0;
+  EXPECT_NE(options.Check().find("min_e_f_inlier_ratio"), std::string::npos);
   options = VerificationOptions();
   options.max_viewing_angle_deg = 0;
   EXPECT_NE(options.Check().find("max_viewing_angle_deg"), std::string::npos);
@@ -135,7 +142,7 @@ TEST(VerifyPairTest, RotationUncertaintyFollowsNoiseAndPointCount) {
     options.seed = seed;
     const TwoViewScene scene = MakeTwoViewScene(options);
     VerificationOptions loose;
-    loose.max_rotation_std_deg = 180;  // report, do not reject
+    loose.max_rotation_std_px = 1e9;  // report, do not flag
     return std::make_pair(scene, Verify(scene, true, loose));
   };
   const auto [base_scene, base] = run(0.5, 400, 1);
@@ -162,17 +169,20 @@ TEST(VerifyPairTest, RotationUncertaintyFollowsNoiseAndPointCount) {
   EXPECT_GT(ratios[10], 0.5);
   EXPECT_LT(ratios[10], 2.5);
   EXPECT_LT(ratios.back(), 10.0);
-  // The default threshold rejects the pair when the noise is large enough.
+  // With enough noise the default threshold flags the pair: kept, with its
+  // matches, but with no relative pose on offer.
   TwoViewSceneOptions options = GeneralScene();
   options.noise_px = 3.0;
   options.num_points = 30;
   options.outlier_fraction = 0;
-  const TwoViewGeometry rejected = Verify(MakeTwoViewScene(options), true);
-  EXPECT_EQ(rejected.type, TwoViewGeometryType::kDegenerate);
-  EXPECT_FALSE(rejected.has_relative_pose);
-  EXPECT_TRUE(rejected.inlier_matches.empty());
-  EXPECT_GT(rejected.rotation_std_deg,
-            VerificationOptions().max_rotation_std_deg);
+  const TwoViewGeometry flagged = Verify(MakeTwoViewScene(options), true);
+  EXPECT_EQ(flagged.type, TwoViewGeometryType::kCalibrated);
+  EXPECT_TRUE(flagged.risks & kRiskUncertainPose) << RiskNames(flagged.risks);
+  EXPECT_FALSE(flagged.has_relative_pose);
+  EXPECT_FALSE(flagged.inlier_matches.empty());
+  EXPECT_GT(flagged.rotation_std_px, VerificationOptions().max_rotation_std_px);
+  EXPECT_NEAR(flagged.rotation_std_px,
+              flagged.rotation_std_deg * M_PI / 180 * 1500, 1e-9);
 }
 
 // Camera 2 on a circle around the middle of the point volume, looking at
@@ -185,7 +195,7 @@ TwoViewSceneOptions SceneSeenFrom(double degrees) {
   return options;
 }
 
-TEST(VerifyPairTest, ViewsTooFarApartAreRejected) {
+TEST(VerifyPairTest, ViewsTooFarApartAreKeptButFlagged) {
   const TwoViewGeometry wide =
       Verify(MakeTwoViewScene(SceneSeenFrom(60)), true);
   EXPECT_EQ(wide.type, TwoViewGeometryType::kCalibrated) << ToString(wide.type);
@@ -194,19 +204,119 @@ TEST(VerifyPairTest, ViewsTooFarApartAreRejected) {
                              Rotation(60, Eigen::Vector3d(0, 1, 0))),
             0.1);
 
+  EXPECT_EQ(wide.risks, kRiskNone);
+
   const TwoViewGeometry too_wide =
       Verify(MakeTwoViewScene(SceneSeenFrom(80)), true);
-  EXPECT_EQ(too_wide.type, TwoViewGeometryType::kDegenerate)
+  EXPECT_EQ(too_wide.type, TwoViewGeometryType::kCalibrated)
       << ToString(too_wide.type);
-  EXPECT_FALSE(too_wide.has_relative_pose);
-  EXPECT_TRUE(too_wide.inlier_matches.empty());
-  EXPECT_GT(too_wide.num_inliers_E, 200);  // the counts still say why
+  EXPECT_EQ(too_wide.risks, kRiskWideViewpoint) << RiskNames(too_wide.risks);
+  EXPECT_FALSE(too_wide.has_relative_pose);         // not offered as a pose
+  EXPECT_GT(too_wide.inlier_matches.size(), 200u);  // but its matches stay
 
   VerificationOptions accept_all;
   accept_all.max_viewing_angle_deg = 180;
   const TwoViewGeometry allowed =
       Verify(MakeTwoViewScene(SceneSeenFrom(80)), true, accept_all);
   EXPECT_EQ(allowed.type, TwoViewGeometryType::kCalibrated);
+  EXPECT_EQ(allowed.risks, kRiskNone);
+  EXPECT_TRUE(allowed.has_relative_pose);
+}
+
+// Every gate is in pixels, counts or angles of the geometry: the same
+// scene at 640 and 3072 px wide (the same 3D points and poses, the focal
+// length scaled with the width, the same pixel noise) gets the same
+// verdict: type, risks, rejection, and nearly the same inliers.
+TEST(VerifyPairTest, SameSceneSameVerdictAtTwoResolutions) {
+  struct Case {
+    const char* name;
+    TwoViewSceneOptions options;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"general", GeneralScene()});
+  cases.push_back({"80 deg apart", SceneSeenFrom(80)});
+  TwoViewSceneOptions noisy = GeneralScene();
+  noisy.noise_px = 3.0;
+  noisy.num_points = 30;
+  noisy.outlier_fraction = 0;
+  cases.push_back({"noisy and few", noisy});
+  TwoViewSceneOptions plane = GeneralScene();
+  plane.shape = SceneShape::kPlane;
+  cases.push_back({"plane", plane});
+  TwoViewSceneOptions rotation = GeneralScene();
+  rotation.center2 = Eigen::Vector3d::Zero();
+  cases.push_back({"pure rotation", rotation});
+  TwoViewSceneOptions random = GeneralScene();
+  random.outlier_fraction = 1.0;
+  random.num_points = 300;
+  cases.push_back({"random matches", random});
+  TwoViewSceneOptions distorted = GeneralScene();
+  distorted.radial_k = -0.15;
+  cases.push_back({"distorted", distorted});
+  for (Case c : cases) {
+    for (bool calibrated : {true, false}) {
+      TwoViewGeometry g[2];
+      const int widths[2] = {640, 3072};
+      for (int k = 0; k < 2; ++k) {
+        c.options.width = widths[k];
+        g[k] = Verify(MakeTwoViewScene(c.options), calibrated);
+      }
+      SCOPED_TRACE(std::string(c.name) +
+                   (calibrated ? ", calibrated" : ", uncalibrated"));
+      EXPECT_EQ(g[0].type, g[1].type)
+          << ToString(g[0].type) << " vs " << ToString(g[1].type);
+      EXPECT_EQ(g[0].risks, g[1].risks)
+          << RiskNames(g[0].risks) << " vs " << RiskNames(g[1].risks);
+      EXPECT_EQ(g[0].rejection, g[1].rejection);
+      const double n0 = g[0].inlier_matches.size();
+      const double n1 = g[1].inlier_matches.size();
+      EXPECT_LE(std::abs(n0 - n1), 0.03 * std::max(n0, n1) + 1)
+          << n0 << " vs " << n1;
+      if (g[0].type == TwoViewGeometryType::kCalibrated) {
+        // The same pixels of uncertainty, 4.8 times fewer degrees.
+        EXPECT_NEAR(g[0].rotation_std_px, g[1].rotation_std_px,
+                    0.2 * g[1].rotation_std_px);
+      }
+      std::printf("%-16s %-12s %s, %s, %zu / %zu inliers, std %.2f / %.2f px\n",
+                  c.name, calibrated ? "calibrated" : "uncalibrated",
+                  ToString(g[0].type), RiskNames(g[0].risks).c_str(),
+                  g[0].inlier_matches.size(), g[1].inlier_matches.size(),
+                  g[0].rotation_std_px, g[1].rotation_std_px);
+    }
+  }
+}
+
+// An EXIF prior is checked against the data: a focal length half the true
+// one makes E explain markedly fewer matches than F, and the pair is
+// verified with F and flagged; the right focal length passes. (Errors of
+// a third or less still fit E on this scene: the focal-length check after
+// matching catches those.)
+TEST(VerifyPairTest, AWrongIntrinsicsPriorIsCaughtByTheFundamentalMatrix) {
+  const TwoViewScene scene = MakeTwoViewScene(GeneralScene());
+  const TwoViewGeometry right = VerifyPair(
+      scene.keypoints1, scene.keypoints2, scene.matches, &scene.camera,
+      &scene.camera, VerificationOptions(), CalibrationTrust::kPrior);
+  EXPECT_EQ(right.type, TwoViewGeometryType::kCalibrated);
+  EXPECT_EQ(right.risks, kRiskNone) << RiskNames(right.risks);
+  EXPECT_GT(right.num_inliers_F, 0);  // F was fitted to check the prior
+  Camera wrong = scene.camera;        // half the focal length, as a wrong crop
+  wrong.params[0] *= 0.5;             // factor in the EXIF would give
+  wrong.params[1] *= 0.5;
+  const TwoViewGeometry caught =
+      VerifyPair(scene.keypoints1, scene.keypoints2, scene.matches, &wrong,
+                 &wrong, VerificationOptions(), CalibrationTrust::kPrior);
+  EXPECT_EQ(caught.type, TwoViewGeometryType::kUncalibrated)
+      << ToString(caught.type);
+  EXPECT_TRUE(caught.risks & kRiskCalibrationMismatch);
+  EXPECT_FALSE(caught.has_relative_pose);
+  EXPECT_EQ(caught.inlier_matches.size(),
+            static_cast<size_t>(caught.num_inliers_F));
+  // A given calibration is not second-guessed: E only.
+  const TwoViewGeometry given =
+      VerifyPair(scene.keypoints1, scene.keypoints2, scene.matches, &wrong,
+                 &wrong, VerificationOptions(), CalibrationTrust::kGiven);
+  EXPECT_EQ(given.num_inliers_F, 0);
+  EXPECT_EQ(given.risks & kRiskCalibrationMismatch, 0u);
 }
 
 TEST(VerifyPairTest, AccurateMethodAlsoRecoversThePose) {
@@ -294,6 +404,7 @@ TEST(VerifyPairTest, TooFewOrRandomMatchesAreDegenerate) {
   EXPECT_EQ(g.type, TwoViewGeometryType::kDegenerate);
   EXPECT_TRUE(g.inlier_matches.empty());
   EXPECT_FALSE(g.has_relative_pose);
+  EXPECT_EQ(g.rejection, PairRejection::kTooFewMatches);
 
   TwoViewSceneOptions options = GeneralScene();
   options.outlier_fraction = 1.0;
@@ -305,11 +416,15 @@ TEST(VerifyPairTest, TooFewOrRandomMatchesAreDegenerate) {
       << g.num_inliers_H;
   EXPECT_TRUE(g.inlier_matches.empty());
   EXPECT_FALSE(g.has_relative_pose);
+  EXPECT_EQ(g.rejection, PairRejection::kTooFewInliers);
   // F has two more degrees of freedom than E and no cheirality test: on
   // 300 random matches its best 4 px band catches ~15 by chance (16 with
   // this seed, just above min_inliers), so only bound it loosely here.
   g = Verify(scene, false);
   EXPECT_LT(g.num_inliers_F, 0.1 * scene.matches.size());
+  // ... and the a-contrario test sees them for what they are.
+  EXPECT_EQ(g.type, TwoViewGeometryType::kDegenerate);
+  EXPECT_EQ(g.rejection, PairRejection::kChanceInliers);
   std::printf("random matches without intrinsics: %s, F %d, H %d\n",
               ToString(g.type), g.num_inliers_F, g.num_inliers_H);
 }

@@ -250,12 +250,30 @@ TEST_F(ImageReaderTest, ListsImageFilesSortedAndFiltered) {
                            "K.txt", "f.TIF", "noext", "g.jpg.bak"}) {
     WriteBytes(Path(name), "x");
   }
-  fs::create_directory(Path("sub.jpg"));  // a folder, however named
-  WriteBytes(Path("sub.jpg/inner.jpg"), "x");
-  const std::vector<std::string> expected = {Path("a.png"), Path("b.JPG"),
-                                             Path("c.tiff"), Path("e.jpeg"),
-                                             Path("f.TIF")};
+  fs::create_directory(Path("sub.jpg"));       // a folder, however named:
+  WriteBytes(Path("sub.jpg/inner.jpg"), "x");  // its images are listed
+  fs::create_directories(Path("shoot/day2"));
+  WriteBytes(Path("shoot/day2/z.jpg"), "x");
+  // Hidden folders and what Vantage wrote are not photos of the scene.
+  fs::create_directory(Path(".thumbnails"));
+  WriteBytes(Path(".thumbnails/t.jpg"), "x");
+  fs::create_directories(Path("out/sparse"));
+  WriteBytes(Path("out/report.json"), "{}");
+  WriteBytes(Path("out/preview.png"), "x");
+  fs::create_directory(Path("out.workspace"));
+  WriteBytes(Path("out.workspace/database.db"), "x");
+  WriteBytes(Path("out.workspace/thumb.png"), "x");
+  const std::vector<std::string> expected = {Path("a.png"),
+                                             Path("b.JPG"),
+                                             Path("c.tiff"),
+                                             Path("e.jpeg"),
+                                             Path("f.TIF"),
+                                             Path("shoot/day2/z.jpg"),
+                                             Path("sub.jpg/inner.jpg")};
   EXPECT_EQ(ListImageFiles(dir_.string()), expected);
+  EXPECT_EQ(ImageNameInFolder(dir_.string(), Path("shoot/day2/z.jpg")),
+            "shoot/day2/z.jpg");
+  EXPECT_EQ(ImageNameInFolder(dir_.string(), "/elsewhere/q.jpg"), "q.jpg");
 
   EXPECT_THROW(ListImageFiles(Path("missing")), InputError);
   try {

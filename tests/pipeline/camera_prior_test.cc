@@ -106,5 +106,49 @@ TEST(MakeCamera, ExifCamerasAreCentredAndGroupedByCameraAndSize) {
   EXPECT_EQ(CameraGroupingKey(options, a), CameraGroupingKey(options, b));
 }
 
+TEST(MakeCamera, AFolderDecidesWhetherImagesWithoutExifShareACamera) {
+  ExifInfo none;
+  none.header_width = 1024;
+  none.header_height = 768;
+  // All without EXIF, one size: a stripped set from one camera.
+  EXPECT_FALSE(ExiflessImagesPerImage({none, none, none}));
+  // Several sizes: nothing says they share a lens.
+  ExifInfo other = none;
+  other.header_width = 800;
+  EXPECT_TRUE(ExiflessImagesPerImage({none, other, none}));
+  // Mixed with photos that name their camera (internet photos).
+  ExifInfo canon = none;
+  canon.make = "Canon";
+  EXPECT_TRUE(ExiflessImagesPerImage({none, canon}));
+}
+
+TEST(MakeCamera, ImagesWhoseExifNamesNoCameraGetOneEach) {
+  CameraOptions options;
+  ImageInfo a;
+  a.name = "a.jpg";
+  a.width = 1024;
+  a.height = 768;
+  ImageInfo b = a;
+  b.name = "b.jpg";
+  // Same size, nothing else known: shared, unless the folder says
+  // otherwise.
+  EXPECT_EQ(CameraGroupingKey(options, a), CameraGroupingKey(options, b));
+  options.exifless_per_image = true;
+  EXPECT_NE(CameraGroupingKey(options, a), CameraGroupingKey(options, b));
+  // The same EXIF camera and focal length: shared.
+  a.exif.make = b.exif.make = "Canon";
+  a.exif.model = b.exif.model = "PowerShot A10";
+  a.exif.focal_length_mm = b.exif.focal_length_mm = 5.4;
+  EXPECT_EQ(CameraGroupingKey(options, a), CameraGroupingKey(options, b));
+  // A focal length alone (a phone without make and model) also groups.
+  a.exif = b.exif = ExifInfo();
+  a.exif.focal_length_mm = b.exif.focal_length_mm = 4.3;
+  EXPECT_EQ(CameraGroupingKey(options, a), CameraGroupingKey(options, b));
+  // --single-camera still forces one.
+  a.exif = b.exif = ExifInfo();
+  options.single_camera = true;
+  EXPECT_EQ(CameraGroupingKey(options, a), CameraGroupingKey(options, b));
+}
+
 }  // namespace
 }  // namespace vantage
