@@ -167,11 +167,15 @@ std::vector<FocalEstimate> CalibrateFocalLengths(
     if (e.pairs_used < options.min_pairs) e.data_px = 0;
     const double ratio =
         sharp ? std::max(e.data_px / e.prior_px, e.prior_px / e.data_px) : 1;
+    const std::string inconclusive =
+        e.pairs_used < options.min_pairs
+            ? "no estimate: " + std::to_string(e.pairs_used) + " usable pairs"
+            : "the data is inconclusive";
     if (e.prior_trusted && !rejected_by_pairs &&
         (!sharp || ratio <= options.max_prior_ratio)) {
       e.trusted = true;
       e.decision = sharp ? "prior kept (the data agrees)"
-                         : "prior kept (the data is inconclusive)";
+                         : "prior kept (" + inconclusive + ")";
       continue;
     }
     if (sharp) {
@@ -182,9 +186,9 @@ std::vector<FocalEstimate> CalibrateFocalLengths(
                        : "prior replaced by the data";
     } else {
       e.decision = e.prior_trusted
-                       ? "prior rejected by the pairs, kept as a guess "
-                         "(the data is inconclusive)"
-                       : "guess kept (the data is inconclusive)";
+                       ? "prior rejected by the pairs, kept as a guess (" +
+                             inconclusive + ")"
+                       : "guess kept (" + inconclusive + ")";
     }
   }
   std::sort(estimates.begin(), estimates.end(),
