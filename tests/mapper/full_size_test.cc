@@ -53,13 +53,20 @@ TEST(FullSize, FountainWithoutIntrinsicsRefinesTheFocalWithinOnePercent) {
       << report["images_not_registered"].dump(1);
   ASSERT_EQ(report["models"].size(), 1u);
   const nlohmann::json& camera = report["models"][0]["cameras"][0];
-  // The images carry no focal length: the prior is the fallback
-  // 1.2 * max(w, h), 34% too long, and BA alone brings it to the truth.
-  EXPECT_FALSE(camera["prior_focal_known"].get<bool>());
-  EXPECT_NEAR(camera["prior_params"][0].get<double>(), 1.2 * 3072, 1e-6);
   std::ifstream k(set + "/K.txt");
   double fx = 0;
   k >> fx;
+  // The images carry no focal length: the guess is 1.2 * max(w, h), 34%
+  // too long; the pairs' fundamental matrices replace it (the check after
+  // matching), and BA refines that.
+  const nlohmann::json& check =
+      report["stages"]["matching"]["focal_calibration"][0];
+  EXPECT_NEAR(check["prior_px"].get<double>(), 1.2 * 3072, 1e-6);
+  EXPECT_FALSE(check["prior_from_exif"].get<bool>());
+  EXPECT_TRUE(check["replaced"].get<bool>()) << check.dump();
+  EXPECT_NEAR(check["data_px"].get<double>(), fx, 0.03 * fx) << check.dump();
+  EXPECT_NEAR(camera["prior_params"][0].get<double>(),
+              check["data_px"].get<double>(), 1e-6);
   const double focal = camera["params"][0];
   std::cout << "fountain-P11 without intrinsics: refined focal " << focal
             << " px, true " << fx << " px (" << 100 * (focal - fx) / fx

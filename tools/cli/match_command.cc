@@ -29,6 +29,18 @@ void PrintSummary(const MatchingStageSummary& s) {
   for (const auto& [type, count] : s.pairs_by_type) {
     std::cout << " " << type << " " << count;
   }
+  if (!s.pairs_rejected_by_reason.empty()) {
+    std::cout << "\nmatch: rejected because:";
+    for (const auto& [why, count] : s.pairs_rejected_by_reason) {
+      std::cout << " " << why << " " << count;
+    }
+  }
+  if (!s.pairs_flagged_by_risk.empty()) {
+    std::cout << "\nmatch: kept but flagged:";
+    for (const auto& [risk, count] : s.pairs_flagged_by_risk) {
+      std::cout << " " << risk << " " << count;
+    }
+  }
   std::cout << "\nmatch: peak memory " << static_cast<int>(s.peak_memory_mb)
             << " MB\n";
 }
