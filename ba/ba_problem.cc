@@ -3,15 +3,7 @@
 #include <ceres/manifold.h>
 #include <ceres/ordered_groups.h>
 
-#include <algorithm>
-#include <cmath>
-#include <cstring>
-#include <map>
-#include <set>
-#include <unordered_map>
-
 #include "ba/reprojection_cache.h"
-#include "ba/reprojection_cost.h"
 
 namespace vantage::internal {
 
@@ -29,39 +21,21 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(LossType type, double scale) {
   return nullptr;
 }
 
-// Intrinsic parameter indices held constant under a refinement mode.
-std::vector<int> HeldIntrinsics(CameraModelId model,
-                                IntrinsicsRefinement refine) {
-  const CameraModelInfo& info = ModelInfo(model);
-  std::set<int> free;
-  switch (refine) {
-    case IntrinsicsRefinement::kNone:
-      break;
-    case IntrinsicsRefinement::kFocal:
-      free.insert(info.focal_indices.begin(), info.focal_indices.end());
-      break;
-    case IntrinsicsRefinement::kFocalAndDistortion:
-      free.insert(info.focal_indices.begin(), info.focal_indices.end());
-      free.insert(info.distortion_indices.begin(),
-                  info.distortion_indices.end());
-      break;
-    case IntrinsicsRefinement::kAll:
-      for (int i = 0; i < info.num_params; ++i) free.insert(i);
-      break;
+// Held coordinates as Ceres sees them: a constant block or a subset.
+void HoldCoordinates(ceres::Problem* problem, double* data, int size,
+                     bool constant, const std::vector<int>& held) {
+  if (!problem->HasParameterBlock(data)) return;
+  if (constant) {
+    problem->SetParameterBlockConstant(data);
+  } else if (!held.empty()) {
+    problem->SetManifold(data, new ceres::SubsetManifold(size, held));
   }
-  std::vector<int> held;
-  for (int i = 0; i < info.num_params; ++i) {
-    if (!free.count(i)) held.push_back(i);
-  }
-  return held;
 }
 
 }  // namespace
 
-BaProblem::BaProblem(const BundleAdjustmentConfig& config,
-                     const BundleAdjustmentOptions& options,
-                     Reconstruction* reconstruction)
-    : reconstruction_(reconstruction),
+BaProblem::BaProblem(const BundleAdjustmentOptions& options, BaLayout* layout)
+    : layout_(layout),
       loss_(MakeLoss(options.loss, options.loss_scale)),
       cache_(std::make_unique<ReprojectionCache>(options.num_threads)) {
   ceres::Problem::Options problem_options;
@@ -69,293 +43,52 @@ BaProblem::BaProblem(const BundleAdjustmentConfig& config,
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  AddImages(config, options);
-  FixGauge(config);
-  ApplyHeldIndices();
+
+  // Residuals in the order of their points: Ceres evaluates them in that
+  // order for the Schur solvers, so the cache is then read front to back.
+  for (const LayoutObservation& o : layout_->observations()) {
+    const PoseBlock& pose = layout_->pose_blocks()[o.pose_block];
+    double* xyz = layout_->point_blocks()[o.point];
+    double* intrinsics =
+        pose.merged ? nullptr
+                    : layout_->intrinsics_blocks()[o.intrinsics_block].data;
+    ceres::CostFunction* cost =
+        cache_->AddObservation(o.model, o.layout, pose.data, intrinsics, xyz,
+                               Eigen::Vector2d(o.xy[0], o.xy[1]));
+    if (pose.merged) {
+      problem_->AddResidualBlock(cost, loss_.get(), pose.data, xyz);
+    } else {
+      problem_->AddResidualBlock(cost, loss_.get(), pose.data, intrinsics,
+                                 xyz);
+    }
+  }
+  for (size_t i = 0; i < layout_->point_blocks().size(); ++i) {
+    if (layout_->point_constant()[i]) {
+      problem_->SetParameterBlockConstant(layout_->point_blocks()[i]);
+    }
+  }
+  for (const IntrinsicsBlock& b : layout_->intrinsics_blocks()) {
+    HoldCoordinates(problem_.get(), b.data, b.size, b.constant,
+                    b.held_indices);
+  }
+  for (const PoseBlock& b : layout_->pose_blocks()) {
+    HoldCoordinates(problem_.get(), b.data, b.size, b.constant,
+                    b.held_indices);
+  }
 }
 
 BaProblem::~BaProblem() = default;
 
-void BaProblem::AddImages(const BundleAdjustmentConfig& config,
-                          const BundleAdjustmentOptions& options) {
-  auto& images = reconstruction_->mutable_images();
-  auto& cameras = reconstruction_->mutable_cameras();
-
-  std::vector<Image*> chosen;
-  for (auto& [id, image] : images) {
-    const bool wanted =
-        config.images.empty() ? image.registered : config.images.count(id) > 0;
-    if (wanted) chosen.push_back(&image);
-  }
-  std::map<CameraId, int> images_per_camera;
-  for (const Image* image : chosen) ++images_per_camera[image->camera_id];
-
-  // Intrinsics: one block per camera, merged into the pose block when the
-  // camera serves a single image and some of it is refined.
-  std::map<CameraId, std::vector<int>> held_intrinsics;
-  std::map<CameraId, double*> shared_intrinsics;
-  for (const auto& [camera_id, count] : images_per_camera) {
-    Camera& camera = cameras.at(camera_id);
-    std::vector<int> held =
-        config.constant_cameras.count(camera_id)
-            ? HeldIntrinsics(camera.model, IntrinsicsRefinement::kNone)
-            : HeldIntrinsics(camera.model, options.refine_intrinsics);
-    const bool all_held =
-        static_cast<int>(held.size()) == ModelInfo(camera.model).num_params;
-    held_intrinsics[camera_id] = held;
-    if (count == 1 && !all_held) continue;  // merged below
-    IntrinsicsBlock block;
-    block.camera_id = camera_id;
-    block.data = camera.params.data();
-    block.size = static_cast<int>(camera.params.size());
-    block.constant = all_held;
-    intrinsics_blocks_.push_back(block);
-    shared_intrinsics[camera_id] = block.data;
-  }
-
-  for (Image* image : chosen) {
-    pose_blocks_.push_back(
-        MakePoseBlock(*image, config, shared_intrinsics, held_intrinsics));
-  }
-  LayOutCameraBlocks(&shared_intrinsics);
-  LayOutPoints(chosen, config.points);
-
-  // Residuals in the order of their points: Ceres evaluates them in that
-  // order for the Schur solvers, so the cache is then read front to back.
-  struct Residual {
-    uint32_t slot;
-    uint32_t block;
-    const Observation* obs;
-  };
-  std::vector<Residual> residuals;
-  for (size_t b = 0; b < chosen.size(); ++b) {
-    for (const Observation& obs : chosen[b]->observations) {
-      auto slot = point_slot_.find(obs.point3d_id);
-      if (slot == point_slot_.end()) continue;  // no point, or not chosen
-      residuals.push_back({slot->second, static_cast<uint32_t>(b), &obs});
-    }
-  }
-  std::stable_sort(
-      residuals.begin(), residuals.end(),
-      [](const Residual& a, const Residual& b) { return a.slot < b.slot; });
-  for (const Residual& r : residuals) {
-    const Image& image = *chosen[r.block];
-    const PoseBlock& block = pose_blocks_[r.block];
-    const Camera& camera = cameras.at(image.camera_id);
-    const CostLayout layout =
-        block.merged ? CostLayout::kMerged : CostLayout::kSplit;
-    double* xyz = point_blocks_[r.slot];
-    double* intrinsics =
-        block.merged ? nullptr : shared_intrinsics[camera.camera_id];
-    ceres::CostFunction* cost = cache_->AddObservation(
-        camera.model, layout, block.data, intrinsics, xyz, r.obs->xy);
-    if (block.merged) {
-      problem_->AddResidualBlock(cost, loss_.get(), block.data, xyz);
-    } else {
-      problem_->AddResidualBlock(cost, loss_.get(), block.data, intrinsics,
-                                 xyz);
-    }
-    ++num_observations_;
-  }
-  for (size_t i = 0; i < point_ids_.size(); ++i) {
-    if (config.constant_points.count(point_ids_[i])) {
-      problem_->SetParameterBlockConstant(point_blocks_[i]);
-    }
-  }
-  for (const IntrinsicsBlock& block : intrinsics_blocks_) {
-    if (!problem_->HasParameterBlock(block.data)) continue;
-    const auto& held = held_intrinsics[block.camera_id];
-    if (block.constant) {
-      problem_->SetParameterBlockConstant(block.data);
-    } else if (!held.empty()) {
-      problem_->SetManifold(block.data,
-                            new ceres::SubsetManifold(block.size, held));
-    }
-  }
-}
-
-PoseBlock BaProblem::MakePoseBlock(
-    Image& image, const BundleAdjustmentConfig& config,
-    const std::map<CameraId, double*>& shared_intrinsics,
-    const std::map<CameraId, std::vector<int>>& held_intrinsics) {
-  Camera& camera = reconstruction_->mutable_cameras().at(image.camera_id);
-  PoseBlock block;
-  block.image_id = image.image_id;
-  block.camera_id = camera.camera_id;
-  block.constant = config.constant_poses.count(image.image_id) > 0;
-  if (shared_intrinsics.count(camera.camera_id)) return block;
-  // One camera for this image alone: pose and intrinsics in one block.
-  block.merged = true;
-  block.size = 6 + static_cast<int>(camera.params.size());
-  if (block.constant) {
-    for (int i = 0; i < 6; ++i) block.held_indices.push_back(i);
-  }
-  for (int i : held_intrinsics.at(camera.camera_id)) {
-    block.held_indices.push_back(6 + i);
-  }
-  block.constant = false;  // intrinsics are partly free by construction
-  return block;
-}
-
-// Ceres orders parameter blocks by address within an elimination group, so
-// blocks copied into one buffer in image-id order make the reduced camera
-// system, and with it every floating-point sum, the same from run to run
-// (heap addresses of the reconstruction's own storage are not).
-void BaProblem::LayOutCameraBlocks(
-    std::map<CameraId, double*>* shared_intrinsics) {
-  size_t total = 0;
-  for (const PoseBlock& b : pose_blocks_) total += b.size;
-  for (const IntrinsicsBlock& b : intrinsics_blocks_) total += b.size;
-  camera_storage_.reset(new double[total]);
-  double* next = camera_storage_.get();
-  const auto& images = reconstruction_->images();
-  const auto& cameras = reconstruction_->cameras();
-  for (PoseBlock& b : pose_blocks_) {
-    b.data = next;
-    std::memcpy(next, images.at(b.image_id).pose.params.data(),
-                6 * sizeof(double));
-    if (b.merged) {
-      const auto& params = cameras.at(b.camera_id).params;
-      std::memcpy(next + 6, params.data(), params.size() * sizeof(double));
-    }
-    next += b.size;
-  }
-  for (IntrinsicsBlock& b : intrinsics_blocks_) {
-    b.data = next;
-    std::memcpy(next, cameras.at(b.camera_id).params.data(),
-                b.size * sizeof(double));
-    (*shared_intrinsics)[b.camera_id] = next;
-    next += b.size;
-  }
-}
-
-// Ceres eliminates points in the order of their addresses. Stored in
-// order of the images that see them, consecutive points update the same
-// camera blocks of the reduced system, and memory is read in order.
-void BaProblem::LayOutPoints(const std::vector<Image*>& chosen,
-                             const std::set<Point3DId>& only) {
-  const auto& points = reconstruction_->points();
-  std::unordered_map<Point3DId, std::pair<uint32_t, uint32_t>> span;
-  for (uint32_t b = 0; b < chosen.size(); ++b) {
-    for (const Observation& obs : chosen[b]->observations) {
-      if (!points.count(obs.point3d_id)) continue;
-      if (!only.empty() && !only.count(obs.point3d_id)) continue;
-      auto [it, inserted] = span.try_emplace(obs.point3d_id, b, b);
-      it->second.second = b;
-    }
-  }
-  std::vector<std::pair<std::pair<uint32_t, uint32_t>, Point3DId>> order;
-  order.reserve(span.size());
-  for (const auto& [id, first_last] : span) order.emplace_back(first_last, id);
-  std::sort(order.begin(), order.end());
-
-  point_storage_.reset(new double[3 * order.size()]);
-  point_ids_.resize(order.size());
-  point_blocks_.resize(order.size());
-  point_slot_.reserve(order.size());
-  for (size_t i = 0; i < order.size(); ++i) {
-    const Point3DId id = order[i].second;
-    point_ids_[i] = id;
-    point_blocks_[i] = point_storage_.get() + 3 * i;
-    std::memcpy(point_blocks_[i], points.at(id).xyz.data(), 3 * sizeof(double));
-    point_slot_[id] = static_cast<uint32_t>(i);
-  }
-}
-
-void BaProblem::FixGauge(const BundleAdjustmentConfig& config) {
-  if (config.gauge == GaugeFixing::kNone) return;
-  auto pose_held = [](const PoseBlock& b) {
-    return b.constant ||
-           std::count_if(b.held_indices.begin(), b.held_indices.end(),
-                         [](int i) { return i < 6; }) == 6;
-  };
-  int already_fixed = 0;
-  for (const PoseBlock& b : pose_blocks_) already_fixed += pose_held(b);
-  std::vector<PoseBlock*> free_blocks;
-  for (PoseBlock& b : pose_blocks_) {
-    if (!pose_held(b) && problem_->HasParameterBlock(b.data)) {
-      free_blocks.push_back(&b);
-    }
-  }
-  if (already_fixed >= 2 || free_blocks.empty()) return;
-  size_t next = 0;
-  if (already_fixed == 0) {
-    PoseBlock* first = free_blocks[next++];
-    if (first->merged) {
-      for (int i = 0; i < 6; ++i) first->held_indices.push_back(i);
-    } else {
-      first->constant = true;
-    }
-  }
-  if (next >= free_blocks.size() || config.gauge == GaugeFixing::kFirstImage) {
-    return;
-  }
-  // Scale: hold the largest translation coordinate of the next image.
-  PoseBlock* second = free_blocks[next];
-  int largest = 3;
-  for (int i = 4; i < 6; ++i) {
-    if (std::abs(second->data[i]) > std::abs(second->data[largest])) {
-      largest = i;
-    }
-  }
-  second->held_indices.push_back(largest);
-}
-
-void BaProblem::ApplyHeldIndices() {
-  for (PoseBlock& b : pose_blocks_) {
-    if (!problem_->HasParameterBlock(b.data)) continue;
-    std::sort(b.held_indices.begin(), b.held_indices.end());
-    b.held_indices.erase(
-        std::unique(b.held_indices.begin(), b.held_indices.end()),
-        b.held_indices.end());
-    if (b.constant || static_cast<int>(b.held_indices.size()) == b.size) {
-      b.constant = true;
-      problem_->SetParameterBlockConstant(b.data);
-    } else if (!b.held_indices.empty()) {
-      problem_->SetManifold(b.data,
-                            new ceres::SubsetManifold(b.size, b.held_indices));
-    }
-  }
-}
-
-void BaProblem::CopyBack() {
-  auto& points = reconstruction_->mutable_points();
-  for (size_t i = 0; i < point_ids_.size(); ++i) {
-    std::memcpy(points.at(point_ids_[i]).xyz.data(), point_blocks_[i],
-                3 * sizeof(double));
-  }
-  auto& images = reconstruction_->mutable_images();
-  auto& cameras = reconstruction_->mutable_cameras();
-  for (const PoseBlock& b : pose_blocks_) {
-    std::memcpy(images.at(b.image_id).pose.params.data(), b.data,
-                6 * sizeof(double));
-    if (b.merged) {
-      auto& params = cameras.at(b.camera_id).params;
-      std::memcpy(params.data(), b.data + 6, params.size() * sizeof(double));
-    }
-  }
-  for (const IntrinsicsBlock& b : intrinsics_blocks_) {
-    std::memcpy(cameras.at(b.camera_id).params.data(), b.data,
-                b.size * sizeof(double));
-  }
-}
-
-int BaProblem::num_variable_pose_blocks() const {
-  int n = 0;
-  for (const PoseBlock& b : pose_blocks_) n += !b.constant;
-  return n;
-}
-
 std::shared_ptr<ceres::ParameterBlockOrdering> BaProblem::SchurOrdering()
     const {
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (double* p : point_blocks_) ordering->AddElementToGroup(p, 0);
-  for (const PoseBlock& b : pose_blocks_) {
+  for (double* p : layout_->point_blocks()) ordering->AddElementToGroup(p, 0);
+  for (const PoseBlock& b : layout_->pose_blocks()) {
     if (problem_->HasParameterBlock(b.data)) {
       ordering->AddElementToGroup(b.data, 1);
     }
   }
-  for (const IntrinsicsBlock& b : intrinsics_blocks_) {
+  for (const IntrinsicsBlock& b : layout_->intrinsics_blocks()) {
     if (problem_->HasParameterBlock(b.data)) {
       ordering->AddElementToGroup(b.data, 1);
     }

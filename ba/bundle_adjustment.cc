@@ -7,8 +7,10 @@
 #include <chrono>
 #include <cmath>
 
+#include "ba/ba_layout.h"
 #include "ba/ba_problem.h"
 #include "ba/lm_solver_options.h"
+#include "ba/native/native_bundle_adjustment.h"
 #include "ba/pose_covariance.h"
 #include "ba/reprojection_cache.h"
 #include "pipeline/model/error.h"
@@ -18,24 +20,34 @@ namespace vantage {
 
 namespace {
 
-// Records (time, cost) after every iteration, for cost-against-time plots.
+// Records (time, cost) and the step after every iteration, for
+// cost-against-time plots and the diagnosis.
 class CostTrace : public ceres::IterationCallback {
  public:
-  explicit CostTrace(std::vector<std::pair<double, double>>* trace)
-      : trace_(trace) {}
+  explicit CostTrace(BundleAdjustmentSummary* out) : out_(out) {}
   ceres::CallbackReturnType operator()(
       const ceres::IterationSummary& it) override {
     // A rejected step reports the rejected candidate's cost; the state
     // (and so the trace) keeps the last accepted one.
-    const double cost = it.step_is_successful || trace_->empty()
-                            ? it.cost
-                            : trace_->back().second;
-    trace_->emplace_back(it.cumulative_time_in_seconds, cost);
+    auto& trace = out_->cost_trace;
+    const double cost =
+        it.step_is_successful || trace.empty() ? it.cost : trace.back().second;
+    trace.emplace_back(it.cumulative_time_in_seconds, cost);
+    if (it.iteration > 0) {
+      BaStep s;
+      s.iteration = it.iteration;
+      s.cost = cost;
+      s.accepted = it.step_is_successful;
+      s.valid = it.step_is_valid;
+      s.radius = it.trust_region_radius;
+      s.linear_iterations = it.linear_solver_iterations;
+      out_->steps.push_back(s);
+    }
     return ceres::SOLVER_CONTINUE;
   }
 
  private:
-  std::vector<std::pair<double, double>>* trace_;
+  BundleAdjustmentSummary* out_;
 };
 
 LinearSolver ResolveSolver(LinearSolver requested, int variable_cameras,
@@ -89,6 +101,56 @@ double RmsError(ceres::Problem& problem, int num_observations) {
   return std::sqrt(2.0 * cost / num_observations);
 }
 
+// The reference backend: Ceres' minimizer and linear solvers.
+void AdjustBundleCeres(const BundleAdjustmentOptions& options,
+                       LinearSolver solver, internal::BaLayout* layout,
+                       BundleAdjustmentSummary* out, bool* hit_min_radius) {
+  const auto setup_start = std::chrono::steady_clock::now();
+  internal::BaProblem ba(options, layout);
+  ceres::Problem& ceres_problem = ba.problem();
+  out->num_parameters = ceres_problem.NumParameters();
+  ceres::Solver::Options solver_options = MakeLmSolverOptions(options);
+  SetLinearSolver(solver, ba, options, &solver_options);
+  CostTrace trace(out);
+  solver_options.callbacks.push_back(&trace);
+  out->initial_rms_px = RmsError(ceres_problem, ba.num_observations());
+  out->setup_seconds += std::chrono::duration<double>(
+                            std::chrono::steady_clock::now() - setup_start)
+                            .count();
+
+  std::string why;
+  if (!solver_options.IsValid(&why)) {
+    throw InputError("bundle adjustment: invalid solver options: " + why);
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &ceres_problem, &summary);
+
+  // Ceres counts the evaluation at the start as a successful iteration 0.
+  out->iterations = std::max<int>(0, summary.iterations.size() - 1);
+  out->successful_iterations = std::max(0, summary.num_successful_steps - 1);
+  out->initial_cost = summary.initial_cost;
+  out->final_cost = summary.final_cost;
+  out->termination = ceres::TerminationTypeToString(summary.termination_type);
+  out->usable = summary.IsSolutionUsable();
+  out->jacobian_seconds = summary.jacobian_evaluation_time_in_seconds;
+  out->residual_seconds = summary.residual_evaluation_time_in_seconds;
+  out->linear_solver_seconds = summary.linear_solver_time_in_seconds;
+  out->total_seconds = summary.total_time_in_seconds;
+  out->final_rms_px = RmsError(ceres_problem, ba.num_observations());
+  *hit_min_radius =
+      summary.message.find("Minimum trust region radius") != std::string::npos;
+
+  if (options.compute_covariance && out->usable) {
+    const auto start = std::chrono::steady_clock::now();
+    internal::PoseCovarianceResult cov = internal::EstimatePoseCovariance(ba);
+    out->sigma2 = cov.sigma2;
+    out->uncertainty = std::move(cov.per_image);
+    out->covariance_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+  }
+}
+
 }  // namespace
 
 BundleAdjustmentSummary AdjustBundle(const BundleAdjustmentConfig& config,
@@ -99,60 +161,44 @@ BundleAdjustmentSummary AdjustBundle(const BundleAdjustmentConfig& config,
 
   BundleAdjustmentSummary out;
   const auto setup_start = std::chrono::steady_clock::now();
-  internal::BaProblem ba(config, options, reconstruction);
-  ceres::Problem& ceres_problem = ba.problem();
-  out.num_residuals = ceres_problem.NumResiduals();
-  out.num_parameters = ceres_problem.NumParameters();
-  out.num_cameras = static_cast<int>(ba.pose_blocks().size());
-  out.num_points = static_cast<int>(ba.point_blocks().size());
-  if (ba.num_observations() == 0) {
+  internal::BaLayout layout(config, options, reconstruction);
+  out.num_residuals = 2 * layout.num_observations();
+  out.num_cameras = static_cast<int>(layout.pose_blocks().size());
+  out.num_points = static_cast<int>(layout.point_blocks().size());
+  out.num_parameters = static_cast<int>(3 * layout.point_blocks().size() +
+                                        layout.num_camera_values());
+  out.setup_seconds = std::chrono::duration<double>(
+                          std::chrono::steady_clock::now() - setup_start)
+                          .count();
+  if (layout.num_observations() == 0) {
     out.termination = "NO_OBSERVATIONS";
     out.peak_memory_bytes = PeakMemoryBytes();
     return out;
   }
 
   const LinearSolver solver = ResolveSolver(
-      options.linear_solver, ba.num_variable_pose_blocks(), options);
+      options.linear_solver, layout.num_variable_pose_blocks(), options);
   out.linear_solver = ToString(solver);
-  ceres::Solver::Options solver_options = MakeLmSolverOptions(options);
-  SetLinearSolver(solver, ba, options, &solver_options);
-  CostTrace trace(&out.cost_trace);
-  solver_options.callbacks.push_back(&trace);
-  out.initial_rms_px = RmsError(ceres_problem, ba.num_observations());
-  out.setup_seconds = std::chrono::duration<double>(
-                          std::chrono::steady_clock::now() - setup_start)
-                          .count();
-
-  std::string why;
-  if (!solver_options.IsValid(&why)) {
-    throw InputError("bundle adjustment: invalid solver options: " + why);
+  // Sparse Cholesky of the whole system has no native implementation (the
+  // point of the native solver is the Schur elimination): Ceres runs it.
+  const bool native = options.backend == BaBackend::kNative &&
+                      solver != LinearSolver::kSparseCholesky;
+  out.backend = native ? "native" : "ceres";
+  if (native) {
+    internal::AdjustBundleNative(options, solver, &layout, &out);
+  } else {
+    bool hit_min_radius = false;
+    AdjustBundleCeres(options, solver, &layout, &out, &hit_min_radius);
+    if (options.diagnose && out.usable) {
+      const auto start = std::chrono::steady_clock::now();
+      out.diagnosis = internal::DiagnoseSolution(options, solver, out,
+                                                 hit_min_radius, &layout);
+      out.diagnosis_seconds = std::chrono::duration<double>(
+                                  std::chrono::steady_clock::now() - start)
+                                  .count();
+    }
   }
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &ceres_problem, &summary);
-
-  // Ceres counts the evaluation at the start as a successful iteration 0.
-  out.iterations = std::max<int>(0, summary.iterations.size() - 1);
-  out.successful_iterations = std::max(0, summary.num_successful_steps - 1);
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  out.termination = ceres::TerminationTypeToString(summary.termination_type);
-  out.usable = summary.IsSolutionUsable();
-  out.jacobian_seconds = summary.jacobian_evaluation_time_in_seconds;
-  out.residual_seconds = summary.residual_evaluation_time_in_seconds;
-  out.linear_solver_seconds = summary.linear_solver_time_in_seconds;
-  out.total_seconds = summary.total_time_in_seconds;
-  out.final_rms_px = RmsError(ceres_problem, ba.num_observations());
-
-  if (options.compute_covariance && out.usable) {
-    const auto start = std::chrono::steady_clock::now();
-    internal::PoseCovarianceResult cov = internal::EstimatePoseCovariance(ba);
-    out.sigma2 = cov.sigma2;
-    out.uncertainty = std::move(cov.per_image);
-    out.covariance_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-            .count();
-  }
-  ba.CopyBack();
+  layout.CopyBack();
   out.peak_memory_bytes = PeakMemoryBytes();
   return out;
 }

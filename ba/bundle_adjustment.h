@@ -44,6 +44,14 @@ enum class GaugeFixing {
   kFirstImage,
 };
 
+// Which implementation runs the Levenberg-Marquardt loop.
+enum class BaBackend {
+  kNative,  // ours (ba/native): explicit Schur elimination, 2-thread kernels
+  kCeres,   // Ceres' minimizer and linear solvers, our residuals: reference
+};
+
+const char* ToString(BaBackend b);
+BaBackend ParseBaBackend(const std::string& s);
 const char* ToString(LinearSolver s);
 const char* ToString(LossType l);
 const char* ToString(IntrinsicsRefinement r);
@@ -68,6 +76,7 @@ struct BundleAdjustmentConfig {
 
 // How to solve it.
 struct BundleAdjustmentOptions {
+  BaBackend backend = BaBackend::kNative;            // see BaBackend
   LinearSolver linear_solver = LinearSolver::kAuto;  // see LinearSolver
   LossType loss = LossType::kHuber;                  // robust kernel
   double loss_scale = 1.0;  // pixels where the robust kernel bends
@@ -78,8 +87,11 @@ struct BundleAdjustmentOptions {
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
   bool compute_covariance = false;  // per-image pose standard deviations
-  bool print_progress = false;      // Ceres' per-iteration lines to stdout
-  int auto_dense_schur_max_cameras = 50;  // kAuto: dense Schur up to here
+  bool print_progress = false;      // per-iteration lines to stdout
+  bool diagnose = true;             // run the diagnosis (BaSymptom) at the end
+  // kAuto: dense Schur up to this many variable cameras (native: measured
+  // crossover with CHOLMOD, see README), sparse Schur above.
+  int auto_dense_schur_max_cameras = 50;
 
   // Empty if valid, else what is wrong.
   std::string Check() const;
@@ -93,6 +105,29 @@ struct PoseUncertainty {
   // Full covariance of (angle-axis, translation); held coordinates are 0.
   Eigen::Matrix<double, 6, 6> pose_covariance =
       Eigen::Matrix<double, 6, 6>::Zero();
+};
+
+// One Levenberg-Marquardt iteration as the diagnosis reads it.
+struct BaStep {
+  int iteration = 0;
+  double cost = 0;  // of the kept state after the iteration
+  bool accepted = false;
+  bool valid = true;  // the linear solve gave a usable step
+  double radius = 0;  // trust region radius after it (lambda = 1 / radius)
+  int linear_iterations = 0;
+};
+
+// One line of the "what breaks, and how to tell" table (README), measured
+// on the run: what was measured against which threshold, and if it fired,
+// the likely cause and the fix.
+struct BaSymptom {
+  std::string name;  // divergence, oscillation, outliers, loss-scale, ...
+  bool present = false;
+  double value = 0;      // the measure
+  double threshold = 0;  // it fires beyond this
+  std::string measured;  // the measure in words, with its numbers
+  std::string cause;
+  std::string fix;
 };
 
 struct BundleAdjustmentSummary {
@@ -119,6 +154,10 @@ struct BundleAdjustmentSummary {
   double sigma2 = 0;  // estimated observation variance (px^2)
   std::map<ImageId, PoseUncertainty> uncertainty;     // if computed
   std::vector<std::pair<double, double>> cost_trace;  // (seconds, cost)
+  std::vector<BaStep> steps;             // every iteration after the 0th
+  std::vector<BaSymptom> diagnosis;      // if options.diagnose
+  double diagnosis_seconds = 0;
+  std::string backend;                   // native or ceres
 };
 
 // Refines `reconstruction` in place.

@@ -14,6 +14,10 @@ struct Spelling {
   const char* name;
 };
 
+const Spelling<BaBackend> kBackends[] = {
+    {BaBackend::kNative, "native"},
+    {BaBackend::kCeres, "ceres"},
+};
 const Spelling<LinearSolver> kSolvers[] = {
     {LinearSolver::kAuto, "auto"},
     {LinearSolver::kDenseSchur, "dense-schur"},
@@ -55,10 +59,14 @@ Enum Parse(const Spelling<Enum> (&table)[N], const std::string& text,
 
 }  // namespace
 
+const char* ToString(BaBackend b) { return NameOf(kBackends, b); }
 const char* ToString(LinearSolver s) { return NameOf(kSolvers, s); }
 const char* ToString(LossType l) { return NameOf(kLosses, l); }
 const char* ToString(IntrinsicsRefinement r) { return NameOf(kRefinements, r); }
 
+BaBackend ParseBaBackend(const std::string& s) {
+  return Parse(kBackends, s, "backend");
+}
 LinearSolver ParseLinearSolver(const std::string& s) {
   return Parse(kSolvers, s, "linear solver");
 }

@@ -10,17 +10,13 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "ba/ba_problem.h"
 #include "ba/reprojection_cache.h"
 #include "ba/rotation_jacobian.h"
 
 namespace vantage::internal {
 
 namespace {
-
-struct CameraColumns {
-  int offset = 0;               // first tangent column in the Jacobian
-  std::vector<int> ambient_of;  // tangent index -> ambient coordinate
-};
 
 std::vector<int> TangentToAmbient(int size, const std::vector<int>& held) {
   std::vector<int> map;
@@ -44,38 +40,50 @@ Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& s) {
 
 }  // namespace
 
+CovarianceColumns MakeCovarianceColumns(const BaLayout& layout) {
+  CovarianceColumns c;
+  for (const PoseBlock& b : layout.pose_blocks()) {
+    c.any_pose_held = c.any_pose_held || b.constant || !b.held_indices.empty();
+    if (!b.used || b.constant) {
+      c.pose_offset.push_back(-1);
+      c.pose_ambient.emplace_back();
+      continue;
+    }
+    c.pose_offset.push_back(c.size);
+    c.pose_ambient.push_back(TangentToAmbient(b.size, b.held_indices));
+    c.size += static_cast<int>(c.pose_ambient.back().size());
+  }
+  for (const IntrinsicsBlock& b : layout.intrinsics_blocks()) {
+    if (!b.used || b.constant) {
+      c.intrinsics_offset.push_back(-1);
+      c.intrinsics_ambient.emplace_back();
+      continue;
+    }
+    c.intrinsics_offset.push_back(c.size);
+    c.intrinsics_ambient.push_back(TangentToAmbient(b.size, b.held_indices));
+    c.size += static_cast<int>(c.intrinsics_ambient.back().size());
+  }
+  return c;
+}
+
 PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba) {
   ceres::Problem& problem = ba.problem();
-  PoseCovarianceResult result;
+  const CovarianceColumns columns = MakeCovarianceColumns(ba.layout());
 
   // Columns: variable camera-side blocks first, then the variable points.
   ceres::Problem::EvaluateOptions eval;
   eval.num_threads = kCeresThreads;  // the cache evaluates in parallel
-  std::vector<CameraColumns> pose_columns(ba.pose_blocks().size());
-  int n_c = 0;
-  bool any_pose_held = false;
   for (size_t i = 0; i < ba.pose_blocks().size(); ++i) {
-    const PoseBlock& b = ba.pose_blocks()[i];
-    if (!problem.HasParameterBlock(b.data) ||
-        problem.IsParameterBlockConstant(b.data)) {
-      any_pose_held = any_pose_held || b.constant;
-      pose_columns[i].offset = -1;
-      continue;
+    if (columns.pose_offset[i] >= 0) {
+      eval.parameter_blocks.push_back(ba.pose_blocks()[i].data);
     }
-    eval.parameter_blocks.push_back(b.data);
-    pose_columns[i].offset = n_c;
-    pose_columns[i].ambient_of = TangentToAmbient(b.size, b.held_indices);
-    any_pose_held = any_pose_held || !b.held_indices.empty();
-    n_c += problem.ParameterBlockTangentSize(b.data);
   }
-  for (const IntrinsicsBlock& b : ba.intrinsics_blocks()) {
-    if (!problem.HasParameterBlock(b.data) ||
-        problem.IsParameterBlockConstant(b.data)) {
-      continue;
+  for (size_t i = 0; i < ba.intrinsics_blocks().size(); ++i) {
+    if (columns.intrinsics_offset[i] >= 0) {
+      eval.parameter_blocks.push_back(ba.intrinsics_blocks()[i].data);
     }
-    eval.parameter_blocks.push_back(b.data);
-    n_c += problem.ParameterBlockTangentSize(b.data);
   }
+  const int n_c = columns.size;
   int num_points = 0;
   for (double* p : ba.point_blocks()) {
     if (problem.IsParameterBlockConstant(p)) continue;
@@ -129,8 +137,20 @@ PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba) {
     }
   }
 
-  const int gauge_dof = any_pose_held ? 0 : 7;
-  const int dof = jac.num_rows - (n_c + 3 * num_points - gauge_dof);
+  return PoseCovarianceFromSchur(ba.layout(), columns, s, cost, jac.num_rows,
+                                 num_points);
+}
+
+PoseCovarianceResult PoseCovarianceFromSchur(const BaLayout& layout,
+                                             const CovarianceColumns& columns,
+                                             const Eigen::MatrixXd& s,
+                                             double cost, int num_residuals,
+                                             int num_variable_points) {
+  PoseCovarianceResult result;
+  const int n_c = columns.size;
+  const int gauge_dof = columns.any_pose_held ? 0 : 7;
+  const int dof =
+      num_residuals - (n_c + 3 * num_variable_points - gauge_dof);
   result.sigma2 = dof > 0 ? 2.0 * cost / dof : 0.0;
 
   Eigen::MatrixXd cov;
@@ -142,19 +162,19 @@ PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba) {
   }
   cov *= result.sigma2;
 
-  for (size_t i = 0; i < ba.pose_blocks().size(); ++i) {
-    const PoseBlock& b = ba.pose_blocks()[i];
+  for (size_t i = 0; i < layout.pose_blocks().size(); ++i) {
+    const PoseBlock& b = layout.pose_blocks()[i];
     PoseUncertainty u;
-    if (pose_columns[i].offset >= 0) {
+    if (columns.pose_offset[i] >= 0) {
       // 6x6 covariance of (angle-axis, translation); held coordinates 0.
       Eigen::Matrix<double, 6, 6> pose_cov =
           Eigen::Matrix<double, 6, 6>::Zero();
-      const auto& ambient = pose_columns[i].ambient_of;
+      const auto& ambient = columns.pose_ambient[i];
+      const int offset = columns.pose_offset[i];
       for (size_t a = 0; a < ambient.size(); ++a) {
         for (size_t c = 0; c < ambient.size(); ++c) {
           if (ambient[a] < 6 && ambient[c] < 6) {
-            pose_cov(ambient[a], ambient[c]) =
-                cov(pose_columns[i].offset + a, pose_columns[i].offset + c);
+            pose_cov(ambient[a], ambient[c]) = cov(offset + a, offset + c);
           }
         }
       }

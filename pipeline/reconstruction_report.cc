@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "ba/diagnosis_json.h"
 #include "pipeline/median.h"
 
 namespace vantage {
@@ -95,7 +96,10 @@ nlohmann::json ModelToJson(const MapperModel& model, const MapperInput& input) {
                                   {"initial_cost", model.final_ba.initial_cost},
                                   {"final_cost", model.final_ba.final_cost},
                                   {"termination", model.final_ba.termination},
-                                  {"seconds", model.final_ba.total_seconds}};
+                                  {"seconds", model.final_ba.total_seconds},
+                                  {"backend", model.final_ba.backend},
+                                  {"diagnosis",
+                                   DiagnosisToJson(model.final_ba.diagnosis)}};
   return j;
 }
 

@@ -15,7 +15,8 @@ namespace {
 
 struct BaArgs {
   std::string problem;
-  std::string solver = "auto";  // dense Schur up to 50 cameras, else sparse
+  std::string backend = "native";
+  std::string solver = "auto";  // dense Schur for few cameras, else sparse
   std::string loss = "huber";
   std::string refine = "all";
   double loss_scale = 1.0;
@@ -31,6 +32,7 @@ struct BaArgs {
 
 void RunBa(const BaArgs& args) {
   BundleAdjustmentOptions options;
+  options.backend = ParseBaBackend(args.backend);
   options.linear_solver = ParseLinearSolver(args.solver);
   options.loss = ParseLossType(args.loss);
   options.refine_intrinsics = ParseIntrinsicsRefinement(args.refine);
@@ -83,6 +85,9 @@ void RegisterBaCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "ba", "Bundle-adjust a BAL problem (plain text or .bz2)");
   cmd->add_option("PROBLEM", args->problem, "BAL problem file")->required();
+  cmd->add_option("--backend", args->backend,
+                  "native (ours) or ceres (Ceres' minimizer, the reference)")
+      ->capture_default_str();
   cmd->add_option("--solver", args->solver,
                   "dense-schur|sparse-schur|iterative-schur|sparse-cholesky|"
                   "auto")

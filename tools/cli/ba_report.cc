@@ -1,8 +1,32 @@
 #include "tools/cli/ba_report.h"
 
+#include "ba/diagnosis_json.h"
+
 #include <iomanip>
 
 namespace vantage::cli {
+
+namespace {
+
+void PrintDiagnosis(const std::vector<BaSymptom>& diagnosis,
+                    std::ostream& out) {
+  if (diagnosis.empty()) return;
+  int present = 0;
+  for (const BaSymptom& d : diagnosis) present += d.present;
+  out << "Diagnosis: " << (present ? std::to_string(present) + " symptom(s)"
+                                   : std::string("no symptom"))
+      << "\n";
+  for (const BaSymptom& d : diagnosis) {
+    out << "  [" << (d.present ? "FIRES" : "ok   ") << "] " << d.name << ": "
+        << d.measured << "\n";
+    if (d.present) {
+      out << "          likely cause: " << d.cause << "\n"
+          << "          fix: " << d.fix << "\n";
+    }
+  }
+}
+
+}  // namespace
 
 nlohmann::json BaSummaryToJson(const BundleAdjustmentSummary& s) {
   nlohmann::json j;
@@ -15,6 +39,7 @@ nlohmann::json BaSummaryToJson(const BundleAdjustmentSummary& s) {
   j["termination"] = s.termination;
   j["usable"] = s.usable;
   j["linear_solver"] = s.linear_solver;
+  j["backend"] = s.backend;
   j["num_cameras"] = s.num_cameras;
   j["num_points"] = s.num_points;
   j["num_residuals"] = s.num_residuals;
@@ -25,9 +50,11 @@ nlohmann::json BaSummaryToJson(const BundleAdjustmentSummary& s) {
                {"residual_s", s.residual_seconds},
                {"linear_solver_s", s.linear_solver_seconds},
                {"setup_s", s.setup_seconds},
-               {"covariance_s", s.covariance_seconds}};
+               {"covariance_s", s.covariance_seconds},
+               {"diagnosis_s", s.diagnosis_seconds}};
   j["peak_memory_bytes"] = s.peak_memory_bytes;
   j["cost_trace"] = s.cost_trace;
+  j["diagnosis"] = DiagnosisToJson(s.diagnosis);
   if (!s.uncertainty.empty()) {
     j["sigma2_px2"] = s.sigma2;
     nlohmann::json per_image = nlohmann::json::array();
@@ -46,7 +73,8 @@ void PrintBaSummary(const BundleAdjustmentSummary& s, std::ostream& out) {
     return out << "  " << std::left << std::setw(22) << name;
   };
   out << std::setprecision(6);
-  out << "Bundle adjustment (" << s.linear_solver << ")\n";
+  out << "Bundle adjustment (" << s.backend << ", " << s.linear_solver
+      << ")\n";
   row("cameras / points") << s.num_cameras << " / " << s.num_points << "\n";
   row("observations") << s.num_residuals / 2 << "\n";
   row("iterations") << s.iterations << " (" << s.successful_iterations
@@ -68,6 +96,7 @@ void PrintBaSummary(const BundleAdjustmentSummary& s, std::ostream& out) {
     row("max position std") << worst_pos << "\n";
     row("max rotation std (deg)") << worst_rot << "\n";
   }
+  PrintDiagnosis(s.diagnosis, out);
 }
 
 }  // namespace vantage::cli

@@ -1,0 +1,295 @@
+#include "ba/ba_layout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace vantage::internal {
+
+namespace {
+
+// Intrinsic parameter indices held constant under a refinement mode.
+std::vector<int> HeldIntrinsics(CameraModelId model,
+                                IntrinsicsRefinement refine) {
+  const CameraModelInfo& info = ModelInfo(model);
+  std::set<int> free;
+  switch (refine) {
+    case IntrinsicsRefinement::kNone:
+      break;
+    case IntrinsicsRefinement::kFocal:
+      free.insert(info.focal_indices.begin(), info.focal_indices.end());
+      break;
+    case IntrinsicsRefinement::kFocalAndDistortion:
+      free.insert(info.focal_indices.begin(), info.focal_indices.end());
+      free.insert(info.distortion_indices.begin(),
+                  info.distortion_indices.end());
+      break;
+    case IntrinsicsRefinement::kAll:
+      for (int i = 0; i < info.num_params; ++i) free.insert(i);
+      break;
+  }
+  std::vector<int> held;
+  for (int i = 0; i < info.num_params; ++i) {
+    if (!free.count(i)) held.push_back(i);
+  }
+  return held;
+}
+
+}  // namespace
+
+BaLayout::BaLayout(const BundleAdjustmentConfig& config,
+                   const BundleAdjustmentOptions& options,
+                   Reconstruction* reconstruction)
+    : reconstruction_(reconstruction) {
+  AddImages(config, options);
+  FixGauge(config);
+  NormaliseHeldIndices();
+}
+
+void BaLayout::AddImages(const BundleAdjustmentConfig& config,
+                         const BundleAdjustmentOptions& options) {
+  auto& images = reconstruction_->mutable_images();
+  auto& cameras = reconstruction_->mutable_cameras();
+
+  std::vector<Image*> chosen;
+  for (auto& [id, image] : images) {
+    const bool wanted =
+        config.images.empty() ? image.registered : config.images.count(id) > 0;
+    if (wanted) chosen.push_back(&image);
+  }
+  std::map<CameraId, int> images_per_camera;
+  for (const Image* image : chosen) ++images_per_camera[image->camera_id];
+
+  // Intrinsics: one block per camera, merged into the pose block when the
+  // camera serves a single image and some of it is refined.
+  std::map<CameraId, std::vector<int>> held_intrinsics;
+  std::map<CameraId, bool> shared;
+  std::map<CameraId, int32_t> intrinsics_index;
+  for (const auto& [camera_id, count] : images_per_camera) {
+    Camera& camera = cameras.at(camera_id);
+    std::vector<int> held =
+        config.constant_cameras.count(camera_id)
+            ? HeldIntrinsics(camera.model, IntrinsicsRefinement::kNone)
+            : HeldIntrinsics(camera.model, options.refine_intrinsics);
+    const bool all_held =
+        static_cast<int>(held.size()) == ModelInfo(camera.model).num_params;
+    held_intrinsics[camera_id] = held;
+    if (count == 1 && !all_held) continue;  // merged below
+    IntrinsicsBlock block;
+    block.camera_id = camera_id;
+    block.size = static_cast<int>(camera.params.size());
+    block.constant = all_held;
+    if (!all_held) block.held_indices = held;
+    intrinsics_index[camera_id] = static_cast<int32_t>(intrinsics_blocks_.size());
+    intrinsics_blocks_.push_back(block);
+    shared[camera_id] = true;
+  }
+
+  for (Image* image : chosen) {
+    pose_blocks_.push_back(
+        MakePoseBlock(*image, config, shared, held_intrinsics));
+  }
+  LayOutCameraBlocks();
+  LayOutPoints(chosen, config.points);
+
+  // Observations in the order of their points, then of their images.
+  for (size_t b = 0; b < chosen.size(); ++b) {
+    const Camera& camera = cameras.at(chosen[b]->camera_id);
+    const bool merged = pose_blocks_[b].merged;
+    for (const Observation& obs : chosen[b]->observations) {
+      auto slot = point_slot_.find(obs.point3d_id);
+      if (slot == point_slot_.end()) continue;  // no point, or not chosen
+      LayoutObservation o;
+      o.pose_block = static_cast<uint32_t>(b);
+      o.intrinsics_block = merged ? -1 : intrinsics_index.at(camera.camera_id);
+      o.point = slot->second;
+      o.model = camera.model;
+      o.layout = merged ? CostLayout::kMerged : CostLayout::kSplit;
+      o.xy[0] = obs.xy.x();
+      o.xy[1] = obs.xy.y();
+      observations_.push_back(o);
+      pose_blocks_[b].used = true;
+      if (!merged) intrinsics_blocks_[o.intrinsics_block].used = true;
+    }
+  }
+  std::stable_sort(observations_.begin(), observations_.end(),
+                   [](const LayoutObservation& a, const LayoutObservation& b) {
+                     return a.point < b.point;
+                   });
+  point_constant_.assign(point_ids_.size(), false);
+  for (size_t i = 0; i < point_ids_.size(); ++i) {
+    point_constant_[i] = config.constant_points.count(point_ids_[i]) > 0;
+  }
+}
+
+PoseBlock BaLayout::MakePoseBlock(
+    Image& image, const BundleAdjustmentConfig& config,
+    const std::map<CameraId, bool>& shared,
+    const std::map<CameraId, std::vector<int>>& held_intrinsics) {
+  Camera& camera = reconstruction_->mutable_cameras().at(image.camera_id);
+  PoseBlock block;
+  block.image_id = image.image_id;
+  block.camera_id = camera.camera_id;
+  block.constant = config.constant_poses.count(image.image_id) > 0;
+  if (shared.count(camera.camera_id)) return block;
+  // One camera for this image alone: pose and intrinsics in one block.
+  block.merged = true;
+  block.size = 6 + static_cast<int>(camera.params.size());
+  if (block.constant) {
+    for (int i = 0; i < 6; ++i) block.held_indices.push_back(i);
+  }
+  for (int i : held_intrinsics.at(camera.camera_id)) {
+    block.held_indices.push_back(6 + i);
+  }
+  block.constant = false;  // intrinsics are partly free by construction
+  return block;
+}
+
+// Blocks copied into one buffer in image-id order make the reduced camera
+// system, and with it every floating-point sum, the same from run to run
+// (heap addresses of the reconstruction's own storage are not; Ceres orders
+// blocks by address within an elimination group).
+void BaLayout::LayOutCameraBlocks() {
+  size_t total = 0;
+  for (const PoseBlock& b : pose_blocks_) total += b.size;
+  for (const IntrinsicsBlock& b : intrinsics_blocks_) total += b.size;
+  camera_storage_.reset(new double[total]);
+  num_camera_values_ = static_cast<int64_t>(total);
+  double* next = camera_storage_.get();
+  const auto& images = reconstruction_->images();
+  const auto& cameras = reconstruction_->cameras();
+  for (PoseBlock& b : pose_blocks_) {
+    b.data = next;
+    std::memcpy(next, images.at(b.image_id).pose.params.data(),
+                6 * sizeof(double));
+    if (b.merged) {
+      const auto& params = cameras.at(b.camera_id).params;
+      std::memcpy(next + 6, params.data(), params.size() * sizeof(double));
+    }
+    next += b.size;
+  }
+  for (IntrinsicsBlock& b : intrinsics_blocks_) {
+    b.data = next;
+    std::memcpy(next, cameras.at(b.camera_id).params.data(),
+                b.size * sizeof(double));
+    next += b.size;
+  }
+}
+
+// Points stored in order of the images that see them: consecutive points
+// update the same camera blocks of the reduced system, and memory is read
+// in order.
+void BaLayout::LayOutPoints(const std::vector<Image*>& chosen,
+                            const std::set<Point3DId>& only) {
+  const auto& points = reconstruction_->points();
+  std::unordered_map<Point3DId, std::pair<uint32_t, uint32_t>> span;
+  for (uint32_t b = 0; b < chosen.size(); ++b) {
+    for (const Observation& obs : chosen[b]->observations) {
+      if (!points.count(obs.point3d_id)) continue;
+      if (!only.empty() && !only.count(obs.point3d_id)) continue;
+      auto [it, inserted] = span.try_emplace(obs.point3d_id, b, b);
+      it->second.second = b;
+    }
+  }
+  std::vector<std::pair<std::pair<uint32_t, uint32_t>, Point3DId>> order;
+  order.reserve(span.size());
+  for (const auto& [id, first_last] : span) order.emplace_back(first_last, id);
+  std::sort(order.begin(), order.end());
+
+  point_storage_.reset(new double[3 * order.size()]);
+  point_ids_.resize(order.size());
+  point_blocks_.resize(order.size());
+  point_slot_.reserve(order.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Point3DId id = order[i].second;
+    point_ids_[i] = id;
+    point_blocks_[i] = point_storage_.get() + 3 * i;
+    std::memcpy(point_blocks_[i], points.at(id).xyz.data(), 3 * sizeof(double));
+    point_slot_[id] = static_cast<uint32_t>(i);
+  }
+}
+
+void BaLayout::FixGauge(const BundleAdjustmentConfig& config) {
+  if (config.gauge == GaugeFixing::kNone) return;
+  auto pose_held = [](const PoseBlock& b) {
+    return b.constant ||
+           std::count_if(b.held_indices.begin(), b.held_indices.end(),
+                         [](int i) { return i < 6; }) == 6;
+  };
+  int already_fixed = 0;
+  for (const PoseBlock& b : pose_blocks_) already_fixed += pose_held(b);
+  std::vector<PoseBlock*> free_blocks;
+  for (PoseBlock& b : pose_blocks_) {
+    if (!pose_held(b) && b.used) free_blocks.push_back(&b);
+  }
+  if (already_fixed >= 2 || free_blocks.empty()) return;
+  size_t next = 0;
+  if (already_fixed == 0) {
+    PoseBlock* first = free_blocks[next++];
+    if (first->merged) {
+      for (int i = 0; i < 6; ++i) first->held_indices.push_back(i);
+    } else {
+      first->constant = true;
+    }
+  }
+  if (next >= free_blocks.size() || config.gauge == GaugeFixing::kFirstImage) {
+    return;
+  }
+  // Scale: hold the largest translation coordinate of the next image.
+  PoseBlock* second = free_blocks[next];
+  int largest = 3;
+  for (int i = 4; i < 6; ++i) {
+    if (std::abs(second->data[i]) > std::abs(second->data[largest])) {
+      largest = i;
+    }
+  }
+  second->held_indices.push_back(largest);
+}
+
+void BaLayout::NormaliseHeldIndices() {
+  for (PoseBlock& b : pose_blocks_) {
+    std::sort(b.held_indices.begin(), b.held_indices.end());
+    b.held_indices.erase(
+        std::unique(b.held_indices.begin(), b.held_indices.end()),
+        b.held_indices.end());
+    if (b.constant || static_cast<int>(b.held_indices.size()) == b.size) {
+      b.constant = true;
+      b.held_indices.clear();
+    }
+  }
+}
+
+void BaLayout::CopyBack() {
+  auto& points = reconstruction_->mutable_points();
+  for (size_t i = 0; i < point_ids_.size(); ++i) {
+    std::memcpy(points.at(point_ids_[i]).xyz.data(), point_blocks_[i],
+                3 * sizeof(double));
+  }
+  auto& images = reconstruction_->mutable_images();
+  auto& cameras = reconstruction_->mutable_cameras();
+  for (const PoseBlock& b : pose_blocks_) {
+    std::memcpy(images.at(b.image_id).pose.params.data(), b.data,
+                6 * sizeof(double));
+    if (b.merged) {
+      auto& params = cameras.at(b.camera_id).params;
+      std::memcpy(params.data(), b.data + 6, params.size() * sizeof(double));
+    }
+  }
+  for (const IntrinsicsBlock& b : intrinsics_blocks_) {
+    std::memcpy(cameras.at(b.camera_id).params.data(), b.data,
+                b.size * sizeof(double));
+  }
+}
+
+int BaLayout::num_variable_pose_blocks() const {
+  int n = 0;
+  for (const PoseBlock& b : pose_blocks_) n += b.used && !b.constant;
+  return n;
+}
+
+const double* BaLayout::intrinsics_of(const LayoutObservation& o) const {
+  if (o.intrinsics_block < 0) return pose_blocks_[o.pose_block].data + 6;
+  return intrinsics_blocks_[o.intrinsics_block].data;
+}
+
+}  // namespace vantage::internal

@@ -1,0 +1,74 @@
+// Internal to ba/native: the Levenberg-Marquardt loop.
+//
+// Damping follows Ceres' trust-region rule (LevenbergMarquardtStrategy),
+// not Nielsen's, so that iteration counts and costs compare one to one
+// with the Ceres backend: the damped system is (H + D / radius) d = -g with
+// D = diag(H) in Jacobi-scaled coordinates (scale 1 / (1 + |column|) fixed
+// at iteration 0), clamped to [1e-6, 1e32]. A step is accepted when the
+// gain ratio (actual over model decrease) exceeds 1e-3; then
+//   radius /= max(1/3, 1 - (2 rho - 1)^3), and the next rejection divides
+// it by 2; each further consecutive rejection doubles that divisor.
+// Lambda, the damping multiplier, is 1 / radius. Stops as Ceres does:
+// function tolerance (|cost change| <= tol * cost), gradient tolerance
+// (max |g| after an accepted step), parameter tolerance (|d| <= tol *
+// (|x| + tol)), radius below 1e-32, 5 consecutive invalid steps, or the
+// iteration limit.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ba/native/native_problem.h"
+#include "ba/native/reduced_solver.h"
+#include "ba/native/schur_system.h"
+
+namespace vantage::internal {
+
+struct LmOptions {
+  int max_iterations = 50;
+  double function_tolerance = 1e-6;
+  double gradient_tolerance = 1e-10;
+  double parameter_tolerance = 1e-8;
+  bool print_progress = false;
+};
+
+// Ceres' trust-region constants.
+inline constexpr double kInitialRadius = 1e4;
+inline constexpr double kMaxRadius = 1e16;
+inline constexpr double kMinRadius = 1e-32;
+
+struct LmIteration {
+  int iteration = 0;
+  double cost = 0;         // after the iteration (the kept state)
+  double cost_change = 0;  // of the candidate, positive if lower
+  double gradient_max_norm = 0;
+  double step_norm = 0;
+  double relative_decrease = 0;  // gain ratio
+  double radius = 0;             // after the update
+  bool accepted = false;
+  bool valid = true;  // the linear solve and the model gave a usable step
+  int linear_iterations = 0;
+  double seconds = 0;  // cumulative
+};
+
+struct LmResult {
+  std::string termination = "FAILURE";
+  std::string message;
+  bool usable = false;
+  double initial_cost = 0;
+  double final_cost = 0;
+  int iterations = 0;  // after iteration 0
+  int successful_iterations = 0;
+  double jacobian_seconds = 0;
+  double residual_seconds = 0;
+  double linear_solver_seconds = 0;
+  double total_seconds = 0;
+  std::vector<LmIteration> trace;
+};
+
+LmResult MinimizeLm(NativeProblem& problem, SchurSystem& system,
+                    ReducedSolver& solver, ThreadPool& pool,
+                    const LmOptions& options);
+
+}  // namespace vantage::internal

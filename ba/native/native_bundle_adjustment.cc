@@ -1,0 +1,170 @@
+#include "ba/native/native_bundle_adjustment.h"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <numeric>
+
+#include "ba/ba_diagnosis.h"
+#include "ba/native/lm_minimizer.h"
+#include "ba/native/native_covariance.h"
+#include "ba/native/native_problem.h"
+#include "ba/native/reduced_solver.h"
+#include "ba/native/schur_system.h"
+#include "ba/native/thread_pool.h"
+
+namespace vantage::internal {
+
+namespace {
+
+// CG iterations an LM step typically takes with the block-Jacobi
+// preconditioner on BAL problems (10-40): what forming S once is weighed
+// against.
+constexpr double kTypicalCgIterations = 20;
+
+double Since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                       start)
+      .count();
+}
+
+// PCG on the explicit S when forming it once costs less than the products
+// it saves over a typical solve and it takes no more memory than the
+// Jacobians: true for the few-camera, many-point problems of BAL; the
+// implicit products for thousands of cameras with a dense camera graph.
+bool UseExplicitS(const SchurSystem& system, const NativeProblem& problem) {
+  const double explicit_product = 4.0 * system.s_bytes() / 8;
+  const double saved = kTypicalCgIterations *
+                       (system.implicit_product_flops() - explicit_product);
+  const int64_t jacobian_bytes = 8 * static_cast<int64_t>(
+                                         problem.num_observations()) * 26;
+  return system.form_flops() <= saved && system.s_bytes() <= jacobian_bytes;
+}
+
+std::unique_ptr<ReducedSolver> MakeSolver(LinearSolver solver,
+                                          const SchurSystem& system,
+                                          const NativeProblem& problem) {
+  switch (solver) {
+    case LinearSolver::kDenseSchur:
+      return MakeDenseReducedSolver(system);
+    case LinearSolver::kIterativeSchur:
+      return MakeIterativeReducedSolver(system, UseExplicitS(system, problem));
+    default:
+      return MakeSparseReducedSolver(system);
+  }
+}
+
+double Rms(const std::vector<double>& squared) {
+  if (squared.empty()) return 0;
+  return std::sqrt(std::accumulate(squared.begin(), squared.end(), 0.0) /
+                   squared.size());
+}
+
+std::vector<BaStep> StepsOf(const LmResult& r) {
+  std::vector<BaStep> steps;
+  for (size_t i = 1; i < r.trace.size(); ++i) {
+    const LmIteration& it = r.trace[i];
+    BaStep s;
+    s.iteration = it.iteration;
+    s.cost = it.cost;
+    s.accepted = it.accepted;
+    s.valid = it.valid;
+    s.radius = it.radius;
+    s.linear_iterations = it.linear_iterations;
+    steps.push_back(s);
+  }
+  return steps;
+}
+
+DiagnosisInput MakeDiagnosisInput(const BundleAdjustmentOptions& options,
+                                  LinearSolver solver,
+                                  const BundleAdjustmentSummary& summary,
+                                  bool hit_min_radius) {
+  DiagnosisInput in;
+  in.steps = summary.steps;
+  in.hit_min_radius = hit_min_radius;
+  in.solver = solver;
+  in.loss = options.loss;
+  in.loss_scale = options.loss_scale;
+  in.uncertainty = &summary.uncertainty;
+  return in;
+}
+
+}  // namespace
+
+void AdjustBundleNative(const BundleAdjustmentOptions& options,
+                        LinearSolver solver, BaLayout* layout,
+                        BundleAdjustmentSummary* summary) {
+  const auto setup_start = std::chrono::steady_clock::now();
+  ThreadPool pool(options.num_threads);
+  NativeProblem problem(layout, options.loss, options.loss_scale);
+  SchurSystem system(&problem);
+  std::unique_ptr<ReducedSolver> reduced = MakeSolver(solver, system, problem);
+  summary->initial_rms_px = Rms(problem.SquaredErrors(pool));
+  summary->setup_seconds += Since(setup_start);
+
+  LmOptions lm;
+  lm.max_iterations = options.max_iterations;
+  lm.function_tolerance = options.function_tolerance;
+  lm.gradient_tolerance = options.gradient_tolerance;
+  lm.parameter_tolerance = options.parameter_tolerance;
+  lm.print_progress = options.print_progress;
+  const LmResult r = MinimizeLm(problem, system, *reduced, pool, lm);
+
+  summary->iterations = r.iterations;
+  summary->successful_iterations = r.successful_iterations;
+  summary->initial_cost = r.initial_cost;
+  summary->final_cost = r.final_cost;
+  summary->termination = r.termination;
+  summary->usable = r.usable;
+  summary->jacobian_seconds = r.jacobian_seconds;
+  summary->residual_seconds = r.residual_seconds;
+  summary->linear_solver_seconds = r.linear_solver_seconds;
+  summary->total_seconds = r.total_seconds;
+  for (size_t i = 1; i < r.trace.size(); ++i) {
+    summary->cost_trace.emplace_back(r.trace[i].seconds, r.trace[i].cost);
+  }
+  summary->steps = StepsOf(r);
+  if (!r.usable) return;
+  summary->final_rms_px = Rms(problem.SquaredErrors(pool));
+
+  // The problem holds the Jacobians at the solution: the last evaluation
+  // with Jacobians was of the last accepted state.
+  if (options.compute_covariance) {
+    const auto start = std::chrono::steady_clock::now();
+    PoseCovarianceResult cov =
+        EstimateNativePoseCovariance(*layout, problem, r.final_cost);
+    summary->sigma2 = cov.sigma2;
+    summary->uncertainty = std::move(cov.per_image);
+    summary->covariance_seconds = Since(start);
+  }
+  if (options.diagnose) {
+    const auto start = std::chrono::steady_clock::now();
+    system.ComputeGradient(pool);
+    summary->diagnosis = DiagnoseBundle(
+        *layout, problem, system, pool,
+        MakeDiagnosisInput(options, solver, *summary,
+                           r.message == "minimum trust region radius reached"));
+    summary->diagnosis_seconds = Since(start);
+  }
+}
+
+std::vector<BaSymptom> DiagnoseSolution(const BundleAdjustmentOptions& options,
+                                        LinearSolver solver,
+                                        const BundleAdjustmentSummary& summary,
+                                        bool hit_min_radius, BaLayout* layout) {
+  ThreadPool pool(options.num_threads);
+  NativeProblem problem(layout, options.loss, options.loss_scale);
+  SchurSystem system(&problem);
+  double cost = 0;
+  if (!problem.Evaluate(problem.cameras(), problem.points(), true, pool,
+                        &cost)) {
+    return {};
+  }
+  system.ComputeGradient(pool);
+  return DiagnoseBundle(
+      *layout, problem, system, pool,
+      MakeDiagnosisInput(options, solver, summary, hit_min_radius));
+}
+
+}  // namespace vantage::internal
