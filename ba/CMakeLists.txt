@@ -17,6 +17,7 @@ add_library(vantage_ba
   native/robust_loss.cc
   native/native_problem.cc
   native/schur_system.cc
+  native/schur_kernels.cc
   native/dense_reduced_solver.cc
   native/sparse_reduced_solver.cc
   native/iterative_reduced_solver.cc

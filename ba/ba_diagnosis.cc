@@ -1,5 +1,7 @@
 #include "ba/ba_diagnosis.h"
 
+#include "ba/rotation_jacobian.h"
+
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -15,10 +17,6 @@ namespace {
 // region by 2 * 4 * 8 * 16 * 32 = 2^15: the linear model is wrong at every
 // step length tried, not just too long.
 constexpr int kMaxRejectedStreak = 5;
-// Oscillation: more than half of the steps rejected (over at least 10):
-// accepted steps keep enlarging the region past where the model holds.
-constexpr double kMaxRejectedShare = 0.5;
-constexpr int kMinStepsForShare = 10;
 // Outliers: the largest 1% of squared errors carry this share of their sum
 // at most. Gaussian pixel noise (|r|^2 ~ sigma^2 chi^2 with 2 degrees of
 // freedom) puts 5.6% there; 25% is over four times that.
@@ -35,17 +33,19 @@ constexpr double kRayleighMedian = 1.1774;
 constexpr double kMaxBeyondScaleShare = 0.5;
 // A camera's own block of S, Jacobi-scaled (unit diagonal, so units drop
 // out): its condition number is the squared ratio of the worst- to the
-// best-determined direction's standard deviation. 1e10: one direction of
-// the camera known 1e5 times less well than another.
-constexpr double kMaxCameraCondition = 1e10;
+// best-determined direction's standard deviation. 1e6: one direction of
+// the camera known 1000 times less well than another (BAL's Ladybug and
+// Dubrovnik cameras: at most 2.5e3).
+constexpr double kMaxCameraCondition = 1e6;
 // A point's 3x3 information: its condition is about 1 / (triangulation
 // angle)^2; 3.3e5 is an angle of 0.1 degrees, where depth is 570 times less
 // certain than the lateral position.
 constexpr double kMaxPointCondition = 3.3e5;
 // ... and more than 10% of the points so poorly triangulated is a symptom.
 constexpr double kMaxPoorPointShare = 0.10;
-// Pose uncertainty: a camera centre known to worse than 1% of the scene's
-// radius (median distance of the points from their centroid).
+// Pose uncertainty: a camera centre known to worse than 1% of the spread
+// of the camera centres (RMS distance from their centroid): the shape of
+// the reconstruction is then uncertain at that scale.
 constexpr double kMaxRelativePositionStd = 0.01;
 // Slow solve: a dense factorisation of S costs n^3/3 whatever S's
 // sparsity; with under 30% of its blocks nonzero and more than 20 blocks,
@@ -66,7 +66,7 @@ BaSymptom Divergence(const DiagnosisInput& in) {
     longest = std::max(longest, streak);
   }
   BaSymptom out;
-  out.name = "divergence";
+  out.name = "divergence-or-oscillation";
   out.value = longest;
   out.threshold = kMaxRejectedStreak;
   out.present = longest >= kMaxRejectedStreak || in.hit_min_radius;
@@ -76,35 +76,13 @@ BaSymptom Divergence(const DiagnosisInput& in) {
                                       "region radius at its minimum)"
                                     : "");
   out.cause =
-      "the linearisation is poor far from the start: initial poses or points "
-      "far off (wrong rotation, points behind cameras), or wrong intrinsics";
+      "the linearisation is poor where the solver is: initial poses or points "
+      "far off (wrong rotations, points behind or near the camera planes), "
+      "wrong intrinsics, or a robust loss deep in its non-convex part";
   out.fix =
       "start closer (re-initialise the worst cameras, triangulate again with "
-      "the current poses, fix intrinsics first), or remove observations with "
-      "huge initial errors";
-  return out;
-}
-
-BaSymptom Oscillation(const DiagnosisInput& in) {
-  int rejected = 0;
-  for (const BaStep& s : in.steps) rejected += !s.accepted;
-  const double share =
-      in.steps.empty() ? 0.0 : static_cast<double>(rejected) / in.steps.size();
-  BaSymptom out;
-  out.name = "oscillation";
-  out.value = share;
-  out.threshold = kMaxRejectedShare;
-  out.present = static_cast<int>(in.steps.size()) >= kMinStepsForShare &&
-                share > kMaxRejectedShare;
-  out.measured = Format("%.0f%% of %.0f steps rejected (fires above %.0f%%)",
-                        100 * share, in.steps.size(), 100 * kMaxRejectedShare);
-  out.cause =
-      "the cost is far from quadratic (points near the camera planes, a "
-      "robust loss deep in its non-convex part, e.g. Cauchy with a small "
-      "scale)";
-  out.fix =
-      "use Huber instead of Cauchy or a larger loss scale, drop points with "
-      "tiny depth, or stop earlier (function tolerance)";
+      "the current poses, fix intrinsics first), remove observations with "
+      "huge initial errors, or use Huber rather than Cauchy";
   return out;
 }
 
@@ -134,16 +112,17 @@ void OutlierSymptoms(const std::vector<double>& squared,
   o.name = "outliers";
   o.value = top_share;
   o.threshold = kMaxTopPercentShare;
-  o.present =
-      top_share > kMaxTopPercentShare || beyond / n > kMaxBeyondShare;
+  o.present = top_share > kMaxTopPercentShare || beyond / n > kMaxBeyondShare;
   o.measured =
-      Format("largest 1%% of errors carry %.1f%% of the squared error (fires "
-             "above %.0f%%; Gaussian noise: 5.6%%); ",
-             100 * top_share, 100 * kMaxTopPercentShare) +
+      Format(
+          "largest 1%% of errors carry %.1f%% of the squared error (fires "
+          "above %.0f%%; Gaussian noise: 5.6%%); ",
+          100 * top_share, 100 * kMaxTopPercentShare) +
       Format("%.2f%% of errors beyond 5 sigma = %.3g px (fires above 1%%)",
              100 * beyond / n, limit);
-  o.cause = "gross mismatches (wrong feature matches, moving objects) among "
-            "the observations";
+  o.cause =
+      "gross mismatches (wrong feature matches, moving objects) among "
+      "the observations";
   o.fix = in.loss == LossType::kSquared
               ? "use a robust loss (--loss huber, scale ~2x the noise) and "
                 "remove observations beyond ~4 sigma, then adjust again"
@@ -157,12 +136,14 @@ void OutlierSymptoms(const std::vector<double>& squared,
   s.value = beyond_scale / n;
   s.threshold = kMaxBeyondScaleShare;
   s.present = s.value > kMaxBeyondScaleShare;
-  s.measured = Format("%.0f%% of errors beyond the loss scale %.3g px (fires "
-                      "above 50%%); robust noise sigma %.3g px",
-                      100 * s.value, in.loss_scale, sigma);
-  s.cause = "the robust loss bends inside the noise: good observations are "
-            "down-weighted as if outliers, the estimate loses efficiency and "
-            "sigma^2 (so the covariance) is biased";
+  s.measured = Format(
+      "%.0f%% of errors beyond the loss scale %.3g px (fires "
+      "above 50%%); robust noise sigma %.3g px",
+      100 * s.value, in.loss_scale, sigma);
+  s.cause =
+      "the robust loss bends inside the noise: good observations are "
+      "down-weighted as if outliers, the estimate loses efficiency and "
+      "sigma^2 (so the covariance) is biased";
   s.fix = Format("raise --loss-scale to about 2 sigma (%.3g px)", 2 * sigma);
   out->push_back(s);
 }
@@ -185,13 +166,18 @@ BaSymptom PoorCameras(const BaLayout& layout, NativeProblem& problem,
   // Diagonal blocks of S at the solution; the points get a vanishing
   // relative damping so that a point seen once (singular V) eliminates.
   const int np = problem.num_points();
-  std::vector<double> dc(problem.reduced_size(), 0.0), dp(3 * np);
+  std::vector<double> dp(3 * np);
   for (int i = 0; i < 3 * np; ++i) {
     dp[i] = 1e-9 * system.point_diagonal()[i] + 1e-300;
   }
   double worst = 0;
   ImageId worst_image = 0;
-  if (system.Eliminate(dc.data(), dp.data(), /*form_s=*/false, pool)) {
+  if (system.Eliminate(
+          dp.data(),
+          [](const std::vector<double>& diag_u, double* d) {
+            std::fill(d, d + diag_u.size(), 0.0);
+          },
+          /*form_s=*/false, pool)) {
     for (size_t i = 0; i < layout.pose_blocks().size(); ++i) {
       const int j = problem.pose_reduced_block(i);
       if (j < 0) continue;
@@ -214,15 +200,18 @@ BaSymptom PoorCameras(const BaLayout& layout, NativeProblem& problem,
   out.value = worst;
   out.threshold = kMaxCameraCondition;
   out.present = worst > kMaxCameraCondition;
-  out.measured = Format("worst scaled condition of a camera's block of S "
-                        "%.3g (image %.0f; fires above %.0e)",
-                        worst, worst_image, kMaxCameraCondition);
-  out.cause = "a camera sees few points, or points in a small part of its "
-              "image or at nearly one depth: some combination of its "
-              "parameters (e.g. focal length and distance) is unobserved";
-  out.fix = "add observations spread over that image (more matches, longer "
-            "tracks), hold its intrinsics (--refine-intrinsics none), or "
-            "drop the image";
+  out.measured = Format(
+      "worst scaled condition of a camera's block of S "
+      "%.3g (image %.0f; fires above %.0e)",
+      worst, worst_image, kMaxCameraCondition);
+  out.cause =
+      "a camera sees few points, or points in a small part of its "
+      "image or at nearly one depth: some combination of its "
+      "parameters (e.g. focal length and distance) is unobserved";
+  out.fix =
+      "add observations spread over that image (more matches, longer "
+      "tracks), hold its intrinsics (--refine-intrinsics none), or "
+      "drop the image";
   return out;
 }
 
@@ -232,8 +221,8 @@ BaSymptom PoorPoints(NativeProblem& problem, SchurSystem& system) {
     if (!problem.point_variable(i)) continue;
     ++variable;
     const Eigen::Map<const Eigen::Matrix3d> v(system.point_information(i));
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(
-        v, Eigen::EigenvaluesOnly);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(v,
+                                                       Eigen::EigenvaluesOnly);
     const double lo = eig.eigenvalues()[0], hi = eig.eigenvalues()[2];
     if (!(lo > 0) || hi / lo > kMaxPointCondition) ++poor;
   }
@@ -243,53 +232,58 @@ BaSymptom PoorPoints(NativeProblem& problem, SchurSystem& system) {
   out.value = share;
   out.threshold = kMaxPoorPointShare;
   out.present = share > kMaxPoorPointShare;
-  out.measured = Format("%.1f%% of points with a triangulation angle under "
-                        "~0.1 deg (information condition above %.2g; fires "
-                        "above %.0f%%)",
-                        100 * share, kMaxPointCondition,
-                        100 * kMaxPoorPointShare);
-  out.cause = "short baselines: the cameras seeing those points are too close "
-              "together for their distance (or the points are far away)";
-  out.fix = "drop points seen under a small angle (filter by triangulation "
-            "angle), add images with wider baselines";
+  out.measured = Format(
+      "%.1f%% of points with a triangulation angle under "
+      "~0.1 deg (information condition above %.2g; fires "
+      "above %.0f%%)",
+      100 * share, kMaxPointCondition, 100 * kMaxPoorPointShare);
+  out.cause =
+      "short baselines: the cameras seeing those points are too close "
+      "together for their distance (or the points are far away)";
+  out.fix =
+      "drop points seen under a small angle (filter by triangulation "
+      "angle), add images with wider baselines";
   return out;
 }
 
 BaSymptom LargeUncertainty(const BaLayout& layout,
                            const std::map<ImageId, PoseUncertainty>& u) {
-  // Scene radius: median distance of the points from their centroid.
-  const auto& points = layout.point_blocks();
+  std::vector<Eigen::Vector3d> centres;
+  for (const PoseBlock& b : layout.pose_blocks()) {
+    const RotationWithJacobian rot = AngleAxisRotation(b.data);
+    centres.push_back(-rot.rotation.transpose() *
+                      Eigen::Vector3d(b.data[3], b.data[4], b.data[5]));
+  }
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const double* p : points) centroid += Eigen::Vector3d(p[0], p[1], p[2]);
-  if (!points.empty()) centroid /= points.size();
-  std::vector<double> distance;
-  for (const double* p : points) {
-    distance.push_back((Eigen::Vector3d(p[0], p[1], p[2]) - centroid).norm());
-  }
-  double radius = 0;
-  if (!distance.empty()) {
-    std::nth_element(distance.begin(), distance.begin() + distance.size() / 2,
-                     distance.end());
-    radius = distance[distance.size() / 2];
-  }
+  for (const Eigen::Vector3d& c : centres) centroid += c;
+  if (!centres.empty()) centroid /= centres.size();
+  double spread2 = 0;
+  for (const Eigen::Vector3d& c : centres)
+    spread2 += (c - centroid).squaredNorm();
+  const double spread =
+      centres.empty() ? 0.0 : std::sqrt(spread2 / centres.size());
   double worst = 0;
   ImageId worst_image = 0;
   for (const auto& [id, pu] : u) {
     if (pu.position_std > worst) worst = pu.position_std, worst_image = id;
   }
-  const double relative = radius > 0 ? worst / radius : 0.0;
+  const double relative = spread > 0 ? worst / spread : 0.0;
   BaSymptom out;
   out.name = "large-uncertainty";
   out.value = relative;
   out.threshold = kMaxRelativePositionStd;
   out.present = relative > kMaxRelativePositionStd;
-  out.measured = Format("largest camera position std %.3g (image %.0f) is "
-                        "%.2f%% of the scene radius (fires above 1%%)",
-                        worst, worst_image, 100 * relative);
-  out.cause = "a poorly observed camera (see poorly-observed-cameras), a "
-              "chain of images with little overlap, or the gauge left free";
-  out.fix = "add overlapping images or matches for that camera, fix the "
-            "gauge (GaugeFixing::kFirstImageAndScale)";
+  out.measured = Format(
+      "largest camera position std %.3g (image %.0f) is "
+      "%.2f%% of the cameras' spread (fires above 1%%)",
+      worst, worst_image, 100 * relative);
+  out.cause =
+      "a poorly observed camera (see poorly-observed-cameras), points "
+      "too far for the baseline (see poorly-triangulated-points), a "
+      "chain of images with little overlap, or a weakly fixed gauge";
+  out.fix =
+      "add overlapping images or matches for that camera, widen the "
+      "baseline, hold two well-observed cameras fixed";
   return out;
 }
 
@@ -304,13 +298,16 @@ BaSymptom SlowSolve(const SchurSystem& system, const DiagnosisInput& in) {
   out.present = in.solver == LinearSolver::kDenseSchur &&
                 nb > kMinBlocksForSlowSolve && fill < kMinDenseFill;
   out.measured = std::string(ToString(in.solver)) +
-                 Format(" solve on S with %.0f blocks, %.1f%% of them "
-                        "nonzero (fires for dense below 30%%)",
-                        nb, 100 * fill);
-  out.cause = "a dense factorisation of a sparse reduced camera system: its "
-              "cost grows with the cube of the cameras whatever the sparsity";
-  out.fix = "use --solver sparse-schur (or auto), or iterative-schur for "
-            "thousands of cameras";
+                 Format(
+                     " solve on S with %.0f blocks, %.1f%% of them "
+                     "nonzero (fires for dense below 30%%)",
+                     nb, 100 * fill);
+  out.cause =
+      "a dense factorisation of a sparse reduced camera system: its "
+      "cost grows with the cube of the cameras whatever the sparsity";
+  out.fix =
+      "use --solver sparse-schur (or auto), or iterative-schur for "
+      "thousands of cameras";
   return out;
 }
 
@@ -322,7 +319,6 @@ std::vector<BaSymptom> DiagnoseBundle(const BaLayout& layout,
                                       const DiagnosisInput& input) {
   std::vector<BaSymptom> out;
   out.push_back(Divergence(input));
-  out.push_back(Oscillation(input));
   OutlierSymptoms(problem.SquaredErrors(pool), input, &out);
   out.push_back(PoorCameras(layout, problem, system, pool));
   out.push_back(PoorPoints(problem, system));

@@ -20,7 +20,7 @@ namespace vantage::internal {
 struct DiagnosisInput {
   std::vector<BaStep> steps;
   std::string termination_message;  // why the loop stopped
-  bool hit_min_radius = false;       // lambda reached its ceiling
+  bool hit_min_radius = false;      // lambda reached its ceiling
   LinearSolver solver = LinearSolver::kSparseSchur;  // the one used
   LossType loss = LossType::kHuber;
   double loss_scale = 1.0;

@@ -80,7 +80,8 @@ void BaLayout::AddImages(const BundleAdjustmentConfig& config,
     block.size = static_cast<int>(camera.params.size());
     block.constant = all_held;
     if (!all_held) block.held_indices = held;
-    intrinsics_index[camera_id] = static_cast<int32_t>(intrinsics_blocks_.size());
+    intrinsics_index[camera_id] =
+        static_cast<int32_t>(intrinsics_blocks_.size());
     intrinsics_blocks_.push_back(block);
     shared[camera_id] = true;
   }

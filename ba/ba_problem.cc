@@ -58,8 +58,7 @@ BaProblem::BaProblem(const BundleAdjustmentOptions& options, BaLayout* layout)
     if (pose.merged) {
       problem_->AddResidualBlock(cost, loss_.get(), pose.data, xyz);
     } else {
-      problem_->AddResidualBlock(cost, loss_.get(), pose.data, intrinsics,
-                                 xyz);
+      problem_->AddResidualBlock(cost, loss_.get(), pose.data, intrinsics, xyz);
     }
   }
   for (size_t i = 0; i < layout_->point_blocks().size(); ++i) {
@@ -68,12 +67,10 @@ BaProblem::BaProblem(const BundleAdjustmentOptions& options, BaLayout* layout)
     }
   }
   for (const IntrinsicsBlock& b : layout_->intrinsics_blocks()) {
-    HoldCoordinates(problem_.get(), b.data, b.size, b.constant,
-                    b.held_indices);
+    HoldCoordinates(problem_.get(), b.data, b.size, b.constant, b.held_indices);
   }
   for (const PoseBlock& b : layout_->pose_blocks()) {
-    HoldCoordinates(problem_.get(), b.data, b.size, b.constant,
-                    b.held_indices);
+    HoldCoordinates(problem_.get(), b.data, b.size, b.constant, b.held_indices);
   }
 }
 

@@ -154,10 +154,10 @@ struct BundleAdjustmentSummary {
   double sigma2 = 0;  // estimated observation variance (px^2)
   std::map<ImageId, PoseUncertainty> uncertainty;     // if computed
   std::vector<std::pair<double, double>> cost_trace;  // (seconds, cost)
-  std::vector<BaStep> steps;             // every iteration after the 0th
-  std::vector<BaSymptom> diagnosis;      // if options.diagnose
+  std::vector<BaStep> steps;         // every iteration after the 0th
+  std::vector<BaSymptom> diagnosis;  // if options.diagnose
   double diagnosis_seconds = 0;
-  std::string backend;                   // native or ceres
+  std::string backend;  // native or ceres
 };
 
 // Refines `reconstruction` in place.

@@ -149,8 +149,7 @@ PoseCovarianceResult PoseCovarianceFromSchur(const BaLayout& layout,
   PoseCovarianceResult result;
   const int n_c = columns.size;
   const int gauge_dof = columns.any_pose_held ? 0 : 7;
-  const int dof =
-      num_residuals - (n_c + 3 * num_variable_points - gauge_dof);
+  const int dof = num_residuals - (n_c + 3 * num_variable_points - gauge_dof);
   result.sigma2 = dof > 0 ? 2.0 * cost / dof : 0.0;
 
   Eigen::MatrixXd cov;

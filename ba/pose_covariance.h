@@ -18,9 +18,9 @@ class BaProblem;
 // Columns of S: the free (tangent) coordinates of the variable pose blocks
 // in layout order, then those of the variable intrinsics blocks.
 struct CovarianceColumns {
-  std::vector<int> pose_offset;               // per pose block, -1 if held
+  std::vector<int> pose_offset;                // per pose block, -1 if held
   std::vector<std::vector<int>> pose_ambient;  // tangent index -> coordinate
-  std::vector<int> intrinsics_offset;         // per intrinsics block, or -1
+  std::vector<int> intrinsics_offset;          // per intrinsics block, or -1
   std::vector<std::vector<int>> intrinsics_ambient;
   int size = 0;
   bool any_pose_held = false;  // else the gauge is free (seven directions)

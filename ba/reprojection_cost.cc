@@ -36,11 +36,11 @@ using RowMajor2x3 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
 // The chain is pixel <- distorted (u, v) <- normalised (u, v) <- P <- pose,
 // point; each factor is a small fixed-size matrix.
 template <CameraModelId M>
-bool EvaluateModel(const double* pose, const double* k, const double* point,
-                   const double* observed, double* residual, double* j_pose,
-                   double* j_intr, double* j_point) {
+bool EvaluateModel(const RotationWithJacobian& rot, const double* pose,
+                   const double* k, const double* point, const double* observed,
+                   double* residual, double* j_pose, double* j_intr,
+                   double* j_point) {
   constexpr int kN = Traits<M>::kNumParams;
-  const RotationWithJacobian rot = AngleAxisRotation(pose);
   const Eigen::Vector3d x(point[0], point[1], point[2]);
   const Eigen::Vector3d rx = rot.rotation * x;
   const Eigen::Vector3d p = rx + Eigen::Vector3d(pose[3], pose[4], pose[5]);
@@ -109,25 +109,25 @@ bool EvaluateModel(const double* pose, const double* k, const double* point,
 
 // One observation in a cost function's block layout (see the header).
 template <CameraModelId M>
-bool EvaluateBlocks(CostLayout layout, double const* const* blocks,
-                    const double* observed, double* residual,
-                    double** jacobians) {
+bool EvaluateBlocks(const RotationWithJacobian& rot, CostLayout layout,
+                    double const* const* blocks, const double* observed,
+                    double* residual, double** jacobians) {
   constexpr int kN = Traits<M>::kNumParams;
   if (layout == CostLayout::kSplit) {
-    return EvaluateModel<M>(blocks[0], blocks[1], blocks[2], observed, residual,
-                            jacobians ? jacobians[0] : nullptr,
+    return EvaluateModel<M>(rot, blocks[0], blocks[1], blocks[2], observed,
+                            residual, jacobians ? jacobians[0] : nullptr,
                             jacobians ? jacobians[1] : nullptr,
                             jacobians ? jacobians[2] : nullptr);
   }
   double* j_camera = jacobians ? jacobians[0] : nullptr;
   double* j_point = jacobians ? jacobians[1] : nullptr;
   if (!j_camera) {
-    return EvaluateModel<M>(blocks[0], blocks[0] + 6, blocks[1], observed,
+    return EvaluateModel<M>(rot, blocks[0], blocks[0] + 6, blocks[1], observed,
                             residual, nullptr, nullptr, j_point);
   }
   double j_pose[12], j_intr[2 * kN];
-  if (!EvaluateModel<M>(blocks[0], blocks[0] + 6, blocks[1], observed, residual,
-                        j_pose, j_intr, j_point)) {
+  if (!EvaluateModel<M>(rot, blocks[0], blocks[0] + 6, blocks[1], observed,
+                        residual, j_pose, j_intr, j_point)) {
     return false;
   }
   // Interleave into the row-major 2 x (6 + N) camera block.
@@ -146,8 +146,8 @@ class SplitCost
   explicit SplitCost(const Eigen::Vector2d& observed) : observed_(observed) {}
   bool Evaluate(double const* const* params, double* residuals,
                 double** jacobians) const override {
-    return EvaluateBlocks<M>(CostLayout::kSplit, params, observed_.data(),
-                             residuals, jacobians);
+    return EvaluateBlocks<M>(AngleAxisRotation(params[0]), CostLayout::kSplit,
+                             params, observed_.data(), residuals, jacobians);
   }
 
  private:
@@ -161,8 +161,8 @@ class MergedCost
   explicit MergedCost(const Eigen::Vector2d& observed) : observed_(observed) {}
   bool Evaluate(double const* const* params, double* residuals,
                 double** jacobians) const override {
-    return EvaluateBlocks<M>(CostLayout::kMerged, params, observed_.data(),
-                             residuals, jacobians);
+    return EvaluateBlocks<M>(AngleAxisRotation(params[0]), CostLayout::kMerged,
+                             params, observed_.data(), residuals, jacobians);
   }
 
  private:
@@ -195,9 +195,18 @@ bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
                                 double const* const* blocks,
                                 const double* observed, double* residual,
                                 double** jacobians) {
+  return EvaluateReprojectionBlocks(model, layout, AngleAxisRotation(blocks[0]),
+                                    blocks, observed, residual, jacobians);
+}
+
+bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
+                                const RotationWithJacobian& rotation,
+                                double const* const* blocks,
+                                const double* observed, double* residual,
+                                double** jacobians) {
   return WithModel(model, false, [&](auto m) {
-    return EvaluateBlocks<decltype(m)::value>(layout, blocks, observed,
-                                              residual, jacobians);
+    return EvaluateBlocks<decltype(m)::value>(rotation, layout, blocks,
+                                              observed, residual, jacobians);
   });
 }
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "ba/rotation_jacobian.h"
 #include "pipeline/model/camera_model.h"
 
 namespace vantage {
@@ -23,6 +24,15 @@ enum class CostLayout { kSplit, kMerged };
 // row-major 2 x block-size array per block, any of them null. Returns false
 // if the point is on the camera plane (no projection).
 bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
+                                double const* const* blocks,
+                                const double* observed, double* residual,
+                                double** jacobians);
+
+// The same, with the pose's rotation and left Jacobian already computed
+// (AngleAxisRotation of blocks[0]): a caller that evaluates many
+// observations per pose computes them once per pose.
+bool EvaluateReprojectionBlocks(CameraModelId model, CostLayout layout,
+                                const RotationWithJacobian& rotation,
                                 double const* const* blocks,
                                 const double* observed, double* residual,
                                 double** jacobians);

@@ -92,14 +92,14 @@ nlohmann::json ModelToJson(const MapperModel& model, const MapperInput& input) {
     cameras.push_back(c);
   }
   j["cameras"] = cameras;
-  j["final_bundle_adjustment"] = {{"iterations", model.final_ba.iterations},
-                                  {"initial_cost", model.final_ba.initial_cost},
-                                  {"final_cost", model.final_ba.final_cost},
-                                  {"termination", model.final_ba.termination},
-                                  {"seconds", model.final_ba.total_seconds},
-                                  {"backend", model.final_ba.backend},
-                                  {"diagnosis",
-                                   DiagnosisToJson(model.final_ba.diagnosis)}};
+  j["final_bundle_adjustment"] = {
+      {"iterations", model.final_ba.iterations},
+      {"initial_cost", model.final_ba.initial_cost},
+      {"final_cost", model.final_ba.final_cost},
+      {"termination", model.final_ba.termination},
+      {"seconds", model.final_ba.total_seconds},
+      {"backend", model.final_ba.backend},
+      {"diagnosis", DiagnosisToJson(model.final_ba.diagnosis)}};
   return j;
 }
 

@@ -11,7 +11,10 @@ namespace {
 class DenseReducedSolver : public ReducedSolver {
  public:
   explicit DenseReducedSolver(const SchurSystem& system)
-      : n_(system.problem().reduced_size()), a_(n_, n_), llt_(n_), ldlt_(n_) {}
+      : n_(system.problem().reduced_size()),
+        a_(Eigen::MatrixXd::Zero(n_, n_)),  // blocks outside S's pattern
+        llt_(n_),
+        ldlt_(n_) {}
 
   bool needs_formed_s() const override { return true; }
 

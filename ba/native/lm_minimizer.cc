@@ -38,18 +38,22 @@ class Minimizer {
     scale_c_.assign(nc, 1.0), scale_p_.assign(np, 1.0);
     dc_.assign(nc, 0.0), dp_.assign(np, 0.0);
     step_c_.assign(nc, 0.0), step_p_.assign(np, 0.0);
-    candidate_cameras_.assign(problem_.cameras(),
-                              problem_.cameras() + problem_.num_camera_params());
+    candidate_cameras_.assign(
+        problem_.cameras(), problem_.cameras() + problem_.num_camera_params());
     candidate_points_.assign(problem_.points(), problem_.points() + np);
   }
 
   LmResult Run();
 
  private:
-  bool EvaluateWithJacobians(double* cost);
-  void ComputeDamping();
-  // Solves for the step; false if the linear algebra failed.
-  bool ComputeStep(int* linear_iterations);
+  // Also V, gp per point and the largest |gp| (the cameras' part of the
+  // gradient follows in Eliminate).
+  bool EvaluateWithJacobians(double* cost, double* gradient_max);
+  double Damping(double h, double s) const;  // D / radius, unscaled
+  // Damps and eliminates the points; false if a point block fails.
+  bool Eliminate();
+  // Solves for the step after Eliminate; false if the linear algebra failed.
+  bool Solve(int* linear_iterations);
   double StepNormAndCandidate();
   double VariableNorm() const;
   void Print(const LmIteration& it) const;
@@ -63,38 +67,60 @@ class Minimizer {
   std::vector<double> dc_, dp_;            // damping D / radius
   std::vector<double> step_c_, step_p_;
   std::vector<double> candidate_cameras_, candidate_points_;
-  double radius_ = kInitialRadius;
-  double decrease_factor_ = 2.0;
+  bool camera_scale_set_ = false;
+  double model_change_ = 0;  // of the last step solved
+  TrustRegion region_;
   LmResult result_;
   Clock::time_point start_;
 };
 
-bool Minimizer::EvaluateWithJacobians(double* cost) {
+bool Minimizer::EvaluateWithJacobians(double* cost, double* gradient_max) {
   const auto t = Clock::now();
-  const bool ok = problem_.Evaluate(problem_.cameras(), problem_.points(),
-                                    /*jacobians=*/true, pool_, cost);
+  const bool ok = problem_.Evaluate(
+      problem_.cameras(), problem_.points(), /*jacobians=*/true, pool_, cost,
+      [this](int chunk) { system_.ComputePointGradient(chunk); });
+  *gradient_max = system_.PointGradientMax();
   result_.jacobian_seconds += Since(t);
   return ok;
 }
 
-void Minimizer::ComputeDamping() {
-  const auto& diag_c = system_.camera_diagonal();
-  const auto& diag_p = system_.point_diagonal();
-  auto damp = [this](double h, double s) {
-    const double scaled = std::clamp(s * s * h, kMinDiagonal, kMaxDiagonal);
-    return scaled / (s * s * radius_);
-  };
-  for (size_t i = 0; i < dc_.size(); ++i) dc_[i] = damp(diag_c[i], scale_c_[i]);
-  for (size_t i = 0; i < dp_.size(); ++i) dp_[i] = damp(diag_p[i], scale_p_[i]);
+double Minimizer::Damping(double h, double s) const {
+  const double scaled = std::clamp(s * s * h, kMinDiagonal, kMaxDiagonal);
+  return scaled / (s * s * region_.radius());
 }
 
-bool Minimizer::ComputeStep(int* linear_iterations) {
+bool Minimizer::Eliminate() {
   const auto t = Clock::now();
-  ComputeDamping();
-  bool ok = system_.Eliminate(dc_.data(), dp_.data(), solver_.needs_formed_s(),
-                              pool_) &&
-            solver_.Solve(system_, pool_, step_c_.data(), linear_iterations);
-  if (ok) system_.BackSubstitute(step_c_.data(), step_p_.data(), pool_);
+  const auto& diag_p = system_.point_diagonal();
+  for (size_t i = 0; i < dp_.size(); ++i)
+    dp_[i] = Damping(diag_p[i], scale_p_[i]);
+  const bool ok = system_.Eliminate(
+      dp_.data(),
+      [this](const std::vector<double>& diag_u, double* dc) {
+        if (!camera_scale_set_) {
+          // Jacobi scaling from iteration 0, as Ceres: 1 / (1 + |column|).
+          for (size_t i = 0; i < scale_c_.size(); ++i) {
+            scale_c_[i] = 1.0 / (1.0 + std::sqrt(diag_u[i]));
+          }
+          camera_scale_set_ = true;
+        }
+        for (size_t i = 0; i < diag_u.size(); ++i) {
+          dc[i] = Damping(diag_u[i], scale_c_[i]);
+        }
+      },
+      solver_.needs_formed_s(), pool_);
+  result_.linear_solver_seconds += Since(t);
+  return ok;
+}
+
+bool Minimizer::Solve(int* linear_iterations) {
+  const auto t = Clock::now();
+  const bool ok =
+      solver_.Solve(system_, pool_, step_c_.data(), linear_iterations);
+  if (ok) {
+    model_change_ =
+        system_.BackSubstitute(step_c_.data(), step_p_.data(), pool_);
+  }
   result_.linear_solver_seconds += Since(t);
   return ok;
 }
@@ -143,8 +169,8 @@ void Minimizer::Print(const LmIteration& it) const {
   std::printf(
       "% 4d: cost %.6e  change % .3e  |g| %.2e  |step| %.2e  ratio % .2e  "
       "radius %.2e  lin_iter %d  %s  %.3f s\n",
-      it.iteration, it.cost, it.cost_change, it.gradient_max_norm,
-      it.step_norm, it.relative_decrease, it.radius, it.linear_iterations,
+      it.iteration, it.cost, it.cost_change, it.gradient_max_norm, it.step_norm,
+      it.relative_decrease, it.radius, it.linear_iterations,
       it.accepted ? "accepted" : (it.valid ? "rejected" : "invalid"),
       it.seconds);
 }
@@ -152,25 +178,22 @@ void Minimizer::Print(const LmIteration& it) const {
 LmResult Minimizer::Run() {
   start_ = Clock::now();
   double cost = 0;
-  if (!EvaluateWithJacobians(&cost)) {
+  double gradient_max = 0;  // points' part until Eliminate adds the cameras'
+  if (!EvaluateWithJacobians(&cost, &gradient_max)) {
     result_.message = "residual and Jacobian evaluation failed at the start";
     result_.total_seconds = Since(start_);
     return result_;
   }
   result_.initial_cost = result_.final_cost = cost;
   result_.usable = true;
-  double gradient_max = system_.ComputeGradient(pool_);
-  // Jacobi scaling from iteration 0, as Ceres: 1 / (1 + column norm).
-  for (size_t i = 0; i < scale_c_.size(); ++i) {
-    scale_c_[i] = 1.0 / (1.0 + std::sqrt(system_.camera_diagonal()[i]));
-  }
+  bool gradient_complete = false;  // the cameras' part follows Eliminate
   for (size_t i = 0; i < scale_p_.size(); ++i) {
     scale_p_[i] = 1.0 / (1.0 + std::sqrt(system_.point_diagonal()[i]));
   }
   LmIteration it0;
   it0.cost = cost;
   it0.gradient_max_norm = gradient_max;
-  it0.radius = radius_;
+  it0.radius = region_.radius();
   it0.accepted = true;
   it0.seconds = Since(start_);
   result_.trace.push_back(it0);
@@ -182,12 +205,7 @@ LmResult Minimizer::Run() {
   int invalid_steps = 0;
   bool last_accepted = true;
   for (;;) {
-    if (last_accepted && gradient_max <= options_.gradient_tolerance) {
-      result_.termination = "CONVERGENCE";
-      result_.message = "gradient tolerance reached";
-      break;
-    }
-    if (radius_ <= kMinRadius) {
+    if (region_.at_ceiling()) {
       result_.termination = "CONVERGENCE";
       result_.message = "minimum trust region radius reached";
       break;
@@ -197,17 +215,25 @@ LmResult Minimizer::Run() {
       result_.message = "maximum number of iterations reached";
       break;
     }
+    bool valid = Eliminate();
+    if (valid && !gradient_complete) {
+      gradient_max = std::max(gradient_max, system_.camera_gradient_max());
+      gradient_complete = true;
+      result_.trace.back().gradient_max_norm = gradient_max;
+      // Ceres checks the gradient after every accepted step (and at 0).
+      if (last_accepted && gradient_max <= options_.gradient_tolerance) {
+        result_.termination = "CONVERGENCE";
+        result_.message = "gradient tolerance reached";
+        break;
+      }
+    }
     ++result_.iterations;
     LmIteration it;
     it.iteration = result_.iterations;
     it.gradient_max_norm = gradient_max;
-    bool valid = ComputeStep(&it.linear_iterations);
-    double model_change = 0;
-    if (valid) {
-      model_change =
-          system_.ModelCostChange(step_c_.data(), step_p_.data(), pool_);
-      valid = model_change > 0.0 && std::isfinite(model_change);
-    }
+    valid = valid && Solve(&it.linear_iterations);
+    const double model_change = valid ? model_change_ : 0.0;
+    valid = valid && model_change > 0.0 && std::isfinite(model_change);
     if (!valid) {
       // Ceres: an invalid step shrinks the region like a rejected one.
       it.valid = false;
@@ -215,16 +241,15 @@ LmResult Minimizer::Run() {
         result_.termination = "FAILURE";
         result_.message = "too many consecutive invalid steps";
         it.cost = cost;
-        it.radius = radius_;
+        it.radius = region_.radius();
         it.seconds = Since(start_);
         result_.trace.push_back(it);
         Print(it);
         break;
       }
-      radius_ /= decrease_factor_;
-      decrease_factor_ *= 2.0;
+      region_.Reject();
       it.cost = cost;
-      it.radius = radius_;
+      it.radius = region_.radius();
       it.seconds = Since(start_);
       result_.trace.push_back(it);
       Print(it);
@@ -242,26 +267,20 @@ LmResult Minimizer::Run() {
     }
     result_.residual_seconds += Since(t);
 
+    // Converged: as Ceres, the candidate is not taken and the iteration
+    // is not counted.
     if (it.step_norm <= options_.parameter_tolerance *
                             (x_norm + options_.parameter_tolerance)) {
       result_.termination = "CONVERGENCE";
       result_.message = "parameter tolerance reached";
-      it.cost = cost;
-      it.radius = radius_;
-      it.seconds = Since(start_);
-      result_.trace.push_back(it);
-      Print(it);
+      --result_.iterations;
       break;
     }
     it.cost_change = cost - candidate_cost;
     if (std::abs(it.cost_change) <= options_.function_tolerance * cost) {
       result_.termination = "CONVERGENCE";
       result_.message = "function tolerance reached";
-      it.cost = cost;
-      it.radius = radius_;
-      it.seconds = Since(start_);
-      result_.trace.push_back(it);
-      Print(it);
+      --result_.iterations;
       break;
     }
     it.relative_decrease = it.cost_change / model_change;
@@ -271,27 +290,23 @@ LmResult Minimizer::Run() {
       std::memcpy(problem_.points(), candidate_points_.data(),
                   candidate_points_.size() * sizeof(double));
       x_norm = VariableNorm();
-      if (!EvaluateWithJacobians(&cost)) {
+      if (!EvaluateWithJacobians(&cost, &gradient_max)) {
         result_.termination = "FAILURE";
         result_.message = "residual and Jacobian evaluation failed";
         result_.usable = false;
         break;
       }
-      gradient_max = system_.ComputeGradient(pool_);
-      const double q = 2.0 * it.relative_decrease - 1.0;
-      radius_ = std::min(kMaxRadius,
-                         radius_ / std::max(1.0 / 3.0, 1.0 - q * q * q));
-      decrease_factor_ = 2.0;
+      gradient_complete = false;
+      region_.Accept(it.relative_decrease);
       ++result_.successful_iterations;
       it.accepted = true;
       last_accepted = true;
     } else {
-      radius_ /= decrease_factor_;
-      decrease_factor_ *= 2.0;
+      region_.Reject();
       last_accepted = false;
     }
     it.cost = cost;
-    it.radius = radius_;
+    it.radius = region_.radius();
     it.seconds = Since(start_);
     result_.trace.push_back(it);
     Print(it);

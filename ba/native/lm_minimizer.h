@@ -1,14 +1,10 @@
 // Internal to ba/native: the Levenberg-Marquardt loop.
 //
-// Damping follows Ceres' trust-region rule (LevenbergMarquardtStrategy),
-// not Nielsen's, so that iteration counts and costs compare one to one
-// with the Ceres backend: the damped system is (H + D / radius) d = -g with
-// D = diag(H) in Jacobi-scaled coordinates (scale 1 / (1 + |column|) fixed
-// at iteration 0), clamped to [1e-6, 1e32]. A step is accepted when the
-// gain ratio (actual over model decrease) exceeds 1e-3; then
-//   radius /= max(1/3, 1 - (2 rho - 1)^3), and the next rejection divides
-// it by 2; each further consecutive rejection doubles that divisor.
-// Lambda, the damping multiplier, is 1 / radius. Stops as Ceres does:
+// Damping follows Ceres' trust-region rule (trust_region.h): the damped
+// system is (H + D / radius) d = -g with D = diag(H) in Jacobi-scaled
+// coordinates (scale 1 / (1 + |column|) fixed at iteration 0), clamped to
+// [1e-6, 1e32]. A step is accepted when the gain ratio (actual over model
+// decrease) exceeds 1e-3. Stops as Ceres does:
 // function tolerance (|cost change| <= tol * cost), gradient tolerance
 // (max |g| after an accepted step), parameter tolerance (|d| <= tol *
 // (|x| + tol)), radius below 1e-32, 5 consecutive invalid steps, or the
@@ -22,6 +18,7 @@
 #include "ba/native/native_problem.h"
 #include "ba/native/reduced_solver.h"
 #include "ba/native/schur_system.h"
+#include "ba/native/trust_region.h"
 
 namespace vantage::internal {
 
@@ -32,11 +29,6 @@ struct LmOptions {
   double parameter_tolerance = 1e-8;
   bool print_progress = false;
 };
-
-// Ceres' trust-region constants.
-inline constexpr double kInitialRadius = 1e4;
-inline constexpr double kMaxRadius = 1e16;
-inline constexpr double kMinRadius = 1e-32;
 
 struct LmIteration {
   int iteration = 0;

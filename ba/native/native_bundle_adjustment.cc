@@ -23,8 +23,7 @@ namespace {
 constexpr double kTypicalCgIterations = 20;
 
 double Since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                       start)
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
       .count();
 }
 
@@ -36,8 +35,8 @@ bool UseExplicitS(const SchurSystem& system, const NativeProblem& problem) {
   const double explicit_product = 4.0 * system.s_bytes() / 8;
   const double saved = kTypicalCgIterations *
                        (system.implicit_product_flops() - explicit_product);
-  const int64_t jacobian_bytes = 8 * static_cast<int64_t>(
-                                         problem.num_observations()) * 26;
+  const int64_t jacobian_bytes =
+      8 * static_cast<int64_t>(problem.num_observations()) * 26;
   return system.form_flops() <= saved && system.s_bytes() <= jacobian_bytes;
 }
 

@@ -58,7 +58,8 @@ PoseCovarianceResult EstimateNativePoseCovariance(const BaLayout& layout,
           for (int c = 0; c < b.size; ++c) {
             const int col = column_of[b.offset + c];
             if (col >= 0) {
-              list.emplace_back(col, Eigen::Vector2d(next[c], next[b.size + c]));
+              list.emplace_back(col,
+                                Eigen::Vector2d(next[c], next[b.size + c]));
             }
           }
         }

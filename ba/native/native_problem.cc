@@ -12,8 +12,7 @@ constexpr int kPointsPerChunk = 512;
 
 }  // namespace
 
-NativeProblem::NativeProblem(BaLayout* layout, LossType loss,
-                             double loss_scale)
+NativeProblem::NativeProblem(BaLayout* layout, LossType loss, double loss_scale)
     : loss_(loss, loss_scale),
       cameras_(layout->camera_values()),
       points_(layout->point_values()),
@@ -72,6 +71,7 @@ NativeProblem::NativeProblem(BaLayout* layout, LossType loss,
     o.point_variable = point_variable_[lo.point];
     o.values = next_value;
     next_value += 2 + 2 * (o.size[0] + o.size[1]) + 6;
+    o.pose = lo.pose_block;
     o.pose_param = pose.data - cameras_;
     o.model = lo.model;
     o.layout = lo.layout;
@@ -109,6 +109,10 @@ NativeProblem::NativeProblem(BaLayout* layout, LossType loss,
     }
   }
 
+  for (const PoseBlock& b : layout->pose_blocks()) {
+    pose_param_.push_back(b.data - cameras_);
+  }
+  rotation_.resize(pose_param_.size());
   for (int c = 0; c < num_points; c += kPointsPerChunk) {
     chunk_begin_.push_back(c);
   }
@@ -157,7 +161,8 @@ bool NativeProblem::EvaluateChunk(int chunk, const double* cameras,
       blocks[0] = pose, blocks[1] = cameras + o.intrinsics_param;
       blocks[2] = point;
     }
-    if (!EvaluateReprojectionBlocks(o.model, o.layout, blocks, o.xy, out,
+    if (!EvaluateReprojectionBlocks(o.model, o.layout, rotation_[o.pose],
+                                    blocks, o.xy, out,
                                     jacobians ? j : nullptr)) {
       return false;
     }
@@ -179,12 +184,17 @@ bool NativeProblem::EvaluateChunk(int chunk, const double* cameras,
   return true;
 }
 
-bool NativeProblem::Evaluate(const double* cameras, const double* points,
-                             bool jacobians, ThreadPool& pool, double* cost) {
+bool NativeProblem::Evaluate(
+    const double* cameras, const double* points, bool jacobians,
+    ThreadPool& pool, double* cost,
+    const std::function<void(int chunk)>& after_chunk) {
+  for (size_t i = 0; i < pose_param_.size(); ++i) {
+    rotation_[i] = AngleAxisRotation(cameras + pose_param_[i]);
+  }
   pool.ParallelFor(num_point_chunks(), [&](int64_t c) {
-    chunk_ok_[c] =
-        EvaluateChunk(static_cast<int>(c), cameras, points, jacobians,
-                      &chunk_cost_[c]);
+    chunk_ok_[c] = EvaluateChunk(static_cast<int>(c), cameras, points,
+                                 jacobians, &chunk_cost_[c]);
+    if (chunk_ok_[c] && after_chunk) after_chunk(static_cast<int>(c));
   });
   double total = 0;
   for (int c = 0; c < num_point_chunks(); ++c) {

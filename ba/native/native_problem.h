@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "ba/ba_layout.h"
@@ -25,9 +26,9 @@ namespace vantage::internal {
 
 struct ReducedBlock {
   int size = 0;
-  int offset = 0;              // first scalar index in the reduced system
-  int64_t param_offset = 0;    // into the camera parameter array
-  std::vector<int> held;       // coordinates held at their value
+  int offset = 0;            // first scalar index in the reduced system
+  int64_t param_offset = 0;  // into the camera parameter array
+  std::vector<int> held;     // coordinates held at their value
 };
 
 struct NativeObservation {
@@ -35,8 +36,9 @@ struct NativeObservation {
   int32_t size[2] = {0, 0};     // their sizes (0 if absent)
   uint32_t point = 0;
   bool point_variable = true;
-  uint64_t values = 0;          // offset of r, then the Jacobians
-  int64_t pose_param = 0;       // offsets into the camera parameter array
+  uint64_t values = 0;     // offset of r, then the Jacobians
+  uint32_t pose = 0;       // the layout's pose block
+  int64_t pose_param = 0;  // offsets into the camera parameter array
   int64_t intrinsics_param = -1;
   CameraModelId model = CameraModelId::kBal;
   CostLayout layout = CostLayout::kMerged;
@@ -92,8 +94,11 @@ class NativeProblem {
   // `jacobians`, also stores corrected residuals and Jacobians (the
   // parameters must then be the layout's). False if some point projects
   // onto a camera plane.
+  // `after_chunk`, if given, runs on each chunk of points right after its
+  // evaluation, on the same thread.
   bool Evaluate(const double* cameras, const double* points, bool jacobians,
-                ThreadPool& pool, double* cost);
+                ThreadPool& pool, double* cost,
+                const std::function<void(int chunk)>& after_chunk = nullptr);
   // Plain squared reprojection errors at the layout's parameters (for the
   // RMS and the diagnosis), in observation order.
   std::vector<double> SquaredErrors(ThreadPool& pool) const;
@@ -119,6 +124,8 @@ class NativeProblem {
   std::vector<uint64_t> row_entries_;
   std::vector<int> chunk_begin_;
   std::vector<double> values_;
+  std::vector<int64_t> pose_param_;             // per layout pose block
+  std::vector<RotationWithJacobian> rotation_;  // per pose, per evaluation
   std::vector<double> chunk_cost_;
   std::vector<char> chunk_ok_;
 };

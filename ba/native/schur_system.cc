@@ -1,5 +1,7 @@
 #include "ba/native/schur_system.h"
 
+#include "ba/native/schur_kernels.h"
+
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <algorithm>
@@ -18,20 +20,30 @@ using Mat23 = Eigen::Matrix<double, 2, 3, RowMajor>;
 using Mat33 = Eigen::Matrix<double, 3, 3, RowMajor>;
 
 template <int kC>
-using JacMap = Map<const Eigen::Matrix<double, 2, kC, RowMajor, 2,
-                                       kC == Dynamic ? 11 : kC>>;
+using JacMap = Map<
+    const Eigen::Matrix<double, 2, kC, RowMajor, 2, kC == Dynamic ? 11 : kC>>;
 // Largest reduced block: a pose with a RADIAL camera merged (6 + 5).
 constexpr int kMaxBlock = 11;
 // Rows per task when forming S: enough rows share a tile's observations
 // to reuse them from cache, and enough tasks remain to balance 2 threads
 // (16 rows: 4 tasks).
 constexpr int kRowsPerGroup = 4;
+// Point partitions forming S by points, each into its own copy: fixed (not
+// one per thread) for determinism; 4 keep 2 threads busy on a shared
+// machine.
+constexpr int kPartitions = 4;
+// The copies' memory at most: beyond it (thousands of cameras), S is
+// formed by rows, which needs no copy.
+constexpr int64_t kMaxPartitionBytes = int64_t{256} << 20;
+// Row entries ahead whose data FormRowRange prefetches: about the memory
+// latency (~100 ns) over the work of one entry (~20-40 ns).
+constexpr int64_t kPrefetchAhead = 4;
 // A tile's observations (values and P): about half a 1 MB L2 cache.
 constexpr uint64_t kTileBytes = 512 * 1024;
 
 // An observation's block Jacobian of slot s, and its point Jacobian.
-inline const double* SlotJacobian(const double* v,
-                                  const NativeObservation& o, int s) {
+inline const double* SlotJacobian(const double* v, const NativeObservation& o,
+                                  int s) {
   return v + 2 + (s == 1 ? 2 * o.size[0] : 0);
 }
 inline const double* PointJacobian(const double* v,
@@ -55,6 +67,7 @@ SchurSystem::SchurSystem(const NativeProblem* problem) : problem_(problem) {
   p_.assign(8 * p.num_observations(), 0.0);
   point_t_.assign(3 * num_points, 0.0);
   chunk_sum_.assign(p.num_point_chunks(), 0.0);
+  chunk_max_.assign(p.num_point_chunks(), 0.0);
   chunk_sum2_.assign(p.num_point_chunks(), 0.0);
 
   // The pattern of S: block (j, k), k >= j, wherever an observation of
@@ -127,13 +140,38 @@ SchurSystem::SchurSystem(const NativeProblem* problem) : problem_(problem) {
   for (int j : row_order_) {
     group.push_back(j);
     in_group += work[j];
-    if (in_group >= group_work || static_cast<int>(group.size()) >= 2 * kRowsPerGroup) {
+    if (in_group >= group_work ||
+        static_cast<int>(group.size()) >= 2 * kRowsPerGroup) {
       groups_.push_back(group);
       group.clear();
       in_group = 0;
     }
   }
   if (!group.empty()) groups_.push_back(group);
+  diag_total_ = diag_total;
+  // Point by point when the partitions' copies of S are small (see
+  // kMaxPartitionBytes); the block offset table is then nb^2 entries.
+  if (kPartitions * (s_values_ + 3 * p.reduced_size()) * 8 <=
+      kMaxPartitionBytes) {
+    block_offset_.assign(static_cast<size_t>(num_blocks) * num_blocks, -1);
+    for (int j = 0; j < num_blocks; ++j) {
+      for (size_t n = 0; n < row_cols_[j].size(); ++n) {
+        block_offset_[static_cast<size_t>(j) * num_blocks + row_cols_[j][n]] =
+            row_koff_[j][n];
+      }
+    }
+    partition_begin_.push_back(0);
+    const int64_t per = (p.num_observations() + kPartitions - 1) / kPartitions;
+    for (int i = 0, part = 1; i < num_points && part < kPartitions; ++i) {
+      if (p.point_begin(i + 1) >= per * part) {
+        partition_begin_.push_back(i + 1);
+        ++part;
+      }
+    }
+    while (static_cast<int>(partition_begin_.size()) <= kPartitions) {
+      partition_begin_.push_back(num_points);
+    }
+  }
   tile_obs_.push_back(0);
   uint64_t tile_bytes = 0;
   for (int i = 0; i < num_points; ++i) {
@@ -158,61 +196,47 @@ double SchurSystem::implicit_product_flops() const {
   return flops;
 }
 
-double SchurSystem::ComputeGradient(ThreadPool& pool) {
-  const NativeProblem& p = *problem_;
-  const auto& obs = p.observations();
+double SchurSystem::camera_gradient_max() const {
   double max_abs = 0;
-  // Points.
-  pool.ParallelFor(p.num_point_chunks(), [&](int64_t c) {
-    double chunk_max = 0;
-    for (int i = p.chunk_begin(c); i < p.chunk_begin(c + 1); ++i) {
-      if (!p.point_variable(i)) continue;
-      Mat33 v = Mat33::Zero();
-      Eigen::Vector3d g = Eigen::Vector3d::Zero();
-      for (int64_t x = p.point_begin(i); x < p.point_begin(i + 1); ++x) {
-        const double* val = p.values(obs[x]);
-        const Map<const Mat23> jp(PointJacobian(val, obs[x]));
-        const Map<const Eigen::Vector2d> r(val);
-        v.noalias() += jp.transpose() * jp;
-        g.noalias() += jp.transpose() * r;
-      }
-      Map<Mat33>{&v_[9 * i]} = v;
-      Map<Eigen::Vector3d>{&gp_[3 * i]} = g;
-      Map<Eigen::Vector3d>{&diag_p_[3 * i]} = v.diagonal();
-      chunk_max = std::max(chunk_max, g.cwiseAbs().maxCoeff());
-    }
-    chunk_sum_[c] = chunk_max;
-  });
-  for (int c = 0; c < p.num_point_chunks(); ++c) {
-    max_abs = std::max(max_abs, chunk_sum_[c]);
-  }
-  // Camera-side blocks.
-  WalkRowsByTiles(
-      pool,
-      [&](size_t, int j) {
-        const ReducedBlock& b = p.blocks()[j];
-        std::fill(&gc_[b.offset], &gc_[b.offset] + b.size, 0.0);
-        std::fill(&diag_c_[b.offset], &diag_c_[b.offset] + b.size, 0.0);
-      },
-      [&](size_t, int j, int64_t begin, int64_t end) {
-        const ReducedBlock& b = p.blocks()[j];
-        double* g = &gc_[b.offset];
-        double* d = &diag_c_[b.offset];
-        for (int64_t e = begin; e < end; ++e) {
-          const uint64_t entry = p.row_entry(e);
-          const NativeObservation& o = obs[entry >> 1];
-          const double* val = p.values(o);
-          const double* jac = SlotJacobian(val, o, entry & 1);
-          for (int c = 0; c < b.size; ++c) {
-            const double j0 = jac[c], j1 = jac[b.size + c];
-            g[c] += j0 * val[0] + j1 * val[1];
-            d[c] += j0 * j0 + j1 * j1;
-          }
-        }
-      },
-      [](size_t, int) {});
   for (double g : gc_) max_abs = std::max(max_abs, std::abs(g));
   return max_abs;
+}
+
+void SchurSystem::ComputePointGradient(int c) {
+  const NativeProblem& p = *problem_;
+  const auto& obs = p.observations();
+  double chunk_max = 0;
+  for (int i = p.chunk_begin(c); i < p.chunk_begin(c + 1); ++i) {
+    if (!p.point_variable(i)) continue;
+    Mat33 v = Mat33::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (int64_t x = p.point_begin(i); x < p.point_begin(i + 1); ++x) {
+      const double* val = p.values(obs[x]);
+      const Map<const Mat23> jp(PointJacobian(val, obs[x]));
+      const Map<const Eigen::Vector2d> r(val);
+      v.noalias() += jp.transpose() * jp;
+      g.noalias() += jp.transpose() * r;
+    }
+    Map<Mat33>{&v_[9 * i]} = v;
+    Map<Eigen::Vector3d>{&gp_[3 * i]} = g;
+    Map<Eigen::Vector3d>{&diag_p_[3 * i]} = v.diagonal();
+    chunk_max = std::max(chunk_max, g.cwiseAbs().maxCoeff());
+  }
+  chunk_max_[c] = chunk_max;
+}
+
+double SchurSystem::PointGradientMax() {
+  camera_gradient_stale_ = true;
+  double max_abs = 0;
+  for (double m : chunk_max_) max_abs = std::max(max_abs, m);
+  return max_abs;
+}
+
+double SchurSystem::ComputeGradient(ThreadPool& pool) {
+  pool.ParallelFor(problem_->num_point_chunks(), [&](int64_t c) {
+    ComputePointGradient(static_cast<int>(c));
+  });
+  return PointGradientMax();
 }
 
 // S_jk += J_a^T N J_b for the row entries [begin, end) of block row j, and
@@ -220,30 +244,51 @@ double SchurSystem::ComputeGradient(ThreadPool& pool) {
 // row (-1: not formed).
 template <int kC>
 void SchurSystem::FormRowRange(int j, int64_t begin, int64_t end, double* out,
-                               int width, const int32_t* pos) {
+                               int width, const int32_t* pos,
+                               bool with_gradient) {
   const NativeProblem& p = *problem_;
   const auto& obs = p.observations();
   // Fixed-size kernels have one slot (no observation uses slot 1).
   constexpr int kSlots = kC == Dynamic ? 2 : 1;
   const int sj = kC == Dynamic ? p.blocks()[j].size : kC;
-  using Vec = Eigen::Matrix<double, kC, 1, 0, kC == Dynamic ? kMaxBlock : kC,
-                            1>;
-  using TMat = Eigen::Matrix<double, kC, 2, 0, kC == Dynamic ? kMaxBlock : kC,
-                             2>;
-  using BlockMap =
-      Map<Eigen::Matrix<double, kC, kC, RowMajor,
-                        kC == Dynamic ? kMaxBlock : kC,
-                        kC == Dynamic ? kMaxBlock : kC>,
-          0, OuterStride<>>;
+  using Vec =
+      Eigen::Matrix<double, kC, 1, 0, kC == Dynamic ? kMaxBlock : kC, 1>;
+  using TMat =
+      Eigen::Matrix<double, kC, 2, 0, kC == Dynamic ? kMaxBlock : kC, 2>;
+  using BlockMap = Map<
+      Eigen::Matrix<double, kC, kC, RowMajor, kC == Dynamic ? kMaxBlock : kC,
+                    kC == Dynamic ? kMaxBlock : kC>,
+      0, OuterStride<>>;
   Map<Vec> rhs(&rhs_[p.blocks()[j].offset], sj);
+  Map<Vec> gc(&gc_[p.blocks()[j].offset], sj);
+  Map<Vec> diag_u(&diag_c_[p.blocks()[j].offset], sj);
 
   for (int64_t e = begin; e < end; ++e) {
+    // A row's entries jump through the observations: fetch those of a few
+    // entries ahead (their point's observations, and P) while this one is
+    // worked on.
+    if (e + kPrefetchAhead < end) {
+      const int64_t ahead =
+          static_cast<int64_t>(p.row_entry(e + kPrefetchAhead) >> 1);
+      const NativeObservation& oa = obs[ahead];
+      const char* first =
+          reinterpret_cast<const char*>(p.values(obs[p.point_begin(oa.point)]));
+      const char* last = reinterpret_cast<const char*>(
+          p.values(obs[p.point_begin(oa.point + 1) - 1]) + 26);
+      for (const char* c = first; c < last; c += 64) __builtin_prefetch(c);
+      __builtin_prefetch(&p_[8 * ahead]);
+      __builtin_prefetch(&obs[p.point_begin(oa.point)]);
+    }
     const uint64_t entry = p.row_entry(e);
     const int64_t x = static_cast<int64_t>(entry >> 1);
     const NativeObservation& ox = obs[x];
     const double* vx = p.values(ox);
     const JacMap<kC> ja(SlotJacobian(vx, ox, entry & 1), 2, sj);
     const Map<const Eigen::Vector2d> r(vx);
+    if (with_gradient) {
+      gc.noalias() += ja.transpose() * r;
+      diag_u += ja.colwise().squaredNorm().transpose();
+    }
     if (!ox.point_variable) {
       rhs.noalias() -= ja.transpose() * r;
       for (int s = 0; s < kSlots; ++s) {
@@ -257,8 +302,7 @@ void SchurSystem::FormRowRange(int j, int64_t begin, int64_t end, double* out,
       continue;
     }
     const double* px = &p_[8 * x];
-    rhs.noalias() +=
-        ja.transpose() * (Map<const Eigen::Vector2d>(px + 6) - r);
+    rhs.noalias() += ja.transpose() * (Map<const Eigen::Vector2d>(px + 6) - r);
     const int64_t y_begin = p.point_begin(ox.point);
     const int64_t y_end = p.point_begin(ox.point + 1);
     for (int64_t y = y_begin; y < y_end; ++y) {
@@ -266,10 +310,20 @@ void SchurSystem::FormRowRange(int j, int64_t begin, int64_t end, double* out,
       const double* vy = p.values(oy);
       const double* q = PointJacobian(vy, oy);
       // N = [y == x] I - P_x J_py^T (2x2).
-      const double n00 = (y == x) - (px[0] * q[0] + px[1] * q[1] + px[2] * q[2]);
+      const double n00 =
+          (y == x) - (px[0] * q[0] + px[1] * q[1] + px[2] * q[2]);
       const double n01 = -(px[0] * q[3] + px[1] * q[4] + px[2] * q[5]);
       const double n10 = -(px[3] * q[0] + px[4] * q[1] + px[5] * q[2]);
-      const double n11 = (y == x) - (px[3] * q[3] + px[4] * q[4] + px[5] * q[5]);
+      const double n11 =
+          (y == x) - (px[3] * q[3] + px[4] * q[4] + px[5] * q[5]);
+      if constexpr (kC == 9) {
+        const int k = oy.block[0];
+        if (k < j || pos[k] < 0) continue;
+        const double n[4] = {n00, n01, n10, n11};
+        AddJtNJ9(out + pos[k], width, SlotJacobian(vx, ox, 0), n,
+                 SlotJacobian(vy, oy, 0));
+        continue;
+      }
       TMat t(sj, 2);
       t.col(0) = ja.row(0).transpose() * n00 + ja.row(1).transpose() * n10;
       t.col(1) = ja.row(0).transpose() * n01 + ja.row(1).transpose() * n11;
@@ -307,8 +361,7 @@ void SchurSystem::WalkRowsByTiles(ThreadPool& pool, const Setup& setup,
       for (size_t r = 0; r < rows.size(); ++r) {
         const int j = rows[r];
         int64_t end = cursor[r];
-        while (end < p.row_begin(j + 1) &&
-               (p.row_entry(end) >> 1) < tile_end) {
+        while (end < p.row_begin(j + 1) && (p.row_entry(end) >> 1) < tile_end) {
           ++end;
         }
         if (end == cursor[r]) continue;
@@ -324,7 +377,12 @@ template <int kC>
 void SchurSystem::FormRows(bool form_s, ThreadPool& pool) {
   const NativeProblem& p = *problem_;
   const int nb = static_cast<int>(p.blocks().size());
+  const bool with_gradient = camera_gradient_stale_;
   std::fill(rhs_.begin(), rhs_.end(), 0.0);
+  if (with_gradient) {
+    std::fill(gc_.begin(), gc_.end(), 0.0);
+    std::fill(diag_c_.begin(), diag_c_.end(), 0.0);
+  }
   // Per thread, one block-to-offset map per row of a group.
   thread_local std::vector<int32_t> pos;
   const size_t need = static_cast<size_t>(2 * kRowsPerGroup) * nb;
@@ -349,10 +407,10 @@ void SchurSystem::FormRows(bool form_s, ThreadPool& pool) {
   auto body = [&](size_t r, int j, int64_t begin, int64_t end) {
     if (form_s) {
       FormRowRange<kC>(j, begin, end, values_.data() + row_base_[j],
-                       row_width_[j], pos.data() + r * nb);
+                       row_width_[j], pos.data() + r * nb, with_gradient);
     } else {
       FormRowRange<kC>(j, begin, end, diag_values_.data() + diag_base_[j],
-                       p.blocks()[j].size, pos.data() + r * nb);
+                       p.blocks()[j].size, pos.data() + r * nb, with_gradient);
     }
   };
   auto finish = [&](size_t r, int j) {
@@ -366,11 +424,139 @@ void SchurSystem::FormRows(bool form_s, ThreadPool& pool) {
   WalkRowsByTiles(pool, setup, body, finish);
 }
 
-bool SchurSystem::Eliminate(const double* dc, const double* dp, bool form_s,
+// Forms S point by point: partition p of the points sums into its own copy
+// of the strips (and right-hand side, gradient, diagonal), reading each
+// observation's values once, in storage order; the copies are then added
+// in partition order. The partitions are fixed (not one per thread), so
+// the sums are the same for any thread count.
+template <int kC>
+void SchurSystem::FormByPoints(bool form_s, ThreadPool& pool) {
+  const NativeProblem& p = *problem_;
+  const auto& obs = p.observations();
+  const int nb = static_cast<int>(p.blocks().size());
+  const bool with_gradient = camera_gradient_stale_;
+  constexpr int kSlots = kC == Dynamic ? 2 : 1;
+  const int64_t s_size = form_s ? s_values_ : diag_total_;
+  const int64_t n_red = p.reduced_size();
+  // Per partition: S copy, rhs, gc, diag(U).
+  const int64_t stride = s_size + 3 * n_red;
+  partition_values_.resize(kPartitions * stride);
+  pool.ParallelFor(kPartitions, [&](int64_t part) {
+    double* base = partition_values_.data() + part * stride;
+    std::fill(base, base + stride, 0.0);
+    double* s_copy = base;
+    double* rhs = base + s_size;
+    double* gc = rhs + n_red;
+    double* du = gc + n_red;
+    for (int i = partition_begin_[part]; i < partition_begin_[part + 1]; ++i) {
+      const bool variable = p.point_variable(i);
+      const int64_t y_begin = p.point_begin(i);
+      const int64_t y_end = p.point_begin(i + 1);
+      for (int64_t x = y_begin; x < y_end; ++x) {
+        const NativeObservation& ox = obs[x];
+        const double* vx = p.values(ox);
+        const double* px = &p_[8 * x];
+        for (int a = 0; a < kSlots; ++a) {
+          const int j = ox.block[a];
+          if (j < 0) continue;
+          const int sj = kC == Dynamic ? ox.size[a] : kC;
+          const int oj = p.blocks()[j].offset;
+          const double* ja = SlotJacobian(vx, ox, a);
+          // Right-hand side -g + J^T q, gradient and diagonal.
+          const double q0 = variable ? px[6] - vx[0] : -vx[0];
+          const double q1 = variable ? px[7] - vx[1] : -vx[1];
+          for (int c = 0; c < sj; ++c) {
+            rhs[oj + c] += ja[c] * q0 + ja[sj + c] * q1;
+          }
+          if (with_gradient) {
+            for (int c = 0; c < sj; ++c) {
+              gc[oj + c] += ja[c] * vx[0] + ja[sj + c] * vx[1];
+              du[oj + c] += ja[c] * ja[c] + ja[sj + c] * ja[sj + c];
+            }
+          }
+          const int64_t y0 = variable ? y_begin : x;
+          const int64_t y1 = variable ? y_end : x + 1;
+          for (int64_t y = y0; y < y1; ++y) {
+            const NativeObservation& oy = obs[y];
+            // Only blocks k >= j are stored (and only k == j without S).
+            bool wanted = false;
+            for (int b = 0; b < kSlots; ++b) {
+              const int k = oy.block[b];
+              wanted = wanted || (k >= j && (form_s || k == j));
+            }
+            if (!wanted) continue;
+            const double* vy = p.values(oy);
+            double n[4] = {1.0 * (y == x), 0.0, 0.0, 1.0 * (y == x)};
+            if (variable) {
+              const double* q = PointJacobian(vy, oy);
+              n[0] -= px[0] * q[0] + px[1] * q[1] + px[2] * q[2];
+              n[1] -= px[0] * q[3] + px[1] * q[4] + px[2] * q[5];
+              n[2] -= px[3] * q[0] + px[4] * q[1] + px[5] * q[2];
+              n[3] -= px[3] * q[3] + px[4] * q[4] + px[5] * q[5];
+            }
+            for (int b = 0; b < kSlots; ++b) {
+              const int k = oy.block[b];
+              if (k < j || (!form_s && k != j)) continue;
+              double* blk;
+              int width;
+              if (form_s) {
+                blk = s_copy + row_base_[j] + block_offset_[j * nb + k];
+                width = row_width_[j];
+              } else {
+                blk = s_copy + diag_base_[j];
+                width = sj;
+              }
+              const double* jb = SlotJacobian(vy, oy, b);
+              if constexpr (kC == 9) {
+                AddJtNJ9(blk, width, ja, n, jb);
+              } else {
+                const int sk = kC == Dynamic ? oy.size[b] : kC;
+                for (int r = 0; r < sj; ++r) {
+                  const double t0 = ja[r] * n[0] + ja[sj + r] * n[2];
+                  const double t1 = ja[r] * n[1] + ja[sj + r] * n[3];
+                  double* row = blk + static_cast<int64_t>(r) * width;
+                  for (int c = 0; c < sk; ++c) {
+                    row[c] += t0 * jb[c] + t1 * jb[sk + c];
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
+    }
+  });
+  // Sum the copies in partition order.
+  double* s_out = form_s ? values_.data() : diag_values_.data();
+  const int64_t total = stride;
+  const int64_t chunk = 1 << 14;
+  const int64_t tasks = (total + chunk - 1) / chunk;
+  pool.ParallelFor(tasks, [&](int64_t t) {
+    const int64_t begin = t * chunk;
+    const int64_t end = std::min(total, begin + chunk);
+    for (int64_t v = begin; v < end; ++v) {
+      double sum = 0;
+      for (int part = 0; part < kPartitions; ++part) {
+        sum += partition_values_[part * stride + v];
+      }
+      if (v < s_size) {
+        s_out[v] = sum;
+      } else if (v < s_size + n_red) {
+        rhs_[v - s_size] = sum;
+      } else if (v < s_size + 2 * n_red) {
+        if (with_gradient) gc_[v - s_size - n_red] = sum;
+      } else if (with_gradient) {
+        diag_c_[v - s_size - 2 * n_red] = sum;
+      }
+    }
+  });
+}
+
+bool SchurSystem::Eliminate(const double* dp,
+                            const CameraDamping& camera_damping, bool form_s,
                             ThreadPool& pool) {
   const NativeProblem& p = *problem_;
   const auto& obs = p.observations();
-  dc_.assign(dc, dc + p.reduced_size());
   // Points: (V + Dp)^-1, then J_p (V + Dp)^-1 and its product with gp.
   pool.ParallelFor(p.num_point_chunks(), [&](int64_t c) {
     bool ok = true;
@@ -406,21 +592,27 @@ bool SchurSystem::Eliminate(const double* dc, const double* dp, bool form_s,
     for (const ReducedBlock& b : p.blocks()) total += b.size * b.size;
     diag_values_.assign(total, 0.0);
   }
+  const bool by_points = !block_offset_.empty();
   switch (p.uniform_block_size()) {
     case 6:
-      FormRows<6>(form_s, pool);
+      by_points ? FormByPoints<6>(form_s, pool) : FormRows<6>(form_s, pool);
       break;
     case 9:
-      FormRows<9>(form_s, pool);
+      by_points ? FormByPoints<9>(form_s, pool) : FormRows<9>(form_s, pool);
       break;
     case 10:
-      FormRows<10>(form_s, pool);
+      by_points ? FormByPoints<10>(form_s, pool) : FormRows<10>(form_s, pool);
       break;
     default:
-      FormRows<Dynamic>(form_s, pool);
+      by_points ? FormByPoints<Dynamic>(form_s, pool)
+                : FormRows<Dynamic>(form_s, pool);
       break;
   }
   formed_s_ = form_s;
+  camera_gradient_stale_ = false;
+  dc_.resize(p.reduced_size());
+  camera_damping(diag_c_, dc_.data());
+  const double* dc = dc_.data();
 
   // Damping on the diagonal; held coordinates get a unit pivot (their
   // rows and columns are zero, so their step is zero).
@@ -446,66 +638,49 @@ const double* SchurSystem::diagonal_block(int j, int* stride) const {
   return diag_values_.data() + diag_base_[j];
 }
 
-void SchurSystem::BackSubstitute(const double* dc, double* dp,
-                                 ThreadPool& pool) {
+double SchurSystem::BackSubstitute(const double* dc, double* dp,
+                                   ThreadPool& pool) {
   const NativeProblem& p = *problem_;
   const auto& obs = p.observations();
   pool.ParallelFor(p.num_point_chunks(), [&](int64_t c) {
+    // J_c dc of each observation of a point, kept for its |J d|^2.
+    thread_local std::vector<Eigen::Vector2d> camera_part;
+    double jd2 = 0, gd = 0;
     for (int i = p.chunk_begin(c); i < p.chunk_begin(c + 1); ++i) {
+      const int64_t begin = p.point_begin(i), end = p.point_begin(i + 1);
+      camera_part.resize(end - begin);
+      Eigen::Vector3d t = Map<const Eigen::Vector3d>(&gp_[3 * i]);
+      for (int64_t x = begin; x < end; ++x) {
+        const NativeObservation& o = obs[x];
+        const double* v = p.values(o);
+        Eigen::Vector2d e = Eigen::Vector2d::Zero();
+        for (int s = 0; s < 2; ++s) {
+          if (o.block[s] < 0) continue;
+          const int size = o.size[s];
+          const double* jac = SlotJacobian(v, o, s);
+          const double* d = dc + p.blocks()[o.block[s]].offset;
+          for (int k = 0; k < size; ++k) {
+            e[0] += jac[k] * d[k];
+            e[1] += jac[size + k] * d[k];
+          }
+        }
+        camera_part[x - begin] = e;
+        if (o.point_variable) {
+          t.noalias() += Map<const Mat23>(PointJacobian(v, o)).transpose() * e;
+        }
+      }
       Map<Eigen::Vector3d> out(dp + 3 * i);
       if (!p.point_variable(i)) {
         out.setZero();
-        continue;
+      } else {
+        out.noalias() = -Map<const Mat33>(&v_inv_[9 * i]) * t;
+        gd += Map<const Eigen::Vector3d>(&gp_[3 * i]).dot(out);
       }
-      Eigen::Vector3d t = Map<const Eigen::Vector3d>(&gp_[3 * i]);
-      for (int64_t x = p.point_begin(i); x < p.point_begin(i + 1); ++x) {
-        const NativeObservation& o = obs[x];
-        const double* v = p.values(o);
-        Eigen::Vector2d e = Eigen::Vector2d::Zero();
-        for (int s = 0; s < 2; ++s) {
-          if (o.block[s] < 0) continue;
-          const int size = o.size[s];
-          const double* jac = SlotJacobian(v, o, s);
-          const double* d = dc + p.blocks()[o.block[s]].offset;
-          for (int k = 0; k < size; ++k) {
-            e[0] += jac[k] * d[k];
-            e[1] += jac[size + k] * d[k];
-          }
-        }
-        t.noalias() += Map<const Mat23>(PointJacobian(v, o)).transpose() * e;
-      }
-      out.noalias() = -Map<const Mat33>(&v_inv_[9 * i]) * t;
-    }
-  });
-}
-
-double SchurSystem::ModelCostChange(const double* dc, const double* dp,
-                                    ThreadPool& pool) {
-  const NativeProblem& p = *problem_;
-  const auto& obs = p.observations();
-  pool.ParallelFor(p.num_point_chunks(), [&](int64_t c) {
-    double jd2 = 0, gd = 0;
-    for (int i = p.chunk_begin(c); i < p.chunk_begin(c + 1); ++i) {
-      const Map<const Eigen::Vector3d> d_point(dp + 3 * i);
-      if (p.point_variable(i)) {
-        gd += Map<const Eigen::Vector3d>(&gp_[3 * i]).dot(d_point);
-      }
-      for (int64_t x = p.point_begin(i); x < p.point_begin(i + 1); ++x) {
-        const NativeObservation& o = obs[x];
-        const double* v = p.values(o);
-        Eigen::Vector2d e = Eigen::Vector2d::Zero();
-        for (int s = 0; s < 2; ++s) {
-          if (o.block[s] < 0) continue;
-          const int size = o.size[s];
-          const double* jac = SlotJacobian(v, o, s);
-          const double* d = dc + p.blocks()[o.block[s]].offset;
-          for (int k = 0; k < size; ++k) {
-            e[0] += jac[k] * d[k];
-            e[1] += jac[size + k] * d[k];
-          }
-        }
-        if (o.point_variable) {
-          e.noalias() += Map<const Mat23>(PointJacobian(v, o)) * d_point;
+      for (int64_t x = begin; x < end; ++x) {
+        Eigen::Vector2d e = camera_part[x - begin];
+        if (obs[x].point_variable) {
+          e.noalias() +=
+              Map<const Mat23>(PointJacobian(p.values(obs[x]), obs[x])) * out;
         }
         jd2 += e.squaredNorm();
       }
@@ -609,7 +784,8 @@ void SchurSystem::MultiplyImplicit(const double* x, double* y,
       }
     }
     // Damping and held pivots, as on the formed diagonal.
-    for (int c = 0; c < b.size; ++c) out[c] += dc_[b.offset + c] * x[b.offset + c];
+    for (int c = 0; c < b.size; ++c)
+      out[c] += dc_[b.offset + c] * x[b.offset + c];
     for (int c : b.held) out[c] = x[b.offset + c];
   });
 }

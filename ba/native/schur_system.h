@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "ba/native/native_problem.h"
@@ -31,9 +32,17 @@ class SchurSystem {
  public:
   explicit SchurSystem(const NativeProblem* problem);
 
-  // After each Jacobian evaluation: per point V and gp, per block gc and
-  // the diagonal of U. Returns the largest |gradient| coordinate.
+  // After each Jacobian evaluation: per point V, gp and diag(V). Returns
+  // the largest |gp| coordinate. The camera side (gc, diag(U)) is summed by
+  // the next Eliminate, in the same pass over the observations as S.
   double ComputeGradient(ThreadPool& pool);
+  // The same in two parts: point chunk c (e.g. right after the evaluation
+  // of its observations, while they are in cache), then the maximum once
+  // every chunk is done.
+  void ComputePointGradient(int chunk);
+  double PointGradientMax();
+  // The largest |gc| coordinate (after Eliminate).
+  double camera_gradient_max() const;
   const std::vector<double>& camera_gradient() const { return gc_; }
   const std::vector<double>& point_gradient() const { return gp_; }
   const std::vector<double>& camera_diagonal() const { return diag_c_; }
@@ -41,20 +50,21 @@ class SchurSystem {
   // Point i's undamped 3x3 block V (row-major).
   const double* point_information(int i) const { return &v_[9 * i]; }
 
-  // Eliminates the points under damping dc (reduced_size values) and dp (3
-  // per point); with `form_s`, also forms S and its right-hand side, else
-  // only the diagonal blocks of S (PCG on the implicit S). False if some
-  // damped point block is not positive definite.
-  bool Eliminate(const double* dc, const double* dp, bool form_s,
-                 ThreadPool& pool);
+  // Eliminates the points under damping dp (3 per point); with `form_s`,
+  // also forms S and its right-hand side, else only the diagonal blocks of
+  // S (PCG on the implicit S). The camera damping dc (reduced_size values)
+  // is asked of `camera_damping` once diag(U) is known, and added. False if
+  // some damped point block is not positive definite.
+  using CameraDamping =
+      std::function<void(const std::vector<double>& diag_u, double* dc)>;
+  bool Eliminate(const double* dp, const CameraDamping& camera_damping,
+                 bool form_s, ThreadPool& pool);
   // -gc + W V*^-1 gp.
   const std::vector<double>& rhs() const { return rhs_; }
 
-  // dp from dc (after Eliminate).
-  void BackSubstitute(const double* dc, double* dp, ThreadPool& pool);
-  // The Gauss-Newton model's decrease -(g.d + |J d|^2 / 2) for the step.
-  double ModelCostChange(const double* dc, const double* dp,
-                         ThreadPool& pool);
+  // dp from dc (after Eliminate); returns the Gauss-Newton model's
+  // decrease -(g.d + |J d|^2 / 2) for the step (dc, dp), in the same pass.
+  double BackSubstitute(const double* dc, double* dp, ThreadPool& pool);
   // y = S x from the strips (after Eliminate with form_s).
   void MultiplyExplicit(const double* x, double* y) const;
   // y = S x from the Jacobians, without S (after Eliminate).
@@ -86,9 +96,11 @@ class SchurSystem {
  private:
   template <int kC>
   void FormRowRange(int j, int64_t begin, int64_t end, double* out, int width,
-                    const int32_t* pos);
+                    const int32_t* pos, bool with_gradient);
   template <int kC>
   void FormRows(bool form_s, ThreadPool& pool);
+  template <int kC>
+  void FormByPoints(bool form_s, ThreadPool& pool);
   // Runs setup(r, j) for the rows j of each group, then body(r, j, begin,
   // end) over their row entries one tile of points at a time, then
   // finish(r, j); groups are the pool's tasks.
@@ -103,25 +115,31 @@ class SchurSystem {
   std::vector<double> diag_p_;  // 3 per point: diag(V)
   std::vector<double> gc_;      // per reduced coordinate
   std::vector<double> diag_c_;
-  std::vector<double> p_;       // 8 per observation: J_p V*^-1 (2x3), q (2)
+  std::vector<double> p_;  // 8 per observation: J_p V*^-1 (2x3), q (2)
   std::vector<double> rhs_;
   std::vector<double> values_;  // the strips
   std::vector<int64_t> row_base_;
   std::vector<int> row_width_;
   std::vector<std::vector<int>> row_cols_;
   std::vector<std::vector<int>> row_koff_;
-  std::vector<int> row_order_;  // rows by decreasing work, for balance
+  std::vector<int> row_order_;       // rows by decreasing work, for balance
   std::vector<double> diag_values_;  // diagonal blocks, when S is not formed
   std::vector<int64_t> diag_base_;
   bool formed_s_ = false;
   std::vector<std::vector<int>> groups_;  // rows formed by one task
   std::vector<uint64_t> tile_obs_;        // first observation of each tile
-  std::vector<double> dc_;                  // the damping last eliminated
+  std::vector<int32_t> block_offset_;     // (j, k) -> offset in strip row j
+  std::vector<int> partition_begin_;      // first point of each partition
+  std::vector<double> partition_values_;  // their copies
+  int64_t diag_total_ = 0;
+  std::vector<double> dc_;  // the damping last eliminated
+  bool camera_gradient_stale_ = true;
   int64_t s_values_ = 0;
   int64_t num_s_blocks_ = 0;
   double form_flops_ = 0;
-  std::vector<double> point_t_;     // 3 per point, implicit products
-  std::vector<double> chunk_sum_;   // per point chunk
+  std::vector<double> point_t_;    // 3 per point, implicit products
+  std::vector<double> chunk_sum_;  // per point chunk
+  std::vector<double> chunk_max_;
   std::vector<double> chunk_sum2_;
 };
 

@@ -107,6 +107,12 @@ std::string BenchBaOptions::Check() const {
     }
     if (!seen.insert(s).second) return "--solvers: '" + s + "' given twice";
   }
+  for (const std::string& s : best_of) {
+    if (!ReferenceLinearSolver(s) || s == "sparse-cholesky") {
+      return "--best-of: '" + s + "' is not one of Ceres' Schur solvers";
+    }
+  }
+  if (best_of.empty()) return "--best-of is empty";
   if (loss.empty()) return "--loss is empty";
   if (threads < 1) return "--threads must be at least 1";
   if (max_iterations < 1) return "--max-iterations must be at least 1";

@@ -15,6 +15,11 @@ struct BenchBaOptions {
   std::vector<std::string> problems;  // BAL files, plain text or .bz2
   std::vector<std::string> solvers = {"dense-schur", "sparse-schur",
                                       "iterative-schur", "sparse-cholesky"};
+  // Ceres' Schur solvers whose fastest every solver of ours is compared
+  // with (wall/best); all three unless told (dense is hopeless at 1,000
+  // cameras).
+  std::vector<std::string> best_of = {"dense-schur", "sparse-schur",
+                                      "iterative-schur"};
   std::string loss = "huber";      // passed to ours; the reference: huber, none
   int threads = 2;                 // both sides
   int max_iterations = 50;         // both sides

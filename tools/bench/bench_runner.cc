@@ -63,14 +63,19 @@ void BenchRunner::RunProblem(const std::string& problem,
       (fs::path(options_.work_dir) / "bench-cache").string();
   const std::string plain = PlainTextProblem(problem, cache);
   std::vector<std::string> reference_solvers = options_.solvers;
-  const bool extra_sparse_schur =
-      std::find(reference_solvers.begin(), reference_solvers.end(),
-                kSparseSchur) == reference_solvers.end();
-  if (extra_sparse_schur) reference_solvers.push_back(kSparseSchur);
+  std::vector<std::string> extra;  // run for the reference only
+  for (const std::string& s : options_.best_of) {
+    if (std::find(reference_solvers.begin(), reference_solvers.end(), s) ==
+        reference_solvers.end()) {
+      reference_solvers.push_back(s);
+      extra.push_back(s);
+    }
+  }
 
   std::map<std::string, SolverRun> ours, reference;
   for (const std::string& solver : reference_solvers) {
-    const bool run_ours = solver != kSparseSchur || !extra_sparse_schur;
+    const bool run_ours =
+        std::find(extra.begin(), extra.end(), solver) == extra.end();
     std::vector<SolverRun> our_repeats, reference_repeats;
     // A side stops repeating at its first failure.
     const auto failed = [](const std::vector<SolverRun>& runs) {
@@ -96,22 +101,45 @@ void BenchRunner::RunProblem(const std::string& problem,
     const auto it = reference.find(solver);
     return it == reference.end() ? not_run : it->second;
   };
+  // Ceres' fastest Schur solver, and the best final cost of any run.
+  std::string best;
+  double best_cost = kNotAvailable;
+  for (const auto& [solver, run] : reference) {
+    if (!run.ok) continue;
+    const bool schur = std::find(options_.best_of.begin(),
+                                 options_.best_of.end(),
+                                 solver) != options_.best_of.end();
+    if (schur &&
+        (best.empty() || run.wall_seconds < reference.at(best).wall_seconds)) {
+      best = solver;
+    }
+  }
+  for (const auto* side : {&ours, &reference}) {
+    for (const auto& [solver, run] : *side) {
+      if (run.ok && !(run.final_cost >= best_cost)) best_cost = run.final_cost;
+    }
+  }
+  const size_t first = rows->size();
   for (const std::string& solver : options_.solvers) {
     BenchRow our_row{label, solver, kOurSide, ours[solver], {}, ""};
     our_row.vs_reference =
-        Compare(our_row.run, find(solver), find(kSparseSchur));
+        Compare(our_row.run, find(solver), find(kSparseSchur),
+                best.empty() ? not_run : find(best));
+    if (!best.empty()) our_row.note = "best ceres: " + best;
     rows->push_back(our_row);
     if (!plan_.executable.empty()) {
       rows->push_back({label, solver, kReferenceSide, find(solver), {}, ""});
     }
   }
-  if (extra_sparse_schur && !plan_.executable.empty()) {
-    rows->push_back({label,
-                     kSparseSchur,
-                     kReferenceSide,
-                     find(kSparseSchur),
-                     {},
-                     "for wall/ref-ss"});
+  if (!plan_.executable.empty()) {
+    for (const std::string& solver : extra) {
+      rows->push_back(
+          {label, solver, kReferenceSide, find(solver), {}, "for wall/best"});
+    }
+  }
+  for (size_t r = first; r < rows->size(); ++r) {
+    (*rows)[r].seconds_to_1_percent =
+        SecondsToWithin((*rows)[r].run, best_cost, 0.01);
   }
 }
 

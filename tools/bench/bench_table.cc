@@ -41,31 +41,23 @@ std::vector<std::string> TableCells(const BenchRow& row) {
       Format("%.3f", ok ? r.jacobian_seconds : kNotAvailable),
       Format("%.3f", ok ? r.linear_solver_seconds : kNotAvailable),
       Format("%.1f", ok ? r.peak_rss_bytes / 1048576.0 : kNotAvailable),
+      Format("%.3f", row.seconds_to_1_percent),
       row.side == kOurSide ? Format("%.2f", c.wall_ratio) : "",
-      row.side == kOurSide ? Format("%.2f", c.wall_ratio_sparse_schur) : "",
+      row.side == kOurSide ? Format("%.2f", c.wall_ratio_best) : "",
+      row.side == kOurSide ? Format("%.2f", c.memory_ratio_best) : "",
       row.side == kOurSide ? Format("%.2f", c.solve_ratio) : "",
       row.side == kOurSide ? Format("%+.3f", c.final_cost_diff_percent) : "",
+      row.side == kOurSide ? Format("%+.3f", c.cost_diff_best_percent) : "",
       NoteOf(row)};
 }
 
 const std::vector<std::string>& TableHeader() {
-  static const std::vector<std::string> kHeader = {"problem",
-                                                   "solver",
-                                                   "run",
-                                                   "iters",
-                                                   "final cost",
-                                                   "RMS px",
-                                                   "solve s",
-                                                   "wall s",
-                                                   "s/iter",
-                                                   "jac s",
-                                                   "linsol s",
-                                                   "peak MiB",
-                                                   "wall/ref",
-                                                   "wall/ref-ss",
-                                                   "solve/ref",
-                                                   "cost diff %",
-                                                   "termination / note"};
+  static const std::vector<std::string> kHeader = {
+      "problem",    "solver",      "run",       "iters",
+      "final cost", "RMS px",      "solve s",   "wall s",
+      "s/iter",     "jac s",       "linsol s",  "peak MiB",
+      "t@1% s",     "wall/ref",    "wall/best", "mem/best",
+      "solve/ref",  "cost diff %", "vs best %", "termination / note"};
   return kHeader;
 }
 
@@ -94,10 +86,16 @@ std::vector<std::string> TableLegend() {
       "(fork to wait4: start-up, loading and solve); s/iter = solve s / iters",
       "jac s / linsol s = Jacobian evaluation / linear solver time; peak MiB "
       "= wait4() ru_maxrss of the process",
-      "wall/ref = ours/ceres process WALL time, same solver; wall/ref-ss = "
-      "ours/ceres sparse-schur wall time; solve/ref = ours/ceres solve s",
-      "cost diff % = (ours - ceres) / ceres final cost; RMS px is not printed "
-      "by the reference"};
+      "t@1% s = process seconds (start-up and loading, then the solver's time "
+      "at that iteration) until the cost is within 1% of the best final cost "
+      "of any run on the problem",
+      "wall/ref = ours/ceres process WALL time, same solver; wall/best, "
+      "mem/best = ours/ceres wall time and peak memory against Ceres' fastest "
+      "Schur solver on the problem (named in the note); solve/ref = "
+      "ours/ceres solve s",
+      "cost diff % = (ours - ceres) / ceres final cost, same solver; vs best "
+      "% = the same against Ceres' fastest Schur solver; RMS px is not "
+      "printed by the reference"};
 }
 
 void PrintTable(const std::vector<BenchRow>& rows, std::ostream& out) {
@@ -127,8 +125,10 @@ void WriteCsv(const std::vector<BenchRow>& rows, const std::string& path) {
   if (!csv) throw std::runtime_error("cannot write " + path);
   csv << "problem,solver,side,ok,iterations,initial_cost,final_cost,"
          "final_rms_px,solve_s,wall_s,s_per_iter,jacobian_s,linear_solver_s,"
-         "peak_rss_bytes,wall_ratio,wall_ratio_ref_sparse_schur,solve_ratio,"
-         "final_cost_diff_percent,termination,linear_solver,note\n";
+         "peak_rss_bytes,seconds_to_1_percent,wall_ratio,"
+         "wall_ratio_ref_sparse_schur,wall_ratio_best,memory_ratio_best,"
+         "solve_ratio,final_cost_diff_percent,cost_diff_best_percent,"
+         "termination,linear_solver,note\n";
   for (const BenchRow& row : rows) {
     const SolverRun& r = row.run;
     const Comparison& c = row.vs_reference;
@@ -147,10 +147,14 @@ void WriteCsv(const std::vector<BenchRow>& rows, const std::string& path) {
         CsvNumber(r.jacobian_seconds),
         CsvNumber(r.linear_solver_seconds),
         r.ok ? std::to_string(r.peak_rss_bytes) : "",
+        CsvNumber(row.seconds_to_1_percent),
         CsvNumber(c.wall_ratio),
         CsvNumber(c.wall_ratio_sparse_schur),
+        CsvNumber(c.wall_ratio_best),
+        CsvNumber(c.memory_ratio_best),
         CsvNumber(c.solve_ratio),
         CsvNumber(c.final_cost_diff_percent),
+        CsvNumber(c.cost_diff_best_percent),
         r.termination,
         r.linear_solver,
         r.ok ? row.note : r.error};

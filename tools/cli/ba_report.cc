@@ -13,8 +13,9 @@ void PrintDiagnosis(const std::vector<BaSymptom>& diagnosis,
   if (diagnosis.empty()) return;
   int present = 0;
   for (const BaSymptom& d : diagnosis) present += d.present;
-  out << "Diagnosis: " << (present ? std::to_string(present) + " symptom(s)"
-                                   : std::string("no symptom"))
+  out << "Diagnosis: "
+      << (present ? std::to_string(present) + " symptom(s)"
+                  : std::string("no symptom"))
       << "\n";
   for (const BaSymptom& d : diagnosis) {
     out << "  [" << (d.present ? "FIRES" : "ok   ") << "] " << d.name << ": "
@@ -73,8 +74,7 @@ void PrintBaSummary(const BundleAdjustmentSummary& s, std::ostream& out) {
     return out << "  " << std::left << std::setw(22) << name;
   };
   out << std::setprecision(6);
-  out << "Bundle adjustment (" << s.backend << ", " << s.linear_solver
-      << ")\n";
+  out << "Bundle adjustment (" << s.backend << ", " << s.linear_solver << ")\n";
   row("cameras / points") << s.num_cameras << " / " << s.num_points << "\n";
   row("observations") << s.num_residuals / 2 << "\n";
   row("iterations") << s.iterations << " (" << s.successful_iterations

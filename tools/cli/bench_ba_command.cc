@@ -65,6 +65,11 @@ void RegisterBenchBaCommand(CLI::App& app) {
                   "iterative-schur, sparse-cholesky")
       ->delimiter(',')
       ->capture_default_str();
+  sub->add_option("--best-of", options->best_of,
+                  "Ceres' Schur solvers whose fastest each of ours is "
+                  "compared with (wall/best)")
+      ->delimiter(',')
+      ->capture_default_str();
   sub->add_option("--loss", options->loss,
                   "Robust loss for ours; the reference has huber (1.0) and "
                   "none only")

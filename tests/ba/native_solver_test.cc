@@ -1,0 +1,340 @@
+// The native Levenberg-Marquardt: the Schur solve against the full sparse
+// Cholesky solve of the same damped system, the trust-region branches, the
+// robust cost and the covariance against the Ceres backend.
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include "ba/ba_layout.h"
+#include "ba/bundle_adjustment.h"
+#include "ba/native/native_problem.h"
+#include "ba/native/reduced_solver.h"
+#include "ba/native/schur_system.h"
+#include "ba/native/thread_pool.h"
+#include "ba/native/trust_region.h"
+#include "datasets/synthetic_scene.h"
+
+namespace vantage::internal {
+namespace {
+
+SyntheticScene MakeScene(double noise, double outliers, CameraModelId model,
+                         uint32_t seed = 5) {
+  SyntheticSceneOptions o;
+  o.num_cameras = 8;
+  o.num_points = 400;
+  o.model = model;
+  o.noise_px = noise;
+  o.outlier_fraction = outliers;
+  o.outlier_min_px = 30;
+  o.pose_perturbation = 3e-3;
+  o.point_perturbation = 3e-2;
+  o.seed = seed;
+  return SynthesizeScene(o);
+}
+
+// Puts every image of `scene` on one shared camera, so that observations
+// touch two reduced blocks (pose and shared intrinsics).
+Reconstruction ShareOneCamera(const Reconstruction& in) {
+  Reconstruction out;
+  const CameraId cam = out.AddCamera(in.cameras().begin()->second);
+  for (const auto& [id, p] : in.points()) {
+    Point3D copy = p;
+    copy.track.clear();
+    out.AddPoint(copy);
+  }
+  for (const auto& [id, image] : in.images()) {
+    Image copy = image;
+    copy.camera_id = cam;
+    copy.observations.clear();
+    const ImageId new_id = out.AddImage(copy);
+    for (const Observation& obs : image.observations) {
+      out.AddObservation(new_id, obs.xy, obs.point3d_id);
+    }
+  }
+  return out;
+}
+
+// The whole damped system (H + D) d = -g assembled from the problem's
+// Jacobians over (reduced coordinates, then 3 per point), solved by sparse
+// Cholesky; returns d.
+Eigen::VectorXd FullSparseCholeskyStep(const NativeProblem& p,
+                                       const std::vector<double>& dc,
+                                       const std::vector<double>& dp) {
+  const int nc = p.reduced_size();
+  const int n = nc + 3 * p.num_points();
+  std::vector<Eigen::Triplet<double>> jt;  // J as triplets, row-major rows
+  Eigen::VectorXd r(2 * p.num_observations());
+  int64_t row = 0;
+  for (const NativeObservation& o : p.observations()) {
+    const double* v = p.values(o);
+    r[row] = v[0], r[row + 1] = v[1];
+    const double* next = v + 2;
+    for (int s = 0; s < 2; ++s) {
+      if (o.block[s] >= 0) {
+        const ReducedBlock& b = p.blocks()[o.block[s]];
+        for (int k = 0; k < 2; ++k) {
+          for (int c = 0; c < b.size; ++c) {
+            jt.emplace_back(row + k, b.offset + c, next[k * b.size + c]);
+          }
+        }
+      }
+      next += 2 * o.size[s];
+    }
+    if (o.point_variable) {
+      for (int k = 0; k < 2; ++k) {
+        for (int c = 0; c < 3; ++c) {
+          jt.emplace_back(row + k, nc + 3 * o.point + c, next[k * 3 + c]);
+        }
+      }
+    }
+    row += 2;
+  }
+  Eigen::SparseMatrix<double> j(row, n);
+  j.setFromTriplets(jt.begin(), jt.end());
+  Eigen::SparseMatrix<double> h = j.transpose() * j;
+  for (int i = 0; i < nc; ++i) h.coeffRef(i, i) += dc[i];
+  for (int i = 0; i < 3 * p.num_points(); ++i)
+    h.coeffRef(nc + i, nc + i) += dp[i];
+  // Held coordinates: a unit pivot, as the Schur system gives them.
+  for (const ReducedBlock& b : p.blocks()) {
+    for (int c : b.held) h.coeffRef(b.offset + c, b.offset + c) = 1.0;
+  }
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(h);
+  EXPECT_EQ(llt.info(), Eigen::Success);
+  const Eigen::VectorXd g = j.transpose() * r;
+  return llt.solve(-g);
+}
+
+void ExpectSchurEqualsFullCholesky(Reconstruction* rec,
+                                   const BundleAdjustmentConfig& config,
+                                   const BundleAdjustmentOptions& options,
+                                   LinearSolver solver) {
+  BaLayout layout(config, options, rec);
+  NativeProblem problem(&layout, options.loss, options.loss_scale);
+  SchurSystem system(&problem);
+  ThreadPool pool(2);
+  double cost = 0;
+  ASSERT_TRUE(
+      problem.Evaluate(problem.cameras(), problem.points(), true, pool, &cost));
+  system.ComputeGradient(pool);
+  // A damping as LM would use it, well above round-off: diag(H) / 1e3.
+  std::vector<double> dc, dp(3 * problem.num_points());
+  for (int i = 0; i < 3 * problem.num_points(); ++i) {
+    dp[i] = system.point_diagonal()[i] * 1e-3 + 1e-9;
+  }
+  std::unique_ptr<ReducedSolver> reduced =
+      solver == LinearSolver::kDenseSchur ? MakeDenseReducedSolver(system)
+                                          : MakeSparseReducedSolver(system);
+  ASSERT_TRUE(system.Eliminate(
+      dp.data(),
+      [&](const std::vector<double>& diag_u, double* d) {
+        for (size_t i = 0; i < diag_u.size(); ++i)
+          d[i] = diag_u[i] * 1e-3 + 1e-9;
+        dc.assign(d, d + diag_u.size());
+      },
+      true, pool));
+  std::vector<double> step_c(problem.reduced_size()), step_p(dp.size());
+  int iterations = 0;
+  ASSERT_TRUE(reduced->Solve(system, pool, step_c.data(), &iterations));
+  system.BackSubstitute(step_c.data(), step_p.data(), pool);
+
+  const Eigen::VectorXd full = FullSparseCholeskyStep(problem, dc, dp);
+  Eigen::VectorXd schur(full.size());
+  for (int i = 0; i < problem.reduced_size(); ++i) schur[i] = step_c[i];
+  for (size_t i = 0; i < step_p.size(); ++i) {
+    schur[problem.reduced_size() + i] = step_p[i];
+  }
+  ASSERT_GT(full.norm(), 1e-6);
+  EXPECT_LT((schur - full).norm() / full.norm(), 1e-9) << ToString(solver);
+}
+
+TEST(NativeSchur, EqualsTheFullSparseCholeskySolve) {
+  for (LinearSolver solver :
+       {LinearSolver::kDenseSchur, LinearSolver::kSparseSchur}) {
+    // BAL cameras: one 9-parameter block per image (fixed-size kernels),
+    // Huber with outliers, gauge and scale held.
+    SyntheticScene scene = MakeScene(0.5, 0.05, CameraModelId::kBal);
+    BundleAdjustmentConfig config;
+    config.gauge = GaugeFixing::kFirstImageAndScale;
+    config.constant_points.insert(scene.initial.points().begin()->first);
+    BundleAdjustmentOptions options;
+    ExpectSchurEqualsFullCholesky(&scene.initial, config, options, solver);
+
+    // One shared pinhole camera with its focal length refined: two blocks
+    // per observation (the general kernels), one pose held.
+    SyntheticScene shared = MakeScene(0.5, 0.0, CameraModelId::kPinhole);
+    Reconstruction rec = ShareOneCamera(shared.initial);
+    BundleAdjustmentConfig held;
+    held.constant_poses.insert(rec.images().begin()->first);
+    BundleAdjustmentOptions focal;
+    focal.refine_intrinsics = IntrinsicsRefinement::kFocal;
+    ExpectSchurEqualsFullCholesky(&rec, held, focal, solver);
+  }
+}
+
+TEST(TrustRegion, AcceptRejectAndCeiling) {
+  TrustRegion t;
+  EXPECT_EQ(t.radius(), TrustRegion::kInitialRadius);
+  // Accept: a perfect model (rho = 1) triples the radius, a poor one
+  // (rho = 0.25) keeps 1 - 0.5^3 = 0.875 of... divides by it.
+  t.Accept(1.0);
+  EXPECT_DOUBLE_EQ(t.radius(), 3e4);
+  t.Accept(0.25);
+  EXPECT_DOUBLE_EQ(t.radius(), 3e4 / (1.0 - (-0.5) * (-0.5) * (-0.5)));
+  for (int i = 0; i < 100; ++i) t.Accept(1.0);
+  EXPECT_EQ(t.radius(), TrustRegion::kMaxRadius);  // lambda's floor
+  // Reject: divided by 2, then 4, then 8 ...; an accepted step resets it.
+  t.Reject();
+  EXPECT_DOUBLE_EQ(t.radius(), TrustRegion::kMaxRadius / 2);
+  t.Reject();
+  EXPECT_DOUBLE_EQ(t.radius(), TrustRegion::kMaxRadius / 8);
+  t.Accept(0.5);  // rho = 0.5: divided by max(1/3, 1 - 0) = 1
+  EXPECT_DOUBLE_EQ(t.radius(), TrustRegion::kMaxRadius / 8);
+  t.Reject();
+  EXPECT_DOUBLE_EQ(t.radius(), TrustRegion::kMaxRadius / 16);
+  // Ceiling: rejections drive lambda = 1 / radius to its ceiling.
+  int rejections = 0;
+  while (!t.at_ceiling()) t.Reject(), ++rejections;
+  EXPECT_LE(t.radius(), TrustRegion::kMinRadius);
+  EXPECT_GE(t.lambda(), 1.0 / TrustRegion::kMinRadius);
+  EXPECT_LT(rejections, 20);  // the divisor doubles each time
+}
+
+// The LM run itself takes each branch: accepted steps grow the region by
+// the rule above, rejected ones shrink it, and the cost never rises.
+TEST(NativeLm, AcceptedAndRejectedStepsFollowTheRule) {
+  SyntheticSceneOptions o;
+  o.num_cameras = 8;
+  o.num_points = 400;
+  o.num_cameras = 12;
+  o.num_points = 1500;
+  o.pose_perturbation = 0.3;  // far enough that some steps fail
+  o.point_perturbation = 3;
+  o.noise_px = 0.5;
+  o.seed = 4;
+  SyntheticScene scene = SynthesizeScene(o);
+  BundleAdjustmentConfig config;
+  config.gauge = GaugeFixing::kFirstImageAndScale;
+  BundleAdjustmentOptions options;
+  options.loss = LossType::kSquared;
+  options.max_iterations = 50;
+  const BundleAdjustmentSummary s =
+      AdjustBundle(config, options, &scene.initial);
+  ASSERT_TRUE(s.usable);
+  ASSERT_EQ(s.backend, "native");
+  int accepted = 0, rejected = 0;
+  double radius = TrustRegion::kInitialRadius, cost = s.initial_cost;
+  for (const BaStep& step : s.steps) {
+    EXPECT_LE(step.cost, cost);
+    if (step.accepted) {
+      ++accepted;
+      EXPECT_GE(step.radius, radius / 3.0 * (1 - 1e-12));  // at most / 3
+      EXPECT_LE(step.radius, 3.0 * radius * (1 + 1e-12));  // at most x 3
+    } else {
+      ++rejected;
+      EXPECT_LE(step.radius, radius / 2 * (1 + 1e-12));
+    }
+    radius = step.radius;
+    cost = step.cost;
+  }
+  EXPECT_GT(accepted, 0);
+  EXPECT_GT(rejected, 0) << "no step was rejected: the test lost its point";
+}
+
+BundleAdjustmentOptions Backend(BaBackend backend, LossType loss) {
+  BundleAdjustmentOptions o;
+  o.backend = backend;
+  o.loss = loss;
+  o.loss_scale = 2.0;
+  o.max_iterations = 100;
+  o.function_tolerance = 1e-12;
+  o.gradient_tolerance = 1e-12;
+  o.parameter_tolerance = 1e-12;
+  return o;
+}
+
+// Robust costs: Ceres' HuberLoss and CauchyLoss through its corrector, and
+// ours, on a problem where 10% of the observations are gross outliers.
+TEST(NativeLm, RobustCostsMatchCeres) {
+  for (LossType loss : {LossType::kHuber, LossType::kCauchy}) {
+    std::vector<double> initial, final;
+    for (BaBackend backend : {BaBackend::kNative, BaBackend::kCeres}) {
+      SyntheticScene scene = MakeScene(0.5, 0.10, CameraModelId::kBal);
+      BundleAdjustmentConfig config;
+      config.gauge = GaugeFixing::kFirstImageAndScale;
+      const BundleAdjustmentSummary s =
+          AdjustBundle(config, Backend(backend, loss), &scene.initial);
+      ASSERT_TRUE(s.usable);
+      initial.push_back(s.initial_cost);
+      final.push_back(s.final_cost);
+    }
+    EXPECT_NEAR(initial[0] / initial[1], 1.0, 1e-12) << ToString(loss);
+    EXPECT_NEAR(final[0] / final[1], 1.0, 1e-8) << ToString(loss);
+    EXPECT_LT(final[0], initial[0]);
+  }
+}
+
+// The same pose covariance from both backends, at the same point (no
+// iteration, so both evaluate exactly the same parameters).
+TEST(NativeLm, CovarianceEqualsTheCeresBackend) {
+  for (CameraModelId model : {CameraModelId::kBal, CameraModelId::kPinhole}) {
+    std::vector<BundleAdjustmentSummary> out;
+    for (BaBackend backend : {BaBackend::kNative, BaBackend::kCeres}) {
+      SyntheticScene scene = MakeScene(0.5, 0.0, model);
+      Reconstruction rec = model == CameraModelId::kPinhole
+                               ? ShareOneCamera(scene.initial)
+                               : scene.initial;
+      BundleAdjustmentConfig config;
+      config.gauge = GaugeFixing::kFirstImageAndScale;
+      BundleAdjustmentOptions options = Backend(backend, LossType::kHuber);
+      options.refine_intrinsics = IntrinsicsRefinement::kFocal;
+      options.max_iterations = 0;
+      options.compute_covariance = true;
+      out.push_back(AdjustBundle(config, options, &rec));
+      ASSERT_TRUE(out.back().usable);
+    }
+    EXPECT_NEAR(out[0].sigma2 / out[1].sigma2, 1.0, 1e-9);
+    ASSERT_EQ(out[0].uncertainty.size(), out[1].uncertainty.size());
+    for (const auto& [id, u] : out[1].uncertainty) {
+      const PoseUncertainty& n = out[0].uncertainty.at(id);
+      const double scale = u.pose_covariance.norm();
+      if (scale == 0) {
+        EXPECT_EQ(n.pose_covariance.norm(), 0) << "image " << id;
+        continue;
+      }
+      EXPECT_LT((n.pose_covariance - u.pose_covariance).norm() / scale, 1e-7)
+          << "image " << id;
+      EXPECT_NEAR(n.position_std / u.position_std, 1.0, 1e-7);
+    }
+  }
+}
+
+// Both backends reach the same minimum, with every Schur solver.
+TEST(NativeLm, SchurSolversAgreeWithTheCeresBackend) {
+  SyntheticScene reference = MakeScene(0.5, 0.02, CameraModelId::kBal);
+  BundleAdjustmentConfig config;
+  config.gauge = GaugeFixing::kFirstImageAndScale;
+  const BundleAdjustmentSummary ceres = AdjustBundle(
+      config, Backend(BaBackend::kCeres, LossType::kHuber), &reference.initial);
+  for (LinearSolver solver :
+       {LinearSolver::kDenseSchur, LinearSolver::kSparseSchur,
+        LinearSolver::kIterativeSchur}) {
+    SyntheticScene scene = MakeScene(0.5, 0.02, CameraModelId::kBal);
+    BundleAdjustmentOptions options =
+        Backend(BaBackend::kNative, LossType::kHuber);
+    options.linear_solver = solver;
+    const BundleAdjustmentSummary s =
+        AdjustBundle(config, options, &scene.initial);
+    ASSERT_TRUE(s.usable);
+    EXPECT_EQ(s.linear_solver, ToString(solver));
+    // PCG's inexact steps take another path to the same minimum.
+    const double tolerance =
+        solver == LinearSolver::kIterativeSchur ? 1e-4 : 1e-8;
+    EXPECT_NEAR(s.final_cost / ceres.final_cost, 1.0, tolerance)
+        << ToString(solver);
+  }
+}
+
+}  // namespace
+}  // namespace vantage::internal
