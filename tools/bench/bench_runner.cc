@@ -106,9 +106,9 @@ void BenchRunner::RunProblem(const std::string& problem,
   double best_cost = kNotAvailable;
   for (const auto& [solver, run] : reference) {
     if (!run.ok) continue;
-    const bool schur = std::find(options_.best_of.begin(),
-                                 options_.best_of.end(),
-                                 solver) != options_.best_of.end();
+    const bool schur =
+        std::find(options_.best_of.begin(), options_.best_of.end(), solver) !=
+        options_.best_of.end();
     if (schur &&
         (best.empty() || run.wall_seconds < reference.at(best).wall_seconds)) {
       best = solver;
