@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace vantage::internal {
 
@@ -98,12 +99,12 @@ void BaLayout::AddImages(const BundleAdjustmentConfig& config,
     const Camera& camera = cameras.at(chosen[b]->camera_id);
     const bool merged = pose_blocks_[b].merged;
     for (const Observation& obs : chosen[b]->observations) {
-      auto slot = point_slot_.find(obs.point3d_id);
-      if (slot == point_slot_.end()) continue;  // no point, or not chosen
+      const int64_t k = lookup_->Find(obs.point3d_id);
+      if (k < 0 || slot_of_lookup_[k] < 0) continue;  // no point, not chosen
       LayoutObservation o;
       o.pose_block = static_cast<uint32_t>(b);
       o.intrinsics_block = merged ? -1 : intrinsics_index.at(camera.camera_id);
-      o.point = slot->second;
+      o.point = static_cast<uint32_t>(slot_of_lookup_[k]);
       o.model = camera.model;
       o.layout = merged ? CostLayout::kMerged : CostLayout::kSplit;
       o.xy[0] = obs.xy.x();
@@ -177,36 +178,68 @@ void BaLayout::LayOutCameraBlocks() {
   }
 }
 
-// Points stored in order of the images that see them: consecutive points
-// update the same camera blocks of the reduced system, and memory is read
-// in order.
-void BaLayout::LayOutPoints(const std::vector<Image*>& chosen,
-                            const std::set<Point3DId>& only) {
-  const auto& points = reconstruction_->points();
-  std::unordered_map<Point3DId, std::pair<uint32_t, uint32_t>> span;
-  for (uint32_t b = 0; b < chosen.size(); ++b) {
-    for (const Observation& obs : chosen[b]->observations) {
-      if (!points.count(obs.point3d_id)) continue;
-      if (!only.empty() && !only.count(obs.point3d_id)) continue;
-      auto [it, inserted] = span.try_emplace(obs.point3d_id, b, b);
-      it->second.second = b;
+PointLookup::PointLookup(std::map<Point3DId, Point3D>& points) {
+  ids_.reserve(points.size());
+  ptrs_.reserve(points.size());
+  for (auto& [id, point] : points) {
+    ids_.push_back(id);
+    ptrs_.push_back(&point);
+  }
+  // Ids from 1..N (BAL, and most reconstructions): a direct table.
+  if (!ids_.empty() && ids_.back() < 2 * ids_.size() + 1024) {
+    dense_.assign(ids_.back() + 1, -1);
+    for (size_t k = 0; k < ids_.size(); ++k) {
+      dense_[ids_[k]] = static_cast<int64_t>(k);
     }
   }
-  std::vector<std::pair<std::pair<uint32_t, uint32_t>, Point3DId>> order;
-  order.reserve(span.size());
-  for (const auto& [id, first_last] : span) order.emplace_back(first_last, id);
+}
+
+int64_t PointLookup::Find(Point3DId id) const {
+  if (!dense_.empty()) return id < dense_.size() ? dense_[id] : -1;
+  const auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
+  return it != ids_.end() && *it == id ? it - ids_.begin() : -1;
+}
+
+// Points stored in order of the images that see them: consecutive points
+// update the same camera blocks of the reduced system, and memory is read
+// in order. The reconstruction's points are a std::map: looked up through
+// a flat index (one map traversal) instead of a tree search per
+// observation.
+void BaLayout::LayOutPoints(const std::vector<Image*>& chosen,
+                            const std::set<Point3DId>& only) {
+  lookup_ = std::make_unique<PointLookup>(reconstruction_->mutable_points());
+  constexpr uint32_t kUnseen = std::numeric_limits<uint32_t>::max();
+  std::vector<std::pair<uint32_t, uint32_t>> span(lookup_->size(),
+                                                  {kUnseen, kUnseen});
+  for (uint32_t b = 0; b < chosen.size(); ++b) {
+    for (const Observation& obs : chosen[b]->observations) {
+      const int64_t k = lookup_->Find(obs.point3d_id);
+      if (k < 0) continue;
+      if (!only.empty() && !only.count(obs.point3d_id)) continue;
+      if (span[k].first == kUnseen) span[k].first = b;
+      span[k].second = b;
+    }
+  }
+  std::vector<std::pair<std::pair<uint32_t, uint32_t>, int64_t>> order;
+  for (size_t k = 0; k < span.size(); ++k) {
+    if (span[k].first != kUnseen) order.emplace_back(span[k], k);
+  }
+  // Ties in map order, that is by id, as before.
   std::sort(order.begin(), order.end());
 
   point_storage_.reset(new double[3 * order.size()]);
   point_ids_.resize(order.size());
+  point_ptr_.resize(order.size());
   point_blocks_.resize(order.size());
-  point_slot_.reserve(order.size());
+  slot_of_lookup_.assign(lookup_->size(), -1);
   for (size_t i = 0; i < order.size(); ++i) {
-    const Point3DId id = order[i].second;
-    point_ids_[i] = id;
+    const int64_t k = order[i].second;
+    Point3D* point = lookup_->point(k);
+    point_ids_[i] = lookup_->id(k);
+    point_ptr_[i] = point;
     point_blocks_[i] = point_storage_.get() + 3 * i;
-    std::memcpy(point_blocks_[i], points.at(id).xyz.data(), 3 * sizeof(double));
-    point_slot_[id] = static_cast<uint32_t>(i);
+    std::memcpy(point_blocks_[i], point->xyz.data(), 3 * sizeof(double));
+    slot_of_lookup_[k] = static_cast<int64_t>(i);
   }
 }
 
@@ -261,9 +294,8 @@ void BaLayout::NormaliseHeldIndices() {
 }
 
 void BaLayout::CopyBack() {
-  auto& points = reconstruction_->mutable_points();
-  for (size_t i = 0; i < point_ids_.size(); ++i) {
-    std::memcpy(points.at(point_ids_[i]).xyz.data(), point_blocks_[i],
+  for (size_t i = 0; i < point_ptr_.size(); ++i) {
+    std::memcpy(point_ptr_[i]->xyz.data(), point_blocks_[i],
                 3 * sizeof(double));
   }
   auto& images = reconstruction_->mutable_images();

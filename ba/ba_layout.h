@@ -47,6 +47,22 @@ struct LayoutObservation {
   double xy[2] = {0, 0};
 };
 
+// The reconstruction's points in id order, found by id without a tree
+// search: a direct table when the ids are dense, else a binary search.
+class PointLookup {
+ public:
+  explicit PointLookup(std::map<Point3DId, Point3D>& points);
+  int64_t Find(Point3DId id) const;  // index in id order, or -1
+  Point3D* point(int64_t k) const { return ptrs_[k]; }
+  Point3DId id(int64_t k) const { return ids_[k]; }
+  size_t size() const { return ids_.size(); }
+
+ private:
+  std::vector<Point3DId> ids_;
+  std::vector<Point3D*> ptrs_;
+  std::vector<int64_t> dense_;
+};
+
 class BaLayout {
  public:
   BaLayout(const BundleAdjustmentConfig& config,
@@ -98,7 +114,9 @@ class BaLayout {
   std::vector<double*> point_blocks_;  // into point_storage_
   std::vector<bool> point_constant_;
   std::vector<Point3DId> point_ids_;  // the point of each block
-  std::unordered_map<Point3DId, uint32_t> point_slot_;
+  std::vector<Point3D*> point_ptr_;   // and where it lives
+  std::unique_ptr<PointLookup> lookup_;
+  std::vector<int64_t> slot_of_lookup_;  // lookup index -> block, or -1
   std::unique_ptr<double[]> point_storage_;
   std::unique_ptr<double[]> camera_storage_;  // poses, then intrinsics
   int64_t num_camera_values_ = 0;
