@@ -16,6 +16,26 @@ if(VANTAGE_NATIVE)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# Hardening builds, each in its own build folder (tools/test --sanitize,
+# tools/fuzz). VANTAGE_SANITIZE: AddressSanitizer and UndefinedBehavior-
+# Sanitizer on everything, any report fatal, so a test that triggers one
+# fails. VANTAGE_FUZZ (clang only): the same plus libFuzzer's coverage
+# instrumentation; tests/fuzz then builds libFuzzer harnesses.
+option(VANTAGE_SANITIZE "Build with ASan and UBSan" OFF)
+option(VANTAGE_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(VANTAGE_SANITIZE OR VANTAGE_FUZZ)
+  set(VANTAGE_SANITIZER_FLAGS -fsanitize=address,undefined
+      -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_compile_options(${VANTAGE_SANITIZER_FLAGS})
+  add_link_options(${VANTAGE_SANITIZER_FLAGS})
+endif()
+if(VANTAGE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VANTAGE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(assimp REQUIRED)

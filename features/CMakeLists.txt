@@ -3,6 +3,7 @@
 add_library(vantage_features
   sift_extractor.cc
   parallel_extraction.cc
+  image_usability.cc
   feature_types.cc
   matcher.cc
   gemm_matcher.cc

@@ -2,6 +2,13 @@
 
 namespace vantage {
 
+bool IsVerified(TwoViewGeometryType type) {
+  return type == TwoViewGeometryType::kCalibrated ||
+         type == TwoViewGeometryType::kUncalibrated ||
+         type == TwoViewGeometryType::kPlanar ||
+         type == TwoViewGeometryType::kPanoramic;
+}
+
 const char* ToString(TwoViewGeometryType type) {
   switch (type) {
     case TwoViewGeometryType::kUndefined:

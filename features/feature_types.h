@@ -46,6 +46,9 @@ enum class TwoViewGeometryType {
 };
 
 const char* ToString(TwoViewGeometryType type);
+// A model explains the matches: calibrated, uncalibrated, planar or
+// panoramic (not undefined or degenerate).
+bool IsVerified(TwoViewGeometryType type);
 
 struct TwoViewGeometry {
   TwoViewGeometryType type = TwoViewGeometryType::kUndefined;

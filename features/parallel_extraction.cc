@@ -10,6 +10,7 @@
 #include <thread>
 #include <utility>
 
+#include "features/image_usability.h"
 #include "pipeline/model/error.h"
 
 namespace vantage {
@@ -30,6 +31,7 @@ Finished ReadAndExtract(const std::string& path, const SiftOptions& options) {
     // result is queued: a worker holds at most one.
     const cv::Mat image = ReadImage(path, &result.info);
     result.features = ExtractSift(image, options);
+    result.contrast = GreyContrast(image);
   } catch (const InputError& e) {
     result.error = e.what();
   } catch (const cv::Exception& e) {  // e.g. too large to allocate

@@ -16,6 +16,7 @@ namespace vantage {
 struct ExtractionResult {
   ImageInfo info;          // filled when ok()
   ImageFeatures features;  // filled when ok()
+  double contrast = 0;     // GreyContrast of the image, when ok()
   std::string error;       // "PATH: reason" when the image was unusable
   bool ok() const { return error.empty(); }
 };

@@ -214,7 +214,7 @@ void WriteColmapText(const Reconstruction& reconstruction,
   CheckWritable(reconstruction, dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError(dir + ": cannot create folder: " + ec.message());
+  if (ec) throw IoError(dir + ": cannot create folder: " + ec.message());
   const std::filesystem::path folder(dir);
   WriteCameras(reconstruction, (folder / "cameras.txt").string());
   WriteImages(reconstruction, (folder / "images.txt").string());

@@ -15,8 +15,8 @@ OutputFile::OutputFile(const std::string& path, Compression compression)
     : path_(path), tmp_path_(path + ".tmp") {
   file_ = std::fopen(tmp_path_.c_str(), "wb");
   if (file_ == nullptr) {
-    throw InputError(path_ + ": cannot create " + tmp_path_ + ": " +
-                     std::strerror(errno));
+    throw IoError(path_ + ": cannot create " + tmp_path_ + ": " +
+                  std::strerror(errno));
   }
   if (compression == Compression::kBzip2) {
     int error = BZ_OK;
@@ -83,7 +83,7 @@ void OutputFile::Fail(const std::string& problem) {
   // The destructor does not run for a throwing constructor: clean up here.
   Close(/*abandon=*/true);
   std::remove(tmp_path_.c_str());
-  throw InputError(path_ + ": " + problem);
+  throw IoError(path_ + ": " + problem);
 }
 
 }  // namespace vantage::io_internal

@@ -14,15 +14,15 @@ class OutputFile {
  public:
   enum class Compression { kNone, kBzip2 };
 
-  // Throws InputError "PATH: cannot create ...".
+  // Throws IoError "PATH: cannot create ...: OS error".
   OutputFile(const std::string& path, Compression compression);
   // Without Commit() (an exception on the way) the temporary is removed.
   ~OutputFile();
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
 
-  void Write(std::string_view bytes);  // throws InputError
-  void Commit();                       // throws InputError
+  void Write(std::string_view bytes);  // throws IoError
+  void Commit();                       // throws IoError
 
  private:
   // Closes the stream and the file; returns false if any of it failed.

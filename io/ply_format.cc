@@ -133,6 +133,16 @@ PlyHeader ParsePlyHeader(std::string_view data, const std::string& path) {
     if (keyword == "comment" || keyword == "obj_info") continue;
     if (keyword == "end_header") {
       if (!has_format) Fail(path, "PLY header has no format line");
+      for (const PlyElement& element : header.elements) {
+        // Records of no properties take no bytes: any count would "fit",
+        // and walking 10^18 empty records hangs the reader (found by
+        // fuzzing, tests/fuzz/corpus/ply).
+        if (element.count > 0 && element.properties.empty()) {
+          Fail(path, "PLY element " + QuoteForMessage(element.name) + " has " +
+                         std::to_string(element.count) +
+                         " records but no properties");
+        }
+      }
       header.body_offset = std::min(pos, data.size());
       return header;
     }

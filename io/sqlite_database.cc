@@ -2,19 +2,111 @@
 
 #include <sqlite3.h>
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include "pipeline/model/error.h"
 
 namespace vantage {
 namespace {
 
+bool IsCorruption(int code) {
+  const int primary = code & 0xff;
+  // A short read is a file that ends before its header says it does.
+  return primary == SQLITE_CORRUPT || primary == SQLITE_NOTADB ||
+         code == SQLITE_IOERR_SHORT_READ;
+}
+
+// Why SQLite opened `path` read-only: the OS error of writing to it
+// (EROFS, EACCES), or 0 when the file is writable and it was the file's
+// own header that asked for it (a write version this SQLite does not
+// know: a damaged or future file; found by fuzzing).
+int ReadOnlyCause(const std::string& path) {
+  return access(path.c_str(), W_OK) == 0 ? 0 : errno;
+}
+
+// The result codes by which SQLite says the system refused, not the data.
+bool IsSystemFailure(int code) {
+  if (IsCorruption(code)) return false;
+  switch (code & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+    case SQLITE_NOLFS:
+      return true;
+    default:
+      return false;
+  }
+}
+
+// The OS error behind SQLite's last failure. SQLite records it only for
+// some calls (sqlite3_system_errno is 0 after a failed write of the WAL,
+// for one), so the thread's errno, cleared before the call, stands in: a
+// failed statement ends at the system call that failed.
+int SystemErrno(sqlite3* db) {
+  const int recorded = sqlite3_system_errno(db);
+  return recorded != 0 ? recorded : errno;
+}
+
+// "No space left on device": the OS error behind the failure when SQLite
+// kept one, else the one its code stands for, else SQLite's own words.
+std::string OsError(int os, int code, const std::string& sqlite_message) {
+  if (os != 0) return std::strerror(os);
+  switch (code & 0xff) {
+    case SQLITE_FULL:
+      return std::strerror(ENOSPC);
+    case SQLITE_READONLY:
+      return std::strerror(EROFS);
+    default:
+      return sqlite_message;
+  }
+}
+
+// `os` is sqlite3_system_errno, read before anything else runs on the
+// connection (a reset or a rollback replaces it).
+[[noreturn]] void Throw(int os, const std::string& path,
+                        const std::string& message, const std::string& context,
+                        int code) {
+  if ((code & 0xff) == SQLITE_READONLY) {
+    os = ReadOnlyCause(path);
+    if (os == 0) {
+      throw SqliteError(path, message + ", though the file is writable",
+                        context, SQLITE_CORRUPT);
+    }
+  }
+  if (IsSystemFailure(code)) {
+    const bool opening = (code & 0xff) == SQLITE_CANTOPEN;
+    throw IoError(path + (opening ? ": cannot open: " : ": cannot write: ") +
+                  OsError(os, code, message) + " (SQLite: " + message + ")");
+  }
+  throw SqliteError(path, message, context, code);
+}
+
 [[noreturn]] void Fail(sqlite3* db, const std::string& path,
                        const std::string& context) {
-  throw SqliteError(
-      path, db != nullptr ? sqlite3_errmsg(db) : "out of memory", context,
-      db != nullptr ? sqlite3_extended_errcode(db) : SQLITE_NOMEM);
+  Throw(db != nullptr ? SystemErrno(db) : 0, path,
+        db != nullptr ? sqlite3_errmsg(db) : "out of memory", context,
+        db != nullptr ? sqlite3_extended_errcode(db) : SQLITE_NOMEM);
 }
 
 }  // namespace
+
+SqliteError::SqliteError(const std::string& path,
+                         const std::string& sqlite_message,
+                         const std::string& context, int code)
+    // A damaged file is the user's to replace; the statement that ran into
+    // it means nothing to them.
+    : InputError(IsCorruption(code)
+                     ? path + ": damaged database file (SQLite: " +
+                           sqlite_message + ")"
+                     : path + ": " + sqlite_message +
+                           (context.empty() ? "" : " (" + context + ")")),
+      sqlite_message_(sqlite_message),
+      code_(code) {}
 
 bool SqliteError::busy() const {
   const int primary = code_ & 0xff;
@@ -70,15 +162,17 @@ SqliteStatement& SqliteStatement::BindBlob(int index, std::string_view bytes) {
 }
 
 bool SqliteStatement::Step() {
+  errno = 0;  // see SystemErrno
   const int code = sqlite3_step(stmt_);
   if (code == SQLITE_ROW) return true;
   if (code == SQLITE_DONE) return false;
   // sqlite3_errmsg describes the step's failure only before the reset.
   const std::string message = sqlite3_errmsg(db_);
+  const int extended = sqlite3_extended_errcode(db_);
+  const int os = SystemErrno(db_);
   sqlite3_reset(stmt_);
-  throw SqliteError(path_, message,
-                    std::string("running \"") + sqlite3_sql(stmt_) + "\"",
-                    code);
+  Throw(os, path_, message,
+        std::string("running \"") + sqlite3_sql(stmt_) + "\"", extended);
 }
 
 void SqliteStatement::Run() {
@@ -126,8 +220,13 @@ SqliteDatabase::SqliteDatabase(const std::string& path, bool create)
   if (code != SQLITE_OK) {
     const std::string message =
         db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
+    const int os = db_ != nullptr ? sqlite3_system_errno(db_) : 0;
     sqlite3_close(db_);
     db_ = nullptr;
+    if (IsSystemFailure(code)) {
+      throw IoError(
+          path + ": cannot open: " + (os != 0 ? std::strerror(os) : message));
+    }
     throw SqliteError(path, message, "opening the database", code);
   }
   sqlite3_extended_result_codes(db_, 1);
@@ -140,12 +239,14 @@ SqliteDatabase::~SqliteDatabase() { sqlite3_close(db_); }
 
 void SqliteDatabase::Execute(const char* sql) {
   char* error = nullptr;
+  errno = 0;  // see SystemErrno
   const int code = sqlite3_exec(db_, sql, nullptr, nullptr, &error);
   if (code != SQLITE_OK) {
+    const int os = SystemErrno(db_);
     const std::string message = error != nullptr ? error : "unknown error";
     sqlite3_free(error);
-    throw SqliteError(path_, message, std::string("running \"") + sql + "\"",
-                      code);
+    Throw(os, path_, message, std::string("running \"") + sql + "\"",
+          sqlite3_extended_errcode(db_));
   }
 }
 
@@ -166,7 +267,7 @@ SqliteTransaction::~SqliteTransaction() {
   if (done_) return;
   try {
     db_->Execute("ROLLBACK");
-  } catch (const SqliteError&) {
+  } catch (const std::exception&) {
     // SQLite may already have rolled back (e.g. after SQLITE_FULL); there
     // is nothing left to undo and a destructor must not throw.
   }

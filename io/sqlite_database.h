@@ -1,7 +1,9 @@
 // A thin RAII wrapper of the SQLite C API: a connection, prepared statements
-// and transactions. Every SQLite failure becomes an InputError naming the
-// database file, since a bad result almost always means a bad or foreign
-// file (or a full disk), which is the user's to fix.
+// and transactions. A SQLite failure is thrown as one of two errors, by its
+// result code: the system's (a full disk, a read-only or unreadable file,
+// an I/O error) as an IoError naming the file and the OS error, everything
+// else (a corrupt or foreign file, a constraint) as a SqliteError, an
+// InputError naming the file.
 #pragma once
 
 #include <cstdint>
@@ -20,11 +22,7 @@ namespace vantage {
 class SqliteError : public InputError {
  public:
   SqliteError(const std::string& path, const std::string& sqlite_message,
-              const std::string& context, int code)
-      : InputError(path + ": " + sqlite_message +
-                   (context.empty() ? "" : " (" + context + ")")),
-        sqlite_message_(sqlite_message),
-        code_(code) {}
+              const std::string& context, int code);
   const std::string& sqlite_message() const { return sqlite_message_; }
   // Another connection held the lock past the busy timeout: the file is
   // fine, it is in use.

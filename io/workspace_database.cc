@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/sqlite_database.h"
+#include "io/workspace_lock.h"
 #include "pipeline/model/error.h"
 
 namespace vantage {
@@ -159,9 +160,11 @@ WorkspaceDatabase::WorkspaceDatabase(const std::string& folder, OpenMode mode,
                      "` first");
   }
   if (!fs::create_directories(folder, error) && error) {
-    throw InputError(
-        folder + ": cannot create the workspace folder: " + error.message());
+    throw IoError(folder +
+                  ": cannot create the workspace folder: " + error.message());
   }
+  // Before anything is read or deleted: a second process stops here.
+  lock_ = WorkspaceLock::Acquire(folder);
   if (overwrite && fs::exists(path_, error)) {
     {
       // Only a Vantage workspace is deleted (see the header).
@@ -171,9 +174,8 @@ WorkspaceDatabase::WorkspaceDatabase(const std::string& folder, OpenMode mode,
     for (const char* suffix : {"", "-wal", "-shm"}) {
       fs::remove(path_ + suffix, error);
       if (error) {
-        throw InputError(
-            path_ + suffix +
-            ": cannot delete it for --overwrite: " + error.message());
+        throw IoError(path_ + suffix +
+                      ": cannot delete it for --overwrite: " + error.message());
       }
     }
   }

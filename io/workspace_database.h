@@ -39,6 +39,7 @@
 namespace vantage {
 
 class SqliteDatabase;
+class WorkspaceLock;
 
 using PairId = uint64_t;
 
@@ -106,7 +107,9 @@ class WorkspaceDatabase {
   };
 
   // Throws InputError naming the file when it is not a SQLite database, is
-  // corrupt, is not a Vantage workspace, or has another schema version.
+  // corrupt, is not a Vantage workspace, or has another schema version;
+  // WorkspaceInUse when another process has it open (io/workspace_lock.h);
+  // IoError when the system refuses (full disk, read-only, permission).
   // `overwrite` first deletes an existing Vantage workspace database (of
   // any version); a file that is not one is refused even then, so that a
   // mistyped -w cannot delete someone else's database.
@@ -157,6 +160,7 @@ class WorkspaceDatabase {
 
   std::string folder_;
   std::string path_;
+  std::shared_ptr<WorkspaceLock> lock_;  // released after db_ is closed
   std::unique_ptr<SqliteDatabase> db_;
 };
 

@@ -10,6 +10,7 @@ target_link_libraries(vantage_model PUBLIC Eigen3::Eigen Ceres::ceres)
 add_library(vantage_pipeline
   camera_prior.cc
   feature_stage.cc
+  image_diagnosis.cc
   matching_stage.cc
   progress.cc)
 target_include_directories(vantage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})

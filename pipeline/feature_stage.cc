@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "features/image_usability.h"
 #include "features/parallel_extraction.h"
 #include "io/image_reader.h"
 #include "io/workspace_report.h"
@@ -111,11 +112,12 @@ ExtractionPlan PlanExtraction(const std::vector<std::string>& paths,
 // with its camera, or the failure.
 class ImageCommitter {
  public:
-  ImageCommitter(WorkspaceDatabase* db, const CameraOptions& camera_options,
+  ImageCommitter(WorkspaceDatabase* db, const FeatureStageOptions& options,
                  Progress* progress, FeatureStageSummary* summary)
       : db_(db),
-        cameras_(camera_options, db->ReadCameras()),
-        camera_options_(camera_options),
+        cameras_(options.camera, db->ReadCameras()),
+        options_(options),
+        camera_options_(options.camera),
         progress_(progress),
         summary_(summary) {}
 
@@ -124,6 +126,11 @@ class ImageCommitter {
       Fail(path, ReasonOf(result.error, path));
     } else if (const std::string why = CannotShare(result.info); !why.empty()) {
       Fail(path, why);
+    } else if (const std::string unusable = WhyUnusable(
+                   result.info.width, result.info.height, result.features,
+                   result.contrast, options_.sift, options_.min_keypoints);
+               !unusable.empty()) {
+      Fail(path, unusable);
     } else {
       const WorkspaceCamera* existing = cameras_.Find(result.info);
       const WorkspaceCamera camera =
@@ -168,6 +175,7 @@ class ImageCommitter {
 
   WorkspaceDatabase* db_;
   CameraAssigner cameras_;
+  const FeatureStageOptions& options_;
   const CameraOptions& camera_options_;
   Progress* progress_;
   FeatureStageSummary* summary_;
@@ -194,6 +202,7 @@ std::string FeatureStageOptions::Check() const {
   if (image_dir.empty()) return "IMAGES_DIR is required";
   if (workspace.empty()) return "-w WORKSPACE is required";
   if (num_threads < 1) return "--threads must be >= 1";
+  if (min_keypoints < 0) return "min_keypoints must be >= 0";
   if (const std::string why = sift.Check(); !why.empty()) return why;
   return camera.Check();
 }
@@ -270,7 +279,7 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
                   " (failed before and unchanged; not retried)");
     summary.failed.push_back(f);
   }
-  ImageCommitter committer(&db, options.camera, &progress, &summary);
+  ImageCommitter committer(&db, options, &progress, &summary);
   ExtractImagesInParallel(plan.todo, options.sift, options.num_threads,
                           [&](size_t index, ExtractionResult result) {
                             committer.Commit(plan.todo[index], result);

@@ -24,6 +24,10 @@ struct FeatureStageOptions {
   CameraOptions camera;
   int num_threads = 2;     // images extracted at once
   bool overwrite = false;  // rebuild an existing workspace from scratch
+  // An image with fewer keypoints can never be registered (the mapper's
+  // AbsolutePoseOptions::min_inliers, 30, inliers to place an image), so it
+  // is recorded as failed with the reason (blank, too small).
+  int min_keypoints = 30;
   ProgressMode progress = ProgressMode::kAuto;
 
   std::string Check() const;  // empty if valid, else what is wrong

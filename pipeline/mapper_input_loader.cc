@@ -2,17 +2,6 @@
 
 namespace vantage {
 
-namespace {
-
-bool IsVerified(TwoViewGeometryType type) {
-  return type == TwoViewGeometryType::kCalibrated ||
-         type == TwoViewGeometryType::kUncalibrated ||
-         type == TwoViewGeometryType::kPlanar ||
-         type == TwoViewGeometryType::kPanoramic;
-}
-
-}  // namespace
-
 MapperInput LoadMapperInput(WorkspaceDatabase& db) {
   MapperInput input;
   for (const WorkspaceCamera& wc : db.ReadCameras()) {

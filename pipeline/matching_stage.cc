@@ -7,6 +7,7 @@
 
 #include "features/pair_selection.h"
 #include "io/workspace_report.h"
+#include "pipeline/image_diagnosis.h"
 #include "pipeline/model/error.h"
 #include "pipeline/model/process_memory.h"
 #include "pipeline/option_text.h"
@@ -98,13 +99,6 @@ PairResult MatchPair(PairId pair_id, const ImageCache& cache,
 
 const char* RobustMethodName(RobustMethod method) {
   return method == RobustMethod::kMagsac ? "magsac" : "accurate";
-}
-
-bool IsVerified(TwoViewGeometryType type) {
-  return type == TwoViewGeometryType::kCalibrated ||
-         type == TwoViewGeometryType::kUncalibrated ||
-         type == TwoViewGeometryType::kPlanar ||
-         type == TwoViewGeometryType::kPanoramic;
 }
 
 // The selected pairs as pair ids, in the order of the name-sorted pairs.
@@ -253,6 +247,13 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   progress.Finish();
 
   CountSelectedPairs(db.ReadPairSummaries(), selected, &summary);
+  summary.degenerate_images = DiagnoseDegenerateImages(db, selected);
+  for (const WorkspaceImage& image : by_name) {
+    const auto it = summary.degenerate_images.find(image.image_id);
+    if (it != summary.degenerate_images.end()) {
+      progress.Note("match: " + image.name + ": " + it->second);
+    }
+  }
   summary.seconds = progress.ElapsedSeconds();
   summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
   nlohmann::json report = summary.ToJson();

@@ -50,6 +50,9 @@ struct MatchingStageSummary {
   int64_t total_inliers = 0;  // inlier correspondences of verified pairs
   std::map<std::string, int> pairs_by_type;  // ToString(type) -> count
   std::string options_changed;  // what was cleared, empty if nothing
+  // Images whose pairs cannot place them (copies, panoramas), with why
+  // (pipeline/image_diagnosis.h).
+  std::map<ImageId, std::string> degenerate_images;
   double seconds = 0;
   double peak_memory_mb = 0;
 

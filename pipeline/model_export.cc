@@ -13,7 +13,7 @@ void ExportModel(const Reconstruction& reconstruction, const std::string& dir,
                  bool with_scene_ply) {
   std::error_code ec;
   std::filesystem::create_directories(dir + "/sparse", ec);
-  if (ec) throw InputError(dir + ": cannot create folder: " + ec.message());
+  if (ec) throw IoError(dir + ": cannot create folder: " + ec.message());
   WritePly(CloudFromReconstruction(reconstruction), dir + "/points.ply");
   const double size = DefaultFrustumSize(reconstruction);
   WriteCameraFrustaPly(reconstruction, size, dir + "/cameras.ply");

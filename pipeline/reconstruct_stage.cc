@@ -4,6 +4,7 @@
 
 #include "io/atomic_write.h"
 #include "io/image_reader.h"
+#include "io/workspace_lock.h"
 #include "pipeline/mapper_input_loader.h"
 #include "pipeline/model/error.h"
 #include "pipeline/model/process_memory.h"
@@ -48,6 +49,27 @@ nlohmann::json OptionsToJson(const ReconstructOptions& o) {
   return j;
 }
 
+// " (NAME: reason; and N more)" for the images the feature stage could not
+// use, so that the one line says why (blank, too small, not an image).
+std::string WhyImagesFailed(const FeatureStageSummary& features) {
+  if (features.failed.empty()) return "";
+  const FailedImage& first = features.failed.front();
+  const size_t more = features.failed.size() - 1;
+  return " (" + first.name + ": " + first.reason +
+         (more > 0 ? "; and " + std::to_string(more) + " more, listed above"
+                   : "") +
+         ")";
+}
+
+// The matching stage's diagnosis of an image (a copy, a panorama) says more
+// than the mapper's reason when it has one.
+const std::string& ReasonNotRegistered(const MatchingStageSummary& matching,
+                                       ImageId id,
+                                       const std::string& mapper_reason) {
+  const auto it = matching.degenerate_images.find(id);
+  return it != matching.degenerate_images.end() ? it->second : mapper_reason;
+}
+
 }  // namespace
 
 std::string ReconstructOptions::Check() const {
@@ -81,6 +103,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     throw InputError(options.image_dir + ": only one image (" + files[0] +
                      "); a reconstruction needs at least two");
   }
+  // One process at a time on the workspace, for the whole run (the stages
+  // below open it one after another).
+  const auto workspace_lock = WorkspaceLock::Acquire(options.workspace);
   StagedOutputFolder output(options.output_dir, options.overwrite);
 
   nlohmann::json report;
@@ -99,7 +124,8 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   if (features.images_in_workspace < 2) {
     throw InputError(options.image_dir + ": only " +
                      std::to_string(features.images_in_workspace) +
-                     " readable image(s); a reconstruction needs two");
+                     " readable image(s); a reconstruction needs two" +
+                     WhyImagesFailed(features));
   }
   options.matching.workspace = options.workspace;
   options.matching.progress = options.progress;
@@ -131,7 +157,8 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   const double mapping_seconds = SecondsSince(mapping_start);
 
   nlohmann::json unregistered = nlohmann::json::array();
-  for (const auto& [id, why] : result.unregistered) {
+  for (const auto& [id, mapper_why] : result.unregistered) {
+    const std::string& why = ReasonNotRegistered(matching, id, mapper_why);
     std::string name;
     for (const MapperImage& image : input.images) {
       if (image.image_id == id) name = image.name;
@@ -143,9 +170,11 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     unregistered.push_back({{"name", f.name}, {"reason", f.reason}});
   }
   if (result.models.empty()) {
-    std::string why = result.unregistered.empty()
-                          ? "no verified image pairs"
-                          : result.unregistered.begin()->second;
+    std::string why =
+        result.unregistered.empty()
+            ? "no verified image pairs"
+            : ReasonNotRegistered(matching, result.unregistered.begin()->first,
+                                  result.unregistered.begin()->second);
     throw ReconstructionFailure("no model could be built from " +
                                 options.image_dir + ": " + why);
   }

@@ -1,6 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The suites `tools/test --sanitize-fast` (and so CI, after the plain run)
+# builds and runs under ASan and UBSan, labelled sanitize-fast: the parsers
+# of outside data, the workspace and its lock, the data model and the
+# replayed fuzz corpora (tests/fuzz). Seconds to run; what costs is the
+# build, so the list stays with the libraries that parse and store.
+set(VANTAGE_SANITIZE_FAST_TESTS model_tests io_tests workspace_tests
+    image_reader_tests colmap_model_tests datasets_tests ground_truth_tests)
+
 # vantage_add_test(NAME SOURCES... LIBS ...): one gtest binary under ctest.
 function(vantage_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -9,7 +17,12 @@ function(vantage_add_test name)
   target_compile_definitions(${name} PRIVATE
     VANTAGE_SHARED_DATASETS="${VANTAGE_SHARED_DATASETS}"
     VANTAGE_BINARY="$<TARGET_FILE:vantage>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(name IN_LIST VANTAGE_SANITIZE_FAST_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+      PROPERTIES LABELS sanitize-fast)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(model)
@@ -22,3 +35,9 @@ add_subdirectory(pipeline)
 add_subdirectory(mapper)
 add_subdirectory(render)
 add_subdirectory(inspect)
+add_subdirectory(fuzz)
+
+# Everything the sanitize-fast label needs built, and nothing more.
+get_property(vantage_fuzz_replays GLOBAL PROPERTY VANTAGE_SANITIZE_FAST_FUZZERS)
+add_custom_target(sanitize-fast-tests
+  DEPENDS ${VANTAGE_SANITIZE_FAST_TESTS} ${vantage_fuzz_replays})

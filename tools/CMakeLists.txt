@@ -4,8 +4,11 @@ add_subdirectory(inspect)
 # The `vantage` CLI: one thin file per subcommand. `vantage` itself is a
 # launcher (cli/launcher_main.cc) that executes vantage-ba for `vantage ba`
 # and vantage-full for everything else; building `vantage` builds all three.
-add_executable(vantage-full
-  cli/full_main.cc
+# Every subcommand's options and callback, as a library so that the
+# option-parsing fuzz harness (tests/fuzz) parses exactly what vantage-full
+# parses.
+add_library(vantage_cli STATIC
+  cli/all_commands.cc
   cli/cli_main.cc
   cli/ba_command.cc
   cli/ba_report.cc
@@ -17,16 +20,18 @@ add_executable(vantage-full
   cli/inspect_command.cc
   cli/option_parsing.cc
   cli/reconstruct_command.cc)
-target_link_libraries(vantage-full PRIVATE vantage_ba vantage_io
+target_include_directories(vantage_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_cli PUBLIC vantage_ba vantage_io
   vantage_datasets vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_link_libraries(vantage-full PRIVATE vantage_pipeline)
-target_link_libraries(vantage-full PRIVATE vantage_mapper)  # evaluate
-target_link_libraries(vantage-full PRIVATE vantage_render)  # preview.png
-target_link_libraries(vantage-full PRIVATE vantage_inspect vantage_render)
-target_compile_definitions(vantage-full PRIVATE
+target_link_libraries(vantage_cli PUBLIC vantage_pipeline)
+target_link_libraries(vantage_cli PUBLIC vantage_mapper)  # evaluate
+target_link_libraries(vantage_cli PUBLIC vantage_render)  # preview.png
+target_link_libraries(vantage_cli PUBLIC vantage_inspect vantage_render)
+target_compile_definitions(vantage_cli PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
+add_executable(vantage-full cli/full_main.cc)
+target_link_libraries(vantage-full PRIVATE vantage_cli)
 # `vantage ba` alone. --as-needed drops the shared libraries that vantage_io
 # declares for images (OpenCV and everything it loads) but `ba` never calls.
 add_executable(vantage-ba

@@ -5,7 +5,7 @@ vantage_add_test(io_tests
   LIBS vantage_io assimp::assimp BZip2::BZip2)
 
 vantage_add_test(workspace_tests
-  SOURCES workspace_database_test.cc
+  SOURCES workspace_database_test.cc workspace_lock_test.cc
   LIBS vantage_workspace SQLite::SQLite3)
 
 # libexiv2 is not linked: the EXIF the tests need is written by hand.

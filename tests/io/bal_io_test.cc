@@ -377,7 +377,8 @@ TEST_F(BalIoTest, WriteRejectsNonFiniteValues) {
 
 TEST_F(BalIoTest, WriteIntoAMissingFolderFailsCleanly) {
   const std::string path = Path("no/such/folder/scene.txt");
-  EXPECT_THROW(WriteBal(SmallScene(), path), InputError);
+  // The system's refusal (no such folder), not the data's: exit code 4.
+  EXPECT_THROW(WriteBal(SmallScene(), path), IoError);
   EXPECT_FALSE(fs::exists(path + ".tmp"));
 }
 

@@ -239,8 +239,7 @@ TEST_F(PlyIoTest, WriteRejectsMismatchedColours) {
 }
 
 TEST_F(PlyIoTest, WriteIntoAMissingFolderThrows) {
-  EXPECT_THROW(WritePly(ColouredCloud(5), Path("no/such/dir/a.ply")),
-               InputError);
+  EXPECT_THROW(WritePly(ColouredCloud(5), Path("no/such/dir/a.ply")), IoError);
 }
 
 // The same small cloud in the layouts other tools write: ASCII with
@@ -441,6 +440,17 @@ TEST_F(PlyIoTest, ZeroVertices) {
               "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
               "property float y\nproperty float z\nend_header\n",
               {"no vertices"});
+}
+
+// Found by fuzzing: records of no properties take no bytes, so a huge
+// count "fits" in any file and walking it hung the reader.
+TEST_F(PlyIoTest, ElementWithoutPropertiesIsRefusedAtOnce) {
+  ExpectError("empty_records.ply",
+              "ply\nformat ascii 1.0\nelement junk 2222222222222222222\n"
+              "element vertex 1\nproperty float x\nproperty float y\n"
+              "property float z\nend_header\n1 2 3\n",
+              {"element 'junk' has 2222222222222222222 records but no "
+               "properties"});
 }
 
 TEST_F(PlyIoTest, FacesOnly) {

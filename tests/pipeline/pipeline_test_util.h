@@ -59,4 +59,8 @@ std::string FirstDifference(const std::string& a, const std::string& b);
 
 std::string ReadFile(const std::string& path);
 
+inline bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 }  // namespace vantage::testing

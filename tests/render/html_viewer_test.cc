@@ -86,7 +86,7 @@ TEST_F(HtmlViewerTest, OnePageWithTheDataAndNoExternalReferences) {
 
   EXPECT_THROW(
       WriteHtmlViewer(cloud, &r, (dir_ / "no/such/dir.html").string(), options),
-      InputError);
+      IoError);
 }
 
 TEST_F(HtmlViewerTest, RendersInHeadlessChromiumWithoutErrors) {

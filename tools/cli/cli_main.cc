@@ -2,11 +2,17 @@
 
 #include <glog/logging.h>
 
+#include <filesystem>
 #include <iostream>
 
 #include "pipeline/model/error.h"
 
 namespace vantage::cli {
+
+void ConfigureCommandLine(CLI::App& app) {
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vantage 0.1.0");
+}
 
 int RunCommandLine(CLI::App& app, int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
@@ -15,8 +21,7 @@ int RunCommandLine(CLI::App& app, int argc, char** argv) {
   // damping) as a warning; LM recovers by itself, so only errors are shown.
   FLAGS_minloglevel = google::GLOG_ERROR;
 
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "vantage 0.1.0");
+  ConfigureCommandLine(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -28,6 +33,13 @@ int RunCommandLine(CLI::App& app, int argc, char** argv) {
   } catch (const vantage::ReconstructionFailure& e) {
     std::cerr << "vantage: " << e.what() << "\n";
     return 3;
+  } catch (const vantage::IoError& e) {
+    std::cerr << "vantage: error: " << e.what() << "\n";
+    return 4;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A std::filesystem call without an error_code: the system refused.
+    std::cerr << "vantage: error: " << e.what() << "\n";
+    return 4;
   } catch (const std::exception& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
     return 1;

@@ -15,4 +15,7 @@ void RegisterEvaluateCommand(CLI::App& app);
 void RegisterReconstructCommand(CLI::App& app);
 void RegisterInspectCommand(CLI::App& app);
 
+// Every subcommand above, as vantage-full offers them.
+void RegisterAllCommands(CLI::App& app);
+
 }  // namespace vantage::cli

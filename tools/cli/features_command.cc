@@ -89,6 +89,7 @@ void RegisterFeaturesCommand(CLI::App& app) {
                 "Rebuild an existing workspace from scratch");
   cmd->add_flag("--quiet", args->quiet,
                 "Only warnings (bad images) and errors");
+  AddWaitForWorkspaceFlag(cmd);
   cmd->callback([args] { RunFeatures(*args); });
 }
 

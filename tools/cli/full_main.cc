@@ -8,13 +8,6 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"Vantage: structure from motion and bundle adjustment"};
-  vantage::cli::RegisterBaCommand(app);
-  vantage::cli::RegisterBenchBaCommand(app);
-  vantage::cli::RegisterSynthBaCommand(app);
-  vantage::cli::RegisterFeaturesCommand(app);
-  vantage::cli::RegisterMatchCommand(app);
-  vantage::cli::RegisterReconstructCommand(app);
-  vantage::cli::RegisterEvaluateCommand(app);
-  vantage::cli::RegisterInspectCommand(app);
+  vantage::cli::RegisterAllCommands(app);
   return vantage::cli::RunCommandLine(app, argc, argv);
 }

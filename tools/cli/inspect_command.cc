@@ -76,7 +76,7 @@ void WritePictures(const InspectArgs& args, const InspectInput& input,
   if (!args.plots.empty()) {
     std::error_code ec;
     fs::create_directories(args.plots, ec);
-    if (ec) throw InputError(args.plots + ": cannot create: " + ec.message());
+    if (ec) throw IoError(args.plots + ": cannot create: " + ec.message());
     std::vector<std::pair<std::string, const Histogram*>> plots = {
         {"point_spacing.png", &report.cloud.spacing_histogram},
         {"density.png", &report.cloud.density_histogram}};

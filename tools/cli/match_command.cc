@@ -7,6 +7,7 @@
 #include "pipeline/matching_stage.h"
 #include "pipeline/model/error.h"
 #include "tools/cli/commands.h"
+#include "tools/cli/option_parsing.h"
 
 namespace vantage::cli {
 namespace {
@@ -73,6 +74,7 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("--threads", stage.num_threads, "Pairs matched at once")
       ->capture_default_str();
   cmd->add_flag("--quiet", args->quiet, "Only warnings and errors");
+  AddWaitForWorkspaceFlag(cmd);
   cmd->callback([args] { RunMatch(*args); });
 }
 

@@ -1,7 +1,9 @@
 #include "tools/cli/option_parsing.h"
 
+#include <iostream>
 #include <sstream>
 
+#include "io/workspace_lock.h"
 #include "pipeline/model/error.h"
 
 namespace vantage::cli {
@@ -36,6 +38,13 @@ CameraModelId ParseImageCameraModel(const std::string& text) {
                      "' (PINHOLE, SIMPLE_RADIAL or RADIAL)");
   }
   return *model;
+}
+
+void AddWaitForWorkspaceFlag(CLI::App* command) {
+  command->add_flag_callback(
+      "--wait", [] { SetWaitForBusyWorkspaces(true, &std::cerr); },
+      "If another vantage is using the workspace, wait for it to finish "
+      "(default: stop at once, saying which process has it)");
 }
 
 }  // namespace vantage::cli

@@ -1,6 +1,7 @@
 // Parsing of option values shared by several subcommands.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <array>
 #include <string>
 
@@ -12,5 +13,9 @@ namespace vantage::cli {
 std::array<double, 4> ParseIntrinsics(const std::string& text);
 // "PINHOLE" / "SIMPLE_RADIAL" / "RADIAL"; throws InputError.
 CameraModelId ParseImageCameraModel(const std::string& text);
+
+// --wait on a subcommand that opens a workspace: wait for another process
+// using it to finish instead of stopping at once (io/workspace_lock.h).
+void AddWaitForWorkspaceFlag(CLI::App* command);
 
 }  // namespace vantage::cli

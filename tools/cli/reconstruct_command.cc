@@ -134,6 +134,7 @@ void RegisterReconstructCommand(CLI::App& app) {
   cmd->add_flag("--ply-with-cameras", o.ply_with_cameras,
                 "Also write scene.ply with the points and camera frusta");
   cmd->add_flag("--quiet", args->quiet, "Only warnings and errors");
+  AddWaitForWorkspaceFlag(cmd);
   cmd->callback([args] { RunReconstruct(*args); });
 }
 

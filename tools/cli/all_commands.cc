@@ -1,0 +1,16 @@
+#include "tools/cli/commands.h"
+
+namespace vantage::cli {
+
+void RegisterAllCommands(CLI::App& app) {
+  RegisterBaCommand(app);
+  RegisterBenchBaCommand(app);
+  RegisterSynthBaCommand(app);
+  RegisterFeaturesCommand(app);
+  RegisterMatchCommand(app);
+  RegisterReconstructCommand(app);
+  RegisterEvaluateCommand(app);
+  RegisterInspectCommand(app);
+}
+
+}  // namespace vantage::cli
