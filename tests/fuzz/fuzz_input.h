@@ -46,8 +46,11 @@ inline const std::filesystem::path& ScratchDir() {
 inline void WriteBytes(const std::filesystem::path& path,
                        std::string_view bytes) {
   FILE* f = std::fopen(path.c_str(), "wb");
+  // An empty view may have no data pointer, which fwrite must not get
+  // (UBSan: nonnull argument), even for zero bytes.
   if (f == nullptr ||
-      std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size() ||
+      (!bytes.empty() &&
+       std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size()) ||
       std::fclose(f) != 0) {
     std::perror(path.c_str());
     std::abort();

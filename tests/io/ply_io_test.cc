@@ -390,8 +390,11 @@ TEST_F(PlyIoTest, ReadsAMillionPointsQuickly) {
   EXPECT_EQ(read.xyz.back(), cloud.xyz.back());
   EXPECT_EQ(read.rgb[777], cloud.rgb[777]);
   // Well under a second on one core; the limit leaves room for a busy
-  // machine.
+  // machine. Not under ASan/UBSan, whose instrumentation is several times
+  // slower: that build checks memory, not speed.
+#ifndef __SANITIZE_ADDRESS__  // gcc's -fsanitize=address (tools/test)
   EXPECT_LT(seconds, 1.0);
+#endif
   std::printf("ReadPly: 1M coloured points in %.3f s\n", seconds);
 }
 
