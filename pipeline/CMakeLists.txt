@@ -12,6 +12,7 @@ add_library(vantage_pipeline
   feature_stage.cc
   focal_check_stage.cc
   focal_self_calibration.cc
+  image_diagnosis.cc
   matching_stage.cc
   progress.cc)
 target_include_directories(vantage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})

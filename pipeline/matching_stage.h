@@ -58,6 +58,9 @@ struct MatchingStageSummary {
   nlohmann::json focal_calibration = nlohmann::json::array();
   int pairs_reverified = 0;
   std::string options_changed;  // what was cleared, empty if nothing
+  // Images whose pairs cannot place them (copies, panoramas), with why
+  // (pipeline/image_diagnosis.h).
+  std::map<ImageId, std::string> degenerate_images;
   double seconds = 0;
   double peak_memory_mb = 0;
 

@@ -239,8 +239,7 @@ TEST_F(PlyIoTest, WriteRejectsMismatchedColours) {
 }
 
 TEST_F(PlyIoTest, WriteIntoAMissingFolderThrows) {
-  EXPECT_THROW(WritePly(ColouredCloud(5), Path("no/such/dir/a.ply")),
-               InputError);
+  EXPECT_THROW(WritePly(ColouredCloud(5), Path("no/such/dir/a.ply")), IoError);
 }
 
 // The same small cloud in the layouts other tools write: ASCII with
@@ -391,8 +390,11 @@ TEST_F(PlyIoTest, ReadsAMillionPointsQuickly) {
   EXPECT_EQ(read.xyz.back(), cloud.xyz.back());
   EXPECT_EQ(read.rgb[777], cloud.rgb[777]);
   // Well under a second on one core; the limit leaves room for a busy
-  // machine.
+  // machine. Not under ASan/UBSan, whose instrumentation is several times
+  // slower: that build checks memory, not speed.
+#ifndef __SANITIZE_ADDRESS__  // gcc's -fsanitize=address (tools/test)
   EXPECT_LT(seconds, 1.0);
+#endif
   std::printf("ReadPly: 1M coloured points in %.3f s\n", seconds);
 }
 
@@ -441,6 +443,17 @@ TEST_F(PlyIoTest, ZeroVertices) {
               "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
               "property float y\nproperty float z\nend_header\n",
               {"no vertices"});
+}
+
+// Found by fuzzing: records of no properties take no bytes, so a huge
+// count "fits" in any file and walking it hung the reader.
+TEST_F(PlyIoTest, ElementWithoutPropertiesIsRefusedAtOnce) {
+  ExpectError("empty_records.ply",
+              "ply\nformat ascii 1.0\nelement junk 2222222222222222222\n"
+              "element vertex 1\nproperty float x\nproperty float y\n"
+              "property float z\nend_header\n1 2 3\n",
+              {"element 'junk' has 2222222222222222222 records but no "
+               "properties"});
 }
 
 TEST_F(PlyIoTest, FacesOnly) {
