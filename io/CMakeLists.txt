@@ -7,7 +7,9 @@ add_library(vantage_io
   atomic_write.cc
   bal_io.cc
   camera_frusta.cc
+  colmap_binary_model.cc
   colmap_model.cc
+  colmap_model_parts.cc
   colmap_model_reader.cc
   exif_reader.cc
   image_file_check.cc

@@ -1,13 +1,12 @@
 // The writing half of io/colmap_model.h; the reader is colmap_model_reader.cc.
 #include "io/colmap_model.h"
 
-#include <ceres/rotation.h>
-
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <system_error>
 
+#include "io/colmap_model_parts.h"
 #include "io/output_file.h"
 #include "pipeline/model/error.h"
 
@@ -15,6 +14,9 @@ namespace vantage {
 namespace {
 
 using io_internal::ChunkedWriter;
+using io_internal::ColmapQuaternion;
+using io_internal::IsWritten;
+using io_internal::NumWrittenElements;
 using io_internal::OutputFile;
 
 // Formats numbers the way COLMAP 3.8's streams do (precision 17, general
@@ -53,45 +55,6 @@ class ColmapFormatter {
   ChunkedWriter out_;
   char buf_[64];
 };
-
-void CheckWritable(const Reconstruction& reconstruction,
-                   const std::string& dir) {
-  for (const auto& [camera_id, camera] : reconstruction.cameras()) {
-    if (camera.model == CameraModelId::kBal) {
-      throw InputError(dir + ": camera " + std::to_string(camera_id) +
-                       " has model BAL, which COLMAP's format cannot store");
-    }
-  }
-  for (const auto& [image_id, image] : reconstruction.images()) {
-    if (!image.registered) continue;
-    if (image.name.empty() ||
-        image.name.find_first_of("\r\n") != std::string::npos) {
-      throw InputError(dir + ": image " + std::to_string(image_id) +
-                       " has a name COLMAP cannot store (empty or with a "
-                       "line break)");
-    }
-    if (!reconstruction.cameras().count(image.camera_id)) {
-      throw InputError(dir + ": image " + std::to_string(image_id) +
-                       " refers to missing camera " +
-                       std::to_string(image.camera_id));
-    }
-  }
-}
-
-bool IsWritten(const Reconstruction& reconstruction, ImageId image_id) {
-  const auto it = reconstruction.images().find(image_id);
-  return it != reconstruction.images().end() && it->second.registered;
-}
-
-// Track elements of a point that COLMAP will find: those in images it reads.
-size_t NumWrittenElements(const Reconstruction& reconstruction,
-                          const Point3D& point) {
-  size_t n = 0;
-  for (const TrackElement& el : point.track) {
-    n += IsWritten(reconstruction, el.image_id);
-  }
-  return n;
-}
 
 void WriteCameras(const Reconstruction& reconstruction,
                   const std::string& path) {
@@ -140,16 +103,9 @@ void WriteImages(const Reconstruction& reconstruction,
       .Text("\n");
   for (const auto& [image_id, image] : reconstruction.images()) {
     if (!image.registered) continue;
-    // Ceres' conversion is exact near the identity, where going through a
-    // rotation matrix would lose digits. q and -q are the same rotation;
-    // COLMAP keeps qw >= 0.
-    double q[4];
-    ceres::AngleAxisToQuaternion(image.pose.angle_axis(), q);
-    const double sign = q[0] < 0 ? -1.0 : 1.0;
-    const double norm =
-        std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    const std::array<double, 4> q = ColmapQuaternion(image.pose);
     out.Integer(image_id);
-    for (double value : q) out.Text(" ").Number(sign * value / norm);
+    for (double value : q) out.Text(" ").Number(value);
     for (int i = 0; i < 3; ++i) {
       out.Text(" ").Number(image.pose.translation()[i]);
     }
@@ -211,10 +167,7 @@ void WritePoints(const Reconstruction& reconstruction,
 
 void WriteColmapText(const Reconstruction& reconstruction,
                      const std::string& dir) {
-  CheckWritable(reconstruction, dir);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError(dir + ": cannot create folder: " + ec.message());
+  io_internal::PrepareColmapFolder(reconstruction, dir);
   const std::filesystem::path folder(dir);
   WriteCameras(reconstruction, (folder / "cameras.txt").string());
   WriteImages(reconstruction, (folder / "images.txt").string());

@@ -37,3 +37,6 @@ target_link_libraries(vantage_mapper
   PUBLIC vantage_ba vantage_features vantage_workspace vantage_pipeline
          vantage_io vantage_model nlohmann_json::nlohmann_json
   PRIVATE opencv_calib3d opencv_core)
+
+# Undistorted workspaces (images and PINHOLE model) for dense MVS.
+add_subdirectory(undistort)

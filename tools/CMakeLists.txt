@@ -16,13 +16,15 @@ add_executable(vantage-full
   cli/evaluate_command.cc
   cli/inspect_command.cc
   cli/option_parsing.cc
-  cli/reconstruct_command.cc)
+  cli/reconstruct_command.cc
+  cli/undistort_command.cc)
 target_link_libraries(vantage-full PRIVATE vantage_ba vantage_io
   vantage_datasets vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(vantage-full PRIVATE vantage_pipeline)
 target_link_libraries(vantage-full PRIVATE vantage_mapper)  # evaluate
 target_link_libraries(vantage-full PRIVATE vantage_render)  # preview.png
 target_link_libraries(vantage-full PRIVATE vantage_inspect vantage_render)
+target_link_libraries(vantage-full PRIVATE vantage_undistort)  # undistort
 target_compile_definitions(vantage-full PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

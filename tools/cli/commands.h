@@ -14,5 +14,7 @@ void RegisterMatchCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 void RegisterReconstructCommand(CLI::App& app);
 void RegisterInspectCommand(CLI::App& app);
+void RegisterUndistortCommand(CLI::App& app);
+void RegisterExportCommand(CLI::App& app);
 
 }  // namespace vantage::cli

@@ -16,5 +16,6 @@ int main(int argc, char** argv) {
   vantage::cli::RegisterReconstructCommand(app);
   vantage::cli::RegisterEvaluateCommand(app);
   vantage::cli::RegisterInspectCommand(app);
+  vantage::cli::RegisterUndistortCommand(app);
   return vantage::cli::RunCommandLine(app, argc, argv);
 }

@@ -1,0 +1,13 @@
+# `vantage undistort`: undistorted images and PINHOLE model for dense MVS
+# and splatting trainers, by COLMAP 3.8's rules (OpenCV warps the images).
+add_library(vantage_undistort
+  tent_resize.cc
+  undistort_image.cc
+  undistort_model.cc
+  undistort_workspace.cc
+  undistorted_camera.cc)
+target_include_directories(vantage_undistort PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_undistort
+  PUBLIC vantage_model vantage_pipeline opencv_core
+  PRIVATE vantage_io vantage_mapper opencv_imgproc opencv_imgcodecs
+          Threads::Threads)
