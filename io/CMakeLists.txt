@@ -45,3 +45,6 @@ target_link_libraries(vantage_workspace
   PRIVATE vantage_io SQLite::SQLite3)
 target_compile_definitions(vantage_workspace PRIVATE
   VANTAGE_VERSION="${PROJECT_VERSION}")
+
+# Scenes for other programs through assimp (vantage export).
+add_subdirectory(export)

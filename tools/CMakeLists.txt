@@ -14,6 +14,7 @@ add_executable(vantage-full
   cli/features_command.cc
   cli/match_command.cc
   cli/evaluate_command.cc
+  cli/export_command.cc
   cli/inspect_command.cc
   cli/option_parsing.cc
   cli/reconstruct_command.cc
@@ -25,6 +26,7 @@ target_link_libraries(vantage-full PRIVATE vantage_mapper)  # evaluate
 target_link_libraries(vantage-full PRIVATE vantage_render)  # preview.png
 target_link_libraries(vantage-full PRIVATE vantage_inspect vantage_render)
 target_link_libraries(vantage-full PRIVATE vantage_undistort)  # undistort
+target_link_libraries(vantage-full PRIVATE vantage_export)  # export
 target_compile_definitions(vantage-full PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -19,3 +19,13 @@ vantage_add_test(colmap_model_tests
   SOURCES colmap_model_test.cc colmap_model_errors_test.cc
           camera_frusta_test.cc
   LIBS vantage_io vantage_datasets assimp::assimp)
+
+# vantage export's files read back by assimp's importers (the exporter is
+# assimp too: the importers are separate code); Blender, when installed,
+# reads the glb as a second, independent reader.
+vantage_add_test(scene_export_tests
+  SOURCES scene_export_test.cc
+  LIBS vantage_export vantage_io vantage_datasets assimp::assimp
+       nlohmann_json::nlohmann_json)
+target_compile_definitions(scene_export_tests PRIVATE
+  VANTAGE_BLENDER_READER="${CMAKE_CURRENT_SOURCE_DIR}/blender_read_gltf.py")

@@ -17,5 +17,6 @@ int main(int argc, char** argv) {
   vantage::cli::RegisterEvaluateCommand(app);
   vantage::cli::RegisterInspectCommand(app);
   vantage::cli::RegisterUndistortCommand(app);
+  vantage::cli::RegisterExportCommand(app);
   return vantage::cli::RunCommandLine(app, argc, argv);
 }
