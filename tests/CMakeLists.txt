@@ -12,6 +12,19 @@ function(vantage_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The embedded sample reconstructed once, RADIAL with every intrinsic
+# refined, for the tests that need a real model (the viewer's framing,
+# `vantage undistort`): a ctest fixture, ~40 s of CPU. Re-runs reuse its
+# workspace (features and matches).
+set(VANTAGE_SAMPLE_MODEL ${CMAKE_BINARY_DIR}/test-fixtures/sample-radial)
+add_test(NAME sample_radial_model
+  COMMAND vantage reconstruct
+    ${PROJECT_SOURCE_DIR}/datasets/sample/fountain-P11/images
+    -o ${VANTAGE_SAMPLE_MODEL} --camera-model RADIAL
+    --refine-intrinsics all --overwrite --quiet)
+set_tests_properties(sample_radial_model PROPERTIES
+  FIXTURES_SETUP sample_radial_model TIMEOUT 600)
+
 add_subdirectory(model)
 add_subdirectory(features)
 add_subdirectory(ba)

@@ -8,10 +8,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 #include <sstream>
 
 #include "pipeline/model/error.h"
 #include "tests/render/render_test_util.h"
+#include "tests/render/viewer_framing.h"
 
 namespace vantage {
 namespace {
@@ -23,19 +25,6 @@ std::string ReadAll(const fs::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// Chromium on PATH (Debian's `chromium`), or empty.
-std::string FindChromium() {
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(path ? path : "");
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    for (const char* name : {"chromium", "chromium-browser"}) {
-      const fs::path candidate = fs::path(dir) / name;
-      if (access(candidate.c_str(), X_OK) == 0) return candidate.string();
-    }
-  }
-  return "";
 }
 
 class HtmlViewerTest : public ::testing::Test {
@@ -90,7 +79,7 @@ TEST_F(HtmlViewerTest, OnePageWithTheDataAndNoExternalReferences) {
 }
 
 TEST_F(HtmlViewerTest, RendersInHeadlessChromiumWithoutErrors) {
-  const std::string chromium = FindChromium();
+  const std::string chromium = testing::FindChromium();
   if (chromium.empty()) {
     GTEST_SKIP() << "chromium is not installed (apt-get install chromium, or "
                     "tools/setup): the viewer was not opened in a browser";
@@ -98,36 +87,64 @@ TEST_F(HtmlViewerTest, RendersInHeadlessChromiumWithoutErrors) {
   ASSERT_TRUE(HtmlViewerAvailable())
       << "chromium is installed but this build has no HTML viewer (npm was "
          "missing at configure time)";
-  const fs::path modules = fs::path(VANTAGE_VIEWER_BUILD) / "node_modules";
-  ASSERT_TRUE(fs::exists(modules / "playwright-core")) << modules;
-
   const Reconstruction r = testing::PinholeScene(10, 20000);
   const fs::path page = dir_ / "view.html";
   const fs::path shot = dir_ / "shot.png";
   WriteHtmlViewer(CloudFromReconstruction(r), &r, page.string(), {});
-  const std::string command = "NODE_PATH='" + modules.string() + "' '" +
-                              VANTAGE_NODE + "' '" + VANTAGE_VIEWER_CHECK +
-                              "' '" + chromium + "' '" + page.string() + "' '" +
-                              shot.string() + "' 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buffer[4096];
-  while (fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  pclose(pipe);
-  const size_t line = output.rfind("{\"ready\"");
-  ASSERT_NE(line, std::string::npos) << output;
-  const auto report = nlohmann::json::parse(output.substr(line));
-  EXPECT_TRUE(report["ready"].get<bool>()) << output;
+  const nlohmann::json report = testing::ShootViewer(chromium, page, shot);
+  ASSERT_FALSE(report.is_null());
+  EXPECT_TRUE(report["ready"].get<bool>()) << report.dump();
   EXPECT_TRUE(report["errors"].empty()) << report["errors"].dump(2);
 
   const cv::Mat picture = cv::imread(shot.string(), cv::IMREAD_COLOR);
-  ASSERT_FALSE(picture.empty()) << output;
+  ASSERT_FALSE(picture.empty()) << report.dump();
   EXPECT_EQ(picture.cols, 800);
   const cv::Vec3b clear(0x20, 0x1e, 0x1c);  // the page's clear colour, BGR
   const double share = testing::ShareNotBackground(picture, clear);
   std::cout << "viewer screenshot: " << 100 * share << " % not background\n";
   EXPECT_GT(share, 0.10);
+  testing::ExpectFramedOnTheDensePart("synthetic scene", picture, 0.3);
+}
+
+// A cloud with 1% of its points far away on one side (a distant building,
+// sky): the view still opens on the other 99%.
+TEST_F(HtmlViewerTest, OpensFramedOnTheDensePartDespiteFarOutliers) {
+  const std::string chromium = testing::FindChromium();
+  if (chromium.empty()) {
+    GTEST_SKIP() << "chromium is not installed (apt-get install chromium, or "
+                    "tools/setup): the viewer was not opened in a browser";
+  }
+  ASSERT_TRUE(HtmlViewerAvailable());
+  const Reconstruction r = testing::PinholeScene(10, 20000);
+  PointCloud cloud = CloudFromReconstruction(r);
+  Eigen::Vector3f low = cloud.xyz[0], high = cloud.xyz[0];
+  for (const Eigen::Vector3f& p : cloud.xyz) {
+    low = low.cwiseMin(p);
+    high = high.cwiseMax(p);
+  }
+  const Eigen::Vector3f size = high - low;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> unit(0, 1);
+  const size_t outliers = cloud.xyz.size() / 99;  // 1% of the total
+  for (size_t i = 0; i < outliers; ++i) {
+    // 10 to 30 scene sizes off to one side and up, spread over a patch
+    // as large as the scene.
+    const float far = 10 + 20 * unit(rng);
+    cloud.xyz.push_back(
+        low +
+        Eigen::Vector3f(far * size.x(), unit(rng) * size.y(), far * size.z()) +
+        Eigen::Vector3f(unit(rng), unit(rng), unit(rng)).cwiseProduct(size));
+    cloud.rgb.push_back({220, 220, 220});
+  }
+  const fs::path page = dir_ / "outliers.html";
+  const fs::path shot = dir_ / "outliers.png";
+  WriteHtmlViewer(cloud, &r, page.string(), {});
+  const nlohmann::json report = testing::ShootViewer(chromium, page, shot);
+  ASSERT_FALSE(report.is_null());
+  EXPECT_TRUE(report["errors"].empty()) << report["errors"].dump(2);
+  const cv::Mat picture = cv::imread(shot.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(picture.empty());
+  testing::ExpectFramedOnTheDensePart("1% far outliers", picture, 0.3);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "io/camera_frusta.h"
 #include "pipeline/model/error.h"
 #include "tools/render/height_colour.h"
+#include "tools/render/render_view.h"
 #include "tools/render/scene_frame.h"
 #include "tools/render/viewer_assets.h"
 
@@ -167,9 +168,18 @@ HtmlViewerResult WriteHtmlViewer(const PointCloud& cloud,
   meta["cameras"] = RegisteredImagesOf(reconstruction).size();
   meta["segments"] = segments.size() / 6;
   meta["centre"] = ToVector(frame.centre);
-  meta["up"] = ToVector(frame.up);
-  meta["forward"] = ToVector(frame.forward);
   meta["extent"] = frame.extent;
+  // The opening view, framed by the PNG render's rule (render_view.h):
+  // the page places its perspective camera along `look` so that the box
+  // fills the window but for the margin. Relative to the centre, as the
+  // points.
+  const ViewFraming view = FrontViewFraming(cloud, reconstruction, frame);
+  meta["view"] = {{"target", ToVector(view.centre - frame.centre)},
+                  {"look", ToVector(view.look)},
+                  {"up", ToVector(-view.screen_down)},
+                  {"width", view.width},
+                  {"height", view.height},
+                  {"margin", view.margin}};
   // Sparse clouds read better with bigger points.
   meta["point_size"] = result.points_shown < 100'000 ? 3 : 2;
   std::string meta_text = meta.dump();

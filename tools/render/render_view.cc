@@ -93,33 +93,44 @@ void DenseBox(std::vector<double> xs, std::vector<double> ys, double* x_lo,
   *y_hi = by0 + (gy1 + 1) * sy;
 }
 
-// Frames one tile: the dense box of the projected sample and the camera
-// centres near it.
-ViewCamera Frame(const Direction& dir, const cv::Rect& tile,
-                 const std::vector<Eigen::Vector3d>& sample,
-                 const std::vector<Eigen::Vector3d>& camera_centres,
-                 const SceneFrame& frame) {
-  ViewCamera cam;
-  cam.label = dir.label;
-  cam.tile = tile;
-  cam.look = dir.look.normalized();
-  Eigen::Vector3d up = dir.screen_up - dir.screen_up.dot(cam.look) * cam.look;
+// The framing along one direction: the dense box of the projected sample
+// and the camera centres near it.
+ViewFraming FrameDirection(const Direction& dir,
+                           const std::vector<Eigen::Vector3d>& sample,
+                           const std::vector<Eigen::Vector3d>& camera_centres,
+                           const SceneFrame& frame) {
+  ViewFraming view;
+  view.look = dir.look.normalized();
+  Eigen::Vector3d up = dir.screen_up - dir.screen_up.dot(view.look) * view.look;
   if (up.norm() < 1e-9) up = frame.forward;  // looking straight along up
   up.normalize();
-  cam.screen_down = -up;
-  cam.screen_right = cam.look.cross(up).normalized();
-  cam.centre = frame.centre;
+  view.screen_down = -up;
+  view.screen_right = view.look.cross(up).normalized();
+  view.margin = kMargin;
 
   double x_lo = -0.5 * frame.extent, x_hi = 0.5 * frame.extent;
   double y_lo = x_lo, y_hi = x_hi;
+  // Depth of the middle of the view: the median depth of the points in the
+  // dense box. An orthographic picture does not depend on it; a
+  // perspective one (the viewer) sizes the box at that depth, which must
+  // be the dense part's and not that of the whole cloud's box, which stray
+  // far points pull away.
+  double depth = 0;
   if (!sample.empty()) {
     std::vector<double> xs(sample.size()), ys(sample.size());
     for (size_t i = 0; i < sample.size(); ++i) {
       const Eigen::Vector3d d = sample[i] - frame.centre;
-      xs[i] = d.dot(cam.screen_right);
-      ys[i] = d.dot(cam.screen_down);
+      xs[i] = d.dot(view.screen_right);
+      ys[i] = d.dot(view.screen_down);
     }
     DenseBox(xs, ys, &x_lo, &x_hi, &y_lo, &y_hi);
+    std::vector<double> depths;
+    for (size_t i = 0; i < sample.size(); ++i) {
+      if (xs[i] >= x_lo && xs[i] <= x_hi && ys[i] >= y_lo && ys[i] <= y_hi) {
+        depths.push_back((sample[i] - frame.centre).dot(view.look));
+      }
+    }
+    depth = Quantile(depths, 0.5);
   }
   // The cameras widen the frame by at most kCameraReach of the dense box
   // on each side: the scene fills the picture, the cameras near it are
@@ -130,7 +141,7 @@ ViewCamera Frame(const Direction& dir, const cv::Rect& tile,
   double cx_lo = x_lo, cx_hi = x_hi, cy_lo = y_lo, cy_hi = y_hi;
   for (const Eigen::Vector3d& c : camera_centres) {
     const Eigen::Vector3d d = c - frame.centre;
-    const double x = d.dot(cam.screen_right), y = d.dot(cam.screen_down);
+    const double x = d.dot(view.screen_right), y = d.dot(view.screen_down);
     if (x < x_lo - reach_x || x > x_hi + reach_x || y < y_lo - reach_y ||
         y > y_hi + reach_y) {
       continue;
@@ -140,23 +151,31 @@ ViewCamera Frame(const Direction& dir, const cv::Rect& tile,
     cy_lo = std::min(cy_lo, y);
     cy_hi = std::max(cy_hi, y);
   }
-  x_lo = cx_lo, x_hi = cx_hi, y_lo = cy_lo, y_hi = cy_hi;
-  const double w = std::max(x_hi - x_lo, 1e-9 * frame.extent);
-  const double h = std::max(y_hi - y_lo, 1e-9 * frame.extent);
-  const double usable = 1 - 2 * kMargin;
-  cam.pixels_per_unit =
-      std::min(usable * tile.width / w, usable * tile.height / h);
-  cam.centre += 0.5 * (x_lo + x_hi) * cam.screen_right +
-                0.5 * (y_lo + y_hi) * cam.screen_down;
+  view.width = std::max(cx_hi - cx_lo, 1e-9 * frame.extent);
+  view.height = std::max(cy_hi - cy_lo, 1e-9 * frame.extent);
+  view.centre = frame.centre + 0.5 * (cx_lo + cx_hi) * view.screen_right +
+                0.5 * (cy_lo + cy_hi) * view.screen_down + depth * view.look;
+  return view;
+}
+
+// One tile showing `view` whole, centred.
+ViewCamera TileCamera(const std::string& label, const cv::Rect& tile,
+                      const ViewFraming& view) {
+  ViewCamera cam;
+  cam.label = label;
+  cam.tile = tile;
+  cam.look = view.look;
+  cam.screen_right = view.screen_right;
+  cam.screen_down = view.screen_down;
+  cam.centre = view.centre;
+  const double usable = 1 - 2 * view.margin;
+  cam.pixels_per_unit = std::min(usable * tile.width / view.width,
+                                 usable * tile.height / view.height);
   return cam;
 }
 
-}  // namespace
-
-std::vector<ViewCamera> MakeViewCameras(const PointCloud& cloud,
-                                        const Reconstruction* reconstruction,
-                                        const SceneFrame& frame,
-                                        const RenderOptions& options) {
+// An even sample of the cloud's finite points, for framing.
+std::vector<Eigen::Vector3d> FramingSample(const PointCloud& cloud) {
   const size_t n = cloud.xyz.size();
   const size_t stride = std::max<size_t>(1, n / kMaxFramingSample);
   std::vector<Eigen::Vector3d> sample;
@@ -164,24 +183,50 @@ std::vector<ViewCamera> MakeViewCameras(const PointCloud& cloud,
     const Eigen::Vector3d p = cloud.xyz[i].cast<double>();
     if (p.allFinite()) sample.push_back(p);
   }
+  return sample;
+}
+
+std::vector<Eigen::Vector3d> CameraCentres(
+    const Reconstruction* reconstruction) {
   std::vector<Eigen::Vector3d> centres;
-  if (options.draw_cameras) {
-    for (const Image* image : RegisteredImagesOf(reconstruction)) {
-      centres.push_back(image->pose.Center());
-    }
+  for (const Image* image : RegisteredImagesOf(reconstruction)) {
+    centres.push_back(image->pose.Center());
   }
+  return centres;
+}
+
+}  // namespace
+
+ViewFraming FrontViewFraming(const PointCloud& cloud,
+                             const Reconstruction* reconstruction,
+                             const SceneFrame& frame) {
+  return FrameDirection(Directions(RenderView::kFront, frame)[0],
+                        FramingSample(cloud), CameraCentres(reconstruction),
+                        frame);
+}
+
+std::vector<ViewCamera> MakeViewCameras(const PointCloud& cloud,
+                                        const Reconstruction* reconstruction,
+                                        const SceneFrame& frame,
+                                        const RenderOptions& options) {
+  const std::vector<Eigen::Vector3d> sample = FramingSample(cloud);
+  const std::vector<Eigen::Vector3d> centres =
+      options.draw_cameras ? CameraCentres(reconstruction)
+                           : std::vector<Eigen::Vector3d>();
   const std::vector<Direction> dirs = Directions(options.view, frame);
   std::vector<ViewCamera> cams;
   if (dirs.size() == 1) {
-    cams.push_back(Frame(dirs[0], cv::Rect(0, 0, options.width, options.height),
-                         sample, centres, frame));
+    cams.push_back(TileCamera(dirs[0].label,
+                              cv::Rect(0, 0, options.width, options.height),
+                              FrameDirection(dirs[0], sample, centres, frame)));
     return cams;
   }
   const int tw = options.width / 2, th = options.height / 2;
   for (size_t k = 0; k < dirs.size(); ++k) {
     const cv::Rect tile(static_cast<int>(k % 2) * tw,
                         static_cast<int>(k / 2) * th, tw, th);
-    cams.push_back(Frame(dirs[k], tile, sample, centres, frame));
+    cams.push_back(TileCamera(dirs[k].label, tile,
+                              FrameDirection(dirs[k], sample, centres, frame)));
   }
   return cams;
 }

@@ -35,6 +35,30 @@ struct ViewCamera {
   }
 };
 
+// Where a view looks and what it must show, independent of the picture
+// size: the dense part of the cloud (the densest cells of a grid over the
+// 1st-99th percentile box of the projected points that hold 85% of them,
+// and the camera centres inside it) seen along `look`. The PNG renders
+// scale it into their tiles; the HTML viewer places its perspective camera
+// so that it fills the window the same way.
+struct ViewFraming {
+  Eigen::Vector3d look;          // unit viewing direction
+  Eigen::Vector3d screen_right;  // unit, world direction of +x
+  Eigen::Vector3d screen_down;   // unit, world direction of +y
+  // World point at the middle of the view, at the median depth of the
+  // points in the dense box.
+  Eigen::Vector3d centre;
+  double width = 1;   // extent along screen_right, world units
+  double height = 1;  // extent along screen_down
+  double margin = 0;  // share of the picture left empty on each side
+};
+
+// The framing of the front view (the default of both the PNG render and
+// the viewer): along the frame's forward direction, up being its up.
+ViewFraming FrontViewFraming(const PointCloud& cloud,
+                             const Reconstruction* reconstruction,
+                             const SceneFrame& frame);
+
 // The tiles of `options.view` (one, or a 2x2 grid for kOrbit), each framed
 // on the 1st-99th percentile box of the projected points (and the camera
 // centres when they are near), with a margin.

@@ -94,19 +94,33 @@ function start() {
     scene.add(frusta);
   }
 
-  // The default view matches the PNG's front view: along the cameras' mean
-  // viewing direction (or the cloud's thinnest axis), raised a little.
+  // The opening view is the PNG's front view, framed in C++ by the same
+  // rule (tools/render/render_view.h): looking along meta.view.look at the
+  // middle of the dense part of the cloud, from far enough that its box
+  // fills the window but for the margin, whatever the window's shape.
+  // "reset view" comes back here.
+  const kFovDeg = 50;
   const camera = new THREE.PerspectiveCamera(
-      50, window.innerWidth / window.innerHeight, extent * 1e-3, extent * 100);
-  const up = new THREE.Vector3().fromArray(meta.up);
-  const forward = new THREE.Vector3().fromArray(meta.forward);
+      kFovDeg, window.innerWidth / window.innerHeight, extent * 1e-3,
+      extent * 100);
+  const view = meta.view;
+  const target = new THREE.Vector3().fromArray(view.target);
+  const look = new THREE.Vector3().fromArray(view.look).normalize();
+  const up = new THREE.Vector3().fromArray(view.up).normalize();
   camera.up.copy(up);
   const controls = new OrbitControls(camera, renderer.domElement);
+  function framingDistance() {
+    const tanY = Math.tan(kFovDeg * Math.PI / 360);
+    const tanX = tanY * camera.aspect;
+    const usable = 1 - 2 * view.margin;
+    return Math.max(view.height / 2 / tanY, view.width / 2 / tanX) / usable;
+  }
   function resetView() {
-    const back = forward.clone().multiplyScalar(-1.1 * extent);
-    camera.position.copy(back.add(up.clone().multiplyScalar(0.35 * extent)));
-    controls.target.set(0, 0, 0);
-    camera.lookAt(0, 0, 0);
+    camera.position.copy(target)
+        .add(look.clone().multiplyScalar(-framingDistance()));
+    camera.up.copy(up);
+    controls.target.copy(target);
+    camera.lookAt(target);
     controls.update();
   }
   // Level of detail: during a drag only a prefix of the (shuffled) points
@@ -194,7 +208,7 @@ function start() {
   // drawn; orbitStep turns the view about the target as one step of a
   // mouse drag would (level of detail included) and returns the time the
   // frame took, once drawn; orbitEnd ends the drag and draws every point.
-  const upAxis = up.clone().normalize();
+  const upAxis = up.clone();
   const pixel = new Uint8Array(4);
   function finishedFrameMs() {
     const t0 = performance.now();

@@ -1,0 +1,51 @@
+// The HTML viewer on the embedded sample's model (fountain-P11 at 1024 px,
+// reconstructed by the sample_radial_model fixture): it opens framed on the
+// fountain's wall, not on the box that also holds the sparse far wall.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "io/colmap_model.h"
+#include "io/ply_io.h"
+#include "tests/render/viewer_framing.h"
+#include "tools/render/html_viewer.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ViewerOnTheSample, OpensFramedOnTheDensePartOfTheCloud) {
+  const std::string chromium = testing::FindChromium();
+  if (chromium.empty()) {
+    GTEST_SKIP() << "chromium is not installed (apt-get install chromium, or "
+                    "tools/setup): the viewer was not opened in a browser";
+  }
+  ASSERT_TRUE(HtmlViewerAvailable());
+  const fs::path model_dir = fs::path(VANTAGE_SAMPLE_MODEL) / "sparse";
+  if (!fs::exists(model_dir / "cameras.txt")) {
+    GTEST_SKIP() << model_dir
+                 << " is missing: run through ctest, whose fixture "
+                    "sample_radial_model reconstructs the sample first";
+  }
+  const Reconstruction model = ReadColmapText(model_dir.string());
+  const fs::path dir = fs::temp_directory_path() /
+                       ("vantage_viewer_sample_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path page = dir / "sample.html", shot = dir / "sample.png";
+  WriteHtmlViewer(CloudFromReconstruction(model), &model, page.string(), {});
+  const nlohmann::json report = testing::ShootViewer(chromium, page, shot);
+  ASSERT_FALSE(report.is_null());
+  EXPECT_TRUE(report["errors"].empty()) << report["errors"].dump(2);
+  const cv::Mat picture = cv::imread(shot.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(picture.empty());
+  // Measured: 47 % of the view, centroid at (0.49, 0.57). Framed on the
+  // whole box, as before, the dense part covered 8 %, centroid at 0.38 of
+  // the width (the fountain in the left third).
+  testing::ExpectFramedOnTheDensePart("embedded sample", picture, 0.4);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vantage
