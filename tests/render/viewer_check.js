@@ -3,15 +3,18 @@
 // a screenshot of the canvas alone (the control panel hidden). Prints one
 // JSON line: {"ready": bool, "errors": [...]}; errors are console errors,
 // page exceptions and any network request.
+// With RESET.png, it then turns the view (as a drag would), says whether
+// that changed the picture ("turned_changed"), presses "reset view" and
+// writes a second screenshot there.
 // Usage: NODE_PATH=BUILD/viewer/node_modules node viewer_check.js CHROMIUM
-//        PAGE.html SHOT.png
+//        PAGE.html SHOT.png [RESET.png]
 'use strict';
 const path = require('path');
 const {openOfflinePage} =
     require(path.join(__dirname, '../../tools/viewer/headless_chromium.js'));
 
 async function main() {
-  const [executable, page_path, shot] = process.argv.slice(2);
+  const [executable, page_path, shot, reset_shot] = process.argv.slice(2);
   const errors = [];
   const {browser, page} =
       await openOfflinePage(executable, {width: 800, height: 600});
@@ -33,8 +36,20 @@ async function main() {
     await page.evaluate(() => {
       document.getElementById('vantage-panel').style.display = 'none';
     });
-    await page.screenshot({path: shot});
-    console.log(JSON.stringify({ready: true, errors}));
+    const first = await page.screenshot({path: shot});
+    const report = {ready: true, errors};
+    if (reset_shot) {
+      await page.evaluate(() => {
+        window.vantageViewer.orbitStep(0.8);
+        window.vantageViewer.orbitEnd();
+      });
+      // The turn must change the picture for the reset to show anything.
+      report.turned_changed = !first.equals(await page.screenshot());
+      await page.evaluate(
+          () => document.getElementById('vantage-reset').click());
+      await page.screenshot({path: reset_shot});
+    }
+    console.log(JSON.stringify(report));
   } finally {
     await browser.close();
   }

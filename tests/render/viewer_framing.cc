@@ -26,16 +26,18 @@ std::string FindChromium() {
 }
 
 nlohmann::json ShootViewer(const std::string& chromium, const fs::path& page,
-                           const fs::path& shot) {
+                           const fs::path& shot, const fs::path& reset_shot) {
   const fs::path modules = fs::path(VANTAGE_VIEWER_BUILD) / "node_modules";
   if (!fs::exists(modules / "playwright-core")) {
     ADD_FAILURE() << "no playwright-core in " << modules;
     return nullptr;
   }
-  const std::string command = "NODE_PATH='" + modules.string() + "' '" +
-                              VANTAGE_NODE + "' '" + VANTAGE_VIEWER_CHECK +
-                              "' '" + chromium + "' '" + page.string() + "' '" +
-                              shot.string() + "' 2>&1";
+  const std::string command =
+      "NODE_PATH='" + modules.string() + "' '" + VANTAGE_NODE + "' '" +
+      VANTAGE_VIEWER_CHECK + "' '" + chromium + "' '" + page.string() + "' '" +
+      shot.string() + "'" +
+      (reset_shot.empty() ? std::string() : " '" + reset_shot.string() + "'") +
+      " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) {
     ADD_FAILURE() << "cannot run " << command;

@@ -16,11 +16,13 @@ namespace vantage::testing {
 std::string FindChromium();
 
 // Opens `page` in headless Chromium (viewer_check.js) and writes its
-// screenshot to `shot`; returns the script's JSON report ({"ready",
-// "errors"}), or adds a failure and returns null.
+// screenshot to `shot`, and, given `reset_shot`, one taken after turning
+// the view and pressing "reset view"; returns the script's JSON report
+// ({"ready", "errors"}), or adds a failure and returns null.
 nlohmann::json ShootViewer(const std::string& chromium,
                            const std::filesystem::path& page,
-                           const std::filesystem::path& shot);
+                           const std::filesystem::path& shot,
+                           const std::filesystem::path& reset_shot = {});
 
 struct ScreenFraming {
   double dense_share = 0;  // of the picture's cells

@@ -34,8 +34,10 @@ TEST(ViewerOnTheSample, OpensFramedOnTheDensePartOfTheCloud) {
                        ("vantage_viewer_sample_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const fs::path page = dir / "sample.html", shot = dir / "sample.png";
+  const fs::path reset = dir / "reset.png";
   WriteHtmlViewer(CloudFromReconstruction(model), &model, page.string(), {});
-  const nlohmann::json report = testing::ShootViewer(chromium, page, shot);
+  const nlohmann::json report =
+      testing::ShootViewer(chromium, page, shot, reset);
   ASSERT_FALSE(report.is_null());
   EXPECT_TRUE(report["errors"].empty()) << report["errors"].dump(2);
   const cv::Mat picture = cv::imread(shot.string(), cv::IMREAD_COLOR);
@@ -44,6 +46,16 @@ TEST(ViewerOnTheSample, OpensFramedOnTheDensePartOfTheCloud) {
   // whole box, as before, the dense part covered 8 %, centroid at 0.38 of
   // the width (the fountain in the left third).
   testing::ExpectFramedOnTheDensePart("embedded sample", picture, 0.4);
+  // "reset view", after the view was turned, comes back to the same
+  // picture (to rendering noise: the point order is fixed).
+  EXPECT_TRUE(report.value("turned_changed", false)) << report.dump();
+  const cv::Mat after_reset = cv::imread(reset.string(), cv::IMREAD_COLOR);
+  ASSERT_EQ(after_reset.size(), picture.size());
+  const double mean_difference =
+      cv::norm(picture, after_reset, cv::NORM_L1) / picture.total();
+  std::cout << "after reset view: mean difference " << mean_difference
+            << " grey levels (summed over channels)\n";
+  EXPECT_LT(mean_difference, 1.0);
   fs::remove_all(dir);
 }
 
