@@ -6,3 +6,6 @@ vantage_add_test(pipeline_tests
   LIBS vantage_pipeline vantage_workspace SQLite::SQLite3 opencv_imgcodecs
        opencv_imgproc)
 add_dependencies(pipeline_tests vantage)
+
+# vantage undistort (pipeline/undistort/).
+add_subdirectory(undistort)
