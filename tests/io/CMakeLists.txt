@@ -17,7 +17,7 @@ vantage_add_test(image_reader_tests
 # independent reader; the COLMAP interop test runs `colmap` if installed.
 vantage_add_test(colmap_model_tests
   SOURCES colmap_model_test.cc colmap_model_errors_test.cc
-          camera_frusta_test.cc
+          colmap_binary_model_test.cc camera_frusta_test.cc
   LIBS vantage_io vantage_datasets assimp::assimp)
 
 # vantage export's files read back by assimp's importers (the exporter is
