@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Compares an undistorted workspace of `vantage undistort` with COLMAP's.
 
-Usage: compare_undistorted.py ORIGINAL_MODEL OURS COLMAP_TXT_MODEL [--images]
+Usage: compare_undistorted.py ORIGINAL_MODEL OURS COLMAP [--images]
+                              [--info-images] [--no-reproj]
 
 ORIGINAL_MODEL is the distorted text model both were made from, OURS the
 workspace `vantage undistort` wrote (OURS/sparse/0 and OURS/images), and
@@ -19,7 +20,10 @@ Pillow only), it prints one line per check:
 
 and exits with 1 if a check fails: cameras differ by more than 1e-9
 (relative), features by more than 1e-6 px, the mean errors by more than
-0.01 px, or more than 0.1 % of the valid pixels by more than 1 grey level.
+0.01 px (not checked with --no-reproj, for a model whose points do not fit
+its cameras), or more than 0.1 % of the valid pixel values by more than 1
+grey level (printed only with --info-images: JPEG photos, whose pixels the
+two programs' codecs already change by about one level).
 """
 import math
 import os
@@ -168,12 +172,15 @@ def main():
     e2, _ = mean_error(colmap_model)
     print('reproj    mean reprojection error over %d observations: original '
           '%.4f px, ours %.4f px, COLMAP %.4f px' % (n0, e0, e1, e2))
-    ok &= n0 == n1 and abs(e1 - e0) <= 0.01 and abs(e2 - e0) <= 0.01
+    if '--no-reproj' not in sys.argv:
+        ok &= n0 == n1 and abs(e1 - e0) <= 0.01 and abs(e2 - e0) <= 0.01
 
     if '--images' in sys.argv:
         names = sorted(v[3] for v in ia.values())
-        ok &= compare_images(os.path.join(ours, 'images'),
-                             os.path.join(colmap, 'images'), names)
+        agree = compare_images(os.path.join(ours, 'images'),
+                               os.path.join(colmap, 'images'), names)
+        if '--info-images' not in sys.argv:
+            ok &= agree
     print('compare_undistorted: %s' % ('agree' if ok else 'DIFFER'))
     return 0 if ok else 1
 
