@@ -9,6 +9,7 @@ add_library(vantage_io
   camera_frusta.cc
   colmap_binary_model.cc
   colmap_model.cc
+  colmap_model_folder.cc
   colmap_model_parts.cc
   colmap_model_reader.cc
   exif_reader.cc

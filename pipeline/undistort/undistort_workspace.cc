@@ -8,6 +8,7 @@
 
 #include "io/colmap_binary_model.h"
 #include "io/colmap_model.h"
+#include "io/colmap_model_folder.h"
 #include "io/image_reader.h"
 #include "pipeline/model/error.h"
 #include "pipeline/parallel_for.h"
@@ -24,18 +25,6 @@ namespace fs = std::filesystem;
 // COLMAP writes undistorted JPEGs at FreeImage's JPEG_QUALITYSUPERB (100),
 // so that the images fed to dense matching carry no new artefacts.
 constexpr int kJpegQuality = 100;
-
-std::string FindModel(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir + ": not a folder");
-  const std::string model = FindColmapTextModel(dir);
-  if (model.empty()) {
-    throw InputError(dir +
-                     ": no COLMAP text model (cameras.txt, images.txt, "
-                     "points3D.txt) in it, in sparse/ or in sparse/0/");
-  }
-  return model;
-}
 
 std::vector<const Image*> RegisteredImages(const Reconstruction& model) {
   std::vector<const Image*> images;
@@ -113,7 +102,7 @@ UndistortSummary UndistortWorkspace(const UndistortWorkspaceOptions& options,
   if (const std::string problem = options.camera.Check(); !problem.empty()) {
     throw InputError(problem);
   }
-  const std::string model_dir = FindModel(options.model_dir);
+  const std::string model_dir = RequireColmapTextModel(options.model_dir);
   const Reconstruction model = ReadColmapText(model_dir);
   const std::vector<const Image*> images = RegisteredImages(model);
   if (images.empty()) throw InputError(model_dir + ": no registered images");

@@ -91,6 +91,18 @@ class SceneExportTest : public TempDirTest {
     EXPECT_EQ(wrong_colours, 0);
   }
 
+  // A node "points" holding every point as a point primitive.
+  void ExpectPointsNode(const aiScene* scene) {
+    std::map<std::string, const aiNode*> nodes;
+    CollectNodes(scene->mRootNode, &nodes);
+    ASSERT_TRUE(nodes.count("points"));
+    const aiMesh* points = OnlyMesh(scene, nodes["points"]);
+    ASSERT_NE(points, nullptr);
+    EXPECT_EQ(points->mNumVertices, model_.points().size());
+    EXPECT_EQ(points->mPrimitiveTypes, aiPrimitiveType_POINT);
+    ExpectPoints(points);
+  }
+
   // One node per registered image under "cameras", named by the image,
   // holding its frustum as 8 line segments.
   void ExpectCameraNodes(const aiScene* scene) {
@@ -126,14 +138,9 @@ TEST_F(SceneExportTest, GlbAndGltfHoldPointsWithColoursAndNamedFrusta) {
     EXPECT_EQ(scene->mNumMeshes, 1 + model_.images().size());
     std::map<std::string, const aiNode*> nodes;
     CollectNodes(scene->mRootNode, &nodes);
-    ASSERT_TRUE(nodes.count("points"));
     ASSERT_TRUE(nodes.count("cameras"));
     EXPECT_EQ(nodes["cameras"]->mNumChildren, model_.images().size());
-    const aiMesh* points = OnlyMesh(scene, nodes["points"]);
-    ASSERT_NE(points, nullptr);
-    EXPECT_EQ(points->mNumVertices, model_.points().size());
-    EXPECT_EQ(points->mPrimitiveTypes, aiPrimitiveType_POINT);
-    ExpectPoints(points);
+    ExpectPointsNode(scene);
     ExpectCameraNodes(scene);
   }
   // The .gltf's buffer went into place beside it under the name it uses.
@@ -144,14 +151,7 @@ TEST_F(SceneExportTest, GlbAndGltfHoldPointsWithColoursAndNamedFrusta) {
 TEST_F(SceneExportTest, ObjHoldsPointsAsPElementsAndFrustaAsGroups) {
   const aiScene* scene = Export(SceneFormat::kObj, "scene.obj");
   ASSERT_NE(scene, nullptr);
-  std::map<std::string, const aiNode*> nodes;
-  CollectNodes(scene->mRootNode, &nodes);
-  ASSERT_TRUE(nodes.count("points"));
-  const aiMesh* points = OnlyMesh(scene, nodes["points"]);
-  ASSERT_NE(points, nullptr);
-  EXPECT_EQ(points->mNumVertices, model_.points().size());
-  EXPECT_EQ(points->mPrimitiveTypes, aiPrimitiveType_POINT);
-  ExpectPoints(points);
+  ExpectPointsNode(scene);
   ExpectCameraNodes(scene);
 }
 

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "io/colmap_model.h"
+#include "io/colmap_model_folder.h"
 #include "io/export/scene_export.h"
 #include "io/ply_io.h"
 #include "pipeline/model/error.h"
@@ -54,16 +55,7 @@ void RunExport(const ExportArgs& args) {
   SceneExportOptions options;
   options.format = ChosenFormat(args);
   options.frustum_size = args.frustum_size;
-  std::error_code ec;
-  if (!fs::is_directory(args.model_dir, ec)) {
-    throw InputError(args.model_dir + ": not a folder");
-  }
-  const std::string dir = FindColmapTextModel(args.model_dir);
-  if (dir.empty()) {
-    throw InputError(args.model_dir +
-                     ": no COLMAP text model (cameras.txt, images.txt, "
-                     "points3D.txt) in it, in sparse/ or in sparse/0/");
-  }
+  const std::string dir = RequireColmapTextModel(args.model_dir);
   const Reconstruction model = ReadColmapText(dir);
   if (args.axes == "upright") {
     // The same up and viewing direction as the PNG render and the viewer.

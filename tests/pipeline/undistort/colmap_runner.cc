@@ -41,6 +41,23 @@ bool RunColmapUndistorter(const fs::path& images, const fs::path& model,
              (out / "txt").string() + "' --output_type TXT");
 }
 
+void ExpectSameCameras(const Reconstruction& ours,
+                       const Reconstruction& colmap) {
+  for (const auto& [id, camera] : ours.cameras()) {
+    ASSERT_TRUE(colmap.cameras().count(id)) << "camera " << id;
+    const Camera& other = colmap.camera(id);
+    EXPECT_EQ(camera.model, other.model);
+    EXPECT_EQ(camera.width, other.width);
+    EXPECT_EQ(camera.height, other.height);
+    ASSERT_EQ(camera.params.size(), other.params.size());
+    for (size_t i = 0; i < camera.params.size(); ++i) {
+      EXPECT_NEAR(camera.params[i], other.params[i],
+                  1e-12 * std::abs(other.params[i]))
+          << "camera " << id << " parameter " << i;
+    }
+  }
+}
+
 ImageDifference CompareImages(const fs::path& a, const fs::path& b) {
   ImageDifference d;
   const cv::Mat x = cv::imread(a.string(), cv::IMREAD_COLOR);

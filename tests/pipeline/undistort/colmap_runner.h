@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include "pipeline/model/reconstruction.h"
+
 namespace vantage::testing {
 
 bool ColmapInstalled();
@@ -17,6 +19,11 @@ bool RunColmapUndistorter(const std::filesystem::path& images,
                           const std::filesystem::path& model,
                           const std::filesystem::path& out,
                           const std::string& options);
+
+// Every camera of `ours` is in `colmap` with the same size and parameters
+// (to 1e-12, relative).
+void ExpectSameCameras(const Reconstruction& ours,
+                       const Reconstruction& colmap);
 
 struct ImageDifference {
   size_t compared = 0;  // channel values where neither image is black

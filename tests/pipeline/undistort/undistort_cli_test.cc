@@ -159,15 +159,7 @@ TEST(UndistortCli, AgreesWithColmapsImageUndistorter) {
         testing::RunColmapUndistorter(w.images, w.model, colmap, theirs));
     const Reconstruction a = ReadColmapText((out / "sparse/0").string());
     const Reconstruction b = ReadColmapText((colmap / "txt").string());
-    for (const auto& [id, camera] : a.cameras()) {
-      const Camera& other = b.camera(id);
-      EXPECT_EQ(camera.width, other.width);
-      EXPECT_EQ(camera.height, other.height);
-      for (int i = 0; i < 4; ++i) {
-        EXPECT_NEAR(camera.params[i], other.params[i],
-                    1e-12 * std::abs(other.params[i]));
-      }
-    }
+    testing::ExpectSameCameras(a, b);
     for (const auto& [id, image] : a.images()) {
       if (image.name.find(".png") == std::string::npos) continue;
       const testing::ImageDifference d = testing::CompareImages(

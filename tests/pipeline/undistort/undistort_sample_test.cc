@@ -85,15 +85,7 @@ TEST_F(UndistortSample, AgreesWithColmapsImageUndistorter) {
                                             "--blank_pixels 0"));
   const Reconstruction a = ReadColmapText((ours / "sparse/0").string());
   const Reconstruction b = ReadColmapText((colmap / "txt").string());
-  for (const auto& [id, camera] : a.cameras()) {
-    const Camera& other = b.camera(id);
-    EXPECT_EQ(camera.width, other.width);
-    EXPECT_EQ(camera.height, other.height);
-    for (int i = 0; i < 4; ++i) {
-      EXPECT_NEAR(camera.params[i], other.params[i],
-                  1e-12 * std::abs(other.params[i]));
-    }
-  }
+  testing::ExpectSameCameras(a, b);
   std::map<std::string, const Image*> theirs;
   for (const auto& [id, image] : b.images()) theirs[image.name] = &image;
   double farthest = 0;
