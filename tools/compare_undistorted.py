@@ -15,15 +15,16 @@ Pillow only), it prints one line per check:
   reproj    mean reprojection error over every observation: the original
             model (its own camera model), ours and COLMAP's (PINHOLE)
   images    per-channel grey-level differences of the undistorted images on
-            the area both drew (pixels black in either are left out), with
-            the share of pixels differing by more than 1
+            the valid area, the pixels both drew (pixels black in either,
+            which have no source, are left out): mean, largest, and the
+            shares of values that differ at all and by more than 1
 
 and exits with 1 if a check fails: cameras differ by more than 1e-9
 (relative), features by more than 1e-6 px, the mean errors by more than
 0.01 px (not checked with --no-reproj, for a model whose points do not fit
-its cameras), or more than 0.1 % of the valid pixel values by more than 1
-grey level (printed only with --info-images: JPEG photos, whose pixels the
-two programs' codecs already change by about one level).
+its cameras), or any valid pixel value by more than 1 grey level (printed
+only with --info-images: JPEG photos, whose pixels the two programs'
+decoders already set about a grey level apart).
 """
 import math
 import os
@@ -110,8 +111,16 @@ def mean_error(model_dir):
     return total / max(n, 1), n
 
 
+# Issue 15's requirement: undistorted images within 1 grey level of
+# COLMAP's on the valid area. The warp and resize follow COLMAP's arithmetic,
+# so nearly every value is equal; the one level allows for a sample position
+# computed with the distortion polynomial's terms in another order, which
+# can move a sum that lies within 1e-12 of a .5 to the other side.
+MAX_GREY_DIFFERENCE = 1
+
+
 def compare_images(ours_dir, colmap_dir, names):
-    worst_share, worst_max, means = 0.0, 0, []
+    worst_max, means, differing, above_1, values = 0, [], 0, 0, 0
     for name in names:
         a = np.asarray(Image.open(os.path.join(ours_dir, name))).astype(int)
         b = np.asarray(Image.open(os.path.join(colmap_dir, name))).astype(int)
@@ -125,12 +134,15 @@ def compare_images(ours_dir, colmap_dir, names):
         d = np.abs(a - b)[valid]
         means.append(d.mean())
         worst_max = max(worst_max, int(d.max()))
-        worst_share = max(worst_share, float((d > 1).mean()))
-    print('images    %d images: mean |difference| %.3f grey levels (worst '
-          'image %.3f), max %d, worst share above 1: %.5f %%' %
-          (len(names), float(np.mean(means)), max(means), worst_max,
-           100 * worst_share))
-    return worst_share <= 1e-3
+        differing += int((d > 0).sum())
+        above_1 += int((d > 1).sum())
+        values += d.size
+    print('images    %d images, %d values on the valid area: mean |difference| '
+          '%.4f grey levels (worst image %.4f), max %d; values differing: '
+          '%.4f %%, by more than 1: %.4f %%' %
+          (len(names), values, float(np.mean(means)), max(means), worst_max,
+           100 * differing / values, 100 * above_1 / values))
+    return worst_max <= MAX_GREY_DIFFERENCE
 
 
 def main():

@@ -1,5 +1,5 @@
 # `vantage undistort`: undistorted images and PINHOLE model for dense MVS
-# and splatting trainers, by COLMAP 3.8's rules (OpenCV warps the images).
+# and splatting trainers, by COLMAP 3.8's rules and arithmetic.
 add_library(vantage_undistort
   tent_resize.cc
   undistort_image.cc
@@ -9,5 +9,5 @@ add_library(vantage_undistort
 target_include_directories(vantage_undistort PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_undistort
   PUBLIC vantage_model vantage_pipeline opencv_core
-  PRIVATE vantage_io vantage_mapper opencv_imgproc opencv_imgcodecs
+  PRIVATE vantage_io vantage_mapper opencv_imgcodecs
           Threads::Threads)

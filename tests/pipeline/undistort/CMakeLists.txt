@@ -1,9 +1,11 @@
 # vantage undistort: the PINHOLE cameras (against COLMAP 3.8's choice), the
-# warp against a synthetic truth, the resize filter, the moved features.
+# warp against a synthetic truth and exact sums, the resize filter (against
+# FreeImage itself when installed), the moved features.
 vantage_add_test(undistort_tests
   SOURCES undistorted_camera_test.cc tent_resize_test.cc
           undistort_image_test.cc undistort_model_test.cc
-  LIBS vantage_undistort vantage_mapper vantage_datasets opencv_imgproc)
+  LIBS vantage_undistort vantage_mapper vantage_datasets opencv_imgproc
+       ${CMAKE_DL_LIBS})
 
 # Runs the built `vantage undistort` (and COLMAP's image_undistorter, when
 # installed, as the reference) on a small synthetic workspace.

@@ -67,7 +67,7 @@ ImageDifference CompareImages(const fs::path& a, const fs::path& b) {
     return d;
   }
   double sum = 0;
-  size_t above = 0;
+  size_t differing = 0, above = 0;
   for (int r = 0; r < x.rows; ++r) {
     for (int c = 0; c < x.cols; ++c) {
       const cv::Vec3b p = x.at<cv::Vec3b>(r, c), q = y.at<cv::Vec3b>(r, c);
@@ -75,6 +75,7 @@ ImageDifference CompareImages(const fs::path& a, const fs::path& b) {
       for (int k = 0; k < 3; ++k) {
         const int diff = std::abs(p[k] - q[k]);
         sum += diff;
+        differing += diff > 0;
         above += diff > 1;
         d.max = std::max(d.max, diff);
         ++d.compared;
@@ -83,6 +84,7 @@ ImageDifference CompareImages(const fs::path& a, const fs::path& b) {
   }
   if (d.compared > 0) {
     d.mean = sum / d.compared;
+    d.share_differing = static_cast<double>(differing) / d.compared;
     d.share_above_1 = static_cast<double>(above) / d.compared;
   }
   return d;

@@ -29,7 +29,8 @@ struct ImageDifference {
   size_t compared = 0;  // channel values where neither image is black
   double mean = 0;      // mean |difference|, grey levels
   int max = 0;
-  double share_above_1 = 0;  // of the compared values
+  double share_differing = 0;  // of the compared values
+  double share_above_1 = 0;
 };
 
 // Two images of the same size, compared where both have a source (not

@@ -137,8 +137,12 @@ TEST(UndistortCli, RefusesBadInputAndLeavesNothingBehind) {
 
 // COLMAP 3.8's image_undistorter on the same workspace, with the same
 // options, when it is installed: the same PINHOLE cameras to the last
-// digit, and images within one grey level on the area both drew (lossless
-// PNG photos only: JPEG adds each program's codec).
+// digit, and on the lossless PNG photos every value on the area both drew
+// within 1 grey level (issue 15's requirement; the lens moves the corners
+// by 12 px, 6 % of the corner radius). The JPEG photos are reported apart:
+// COLMAP decodes them through FreeImage's defaults (libjpeg's fast integer
+// IDCT, no fancy upsampling), OpenCV with the accurate IDCT, so their
+// pixels differ by about a grey level before any undistortion.
 TEST(UndistortCli, AgreesWithColmapsImageUndistorter) {
   if (!testing::ColmapInstalled()) {
     GTEST_SKIP() << "colmap is not installed (apt-get install colmap): "
@@ -161,15 +165,21 @@ TEST(UndistortCli, AgreesWithColmapsImageUndistorter) {
     const Reconstruction b = ReadColmapText((colmap / "txt").string());
     testing::ExpectSameCameras(a, b);
     for (const auto& [id, image] : a.images()) {
-      if (image.name.find(".png") == std::string::npos) continue;
+      const bool png = image.name.find(".png") != std::string::npos;
       const testing::ImageDifference d = testing::CompareImages(
           out / "images" / image.name, colmap / "images" / image.name);
-      std::cout << image.name << " " << ours << ": mean |difference| " << d.mean
-                << ", max " << d.max << ", above 1: " << 100 * d.share_above_1
-                << " % of " << d.compared << " values\n";
+      std::cout << image.name << " " << ours << (png ? "" : " (JPEG decoders)")
+                << ": mean |difference| " << d.mean << ", max " << d.max
+                << ", differing: " << 100 * d.share_differing << " % of "
+                << d.compared << " values\n";
       EXPECT_GT(d.compared, 0u);
-      EXPECT_LT(d.share_above_1, 1e-3);
-      EXPECT_LT(d.mean, 0.2);
+      if (png) {
+        EXPECT_LE(d.max, 1) << image.name;
+      } else {
+        // The decoders' difference with a margin: measured 1.6-1.7 grey
+        // levels on this noise texture (1.16 on the fountain photos).
+        EXPECT_LT(d.mean, 2.5) << image.name;
+      }
     }
     fs::remove_all(colmap);
   }

@@ -1,7 +1,8 @@
 // Undistorted images against the truth: a smooth pattern painted on the
 // normalised image plane, photographed through a distorting camera, must
 // come out of UndistortImage as the same pattern seen through the PINHOLE
-// camera.
+// camera; and shifted images against exact sums: the interpolation is
+// COLMAP's, in double precision, with its rounding and its border rule.
 #include "pipeline/undistort/undistort_image.h"
 
 #include <gtest/gtest.h>
@@ -119,6 +120,80 @@ TEST(UndistortImage, KeepsGreyImagesGreyAndHonoursTheSizeLimit) {
   EXPECT_EQ(out.type(), CV_8UC1);
   EXPECT_EQ(out.cols, pinhole.width);
   EXPECT_EQ(out.rows, pinhole.height);
+}
+
+// A PINHOLE camera with a power-of-two focal length, and the same camera
+// moved by (dx, dy) px: warping between them reads the source at exactly
+// x + dx, y + dy (every step of the ray and its projection is exact).
+struct ShiftedPair {
+  Camera camera, shifted;
+};
+
+ShiftedPair Shift(double dx, double dy) {
+  const Camera camera{1, CameraModelId::kPinhole, 64, 48, {512, 512, 32, 24}};
+  Camera shifted = camera;
+  shifted.params = {512, 512, 32 - dx, 24 - dy};
+  return {camera, shifted};
+}
+
+cv::Mat RandomImage(const Camera& camera) {
+  cv::Mat image(camera.height, camera.width, CV_8UC3);
+  cv::RNG rng(15);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  return image;
+}
+
+// 33/128 px is no multiple of 1/32 px, cv::remap's grid for sample
+// positions (it would read at 1/4 and be off by up to 2 grey levels). The
+// weights (95/128, 33/128 along x; 11/16, 5/16 along y) and every sum are
+// exact in double, so each value must be the exact sum rounded, half up.
+TEST(UndistortImage, InterpolatesInDoublePrecision) {
+  const ShiftedPair p = Shift(33.0 / 128, 5.0 / 16);
+  const cv::Mat image = RandomImage(p.camera);
+  const cv::Mat out = UndistortImage(image, p.camera, p.shifted);
+  ASSERT_EQ(out.size(), image.size());
+  int wrong = 0;
+  for (int y = 0; y + 1 < image.rows; ++y) {
+    for (int x = 0; x + 1 < image.cols; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        auto v = [&](int r, int q) { return image.at<cv::Vec3b>(r, q)[c]; };
+        // 2048 times the interpolated value.
+        const int sum = 11 * (95 * v(y, x) + 33 * v(y, x + 1)) +
+                        5 * (95 * v(y + 1, x) + 33 * v(y + 1, x + 1));
+        wrong += out.at<cv::Vec3b>(y, x)[c] != (sum + 1024) / 2048;
+      }
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
+// Half a pixel along x: every value is the mean of two neighbours, and
+// half of them end in .5, which COLMAP rounds up (away from zero, not to
+// even). Its border rule, from its bottom-up bitmaps, holds a sample at
+// y = 0 to have no source but one at y = height - 1 to have one; and at
+// x = width - 1 none.
+TEST(UndistortImage, RoundsHalvesUpAndKeepsColmapsBorder) {
+  const ShiftedPair p = Shift(0.5, 0);
+  const cv::Mat image = RandomImage(p.camera);
+  const cv::Mat out = UndistortImage(image, p.camera, p.shifted);
+  int wrong = 0, ties = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b got = out.at<cv::Vec3b>(y, x);
+      if (y == 0 || x == image.cols - 1) {
+        wrong += got != cv::Vec3b(0, 0, 0);
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) {
+        const int a = image.at<cv::Vec3b>(y, x)[c];
+        const int b = image.at<cv::Vec3b>(y, x + 1)[c];
+        ties += (a + b) % 2;
+        wrong += got[c] != (a + b + 1) / 2;
+      }
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(ties, 1000);  // the rule was exercised
 }
 
 }  // namespace

@@ -97,13 +97,16 @@ TEST_F(UndistortSample, AgreesWithColmapsImageUndistorter) {
           farthest,
           (image.observations[i].xy - other.observations[i].xy).norm());
     }
-    // JPEG photos: COLMAP decodes them with FreeImage's fast integer IDCT
-    // and no fancy upsampling (1.1 grey levels from libjpeg's accurate
-    // decoding on average) and both programs encode the result again, so
-    // the pixels differ by about a grey level here; the warp itself agrees
-    // to a tenth of one on lossless photos (UndistortCli test).
+    // JPEG photos, reported apart: COLMAP decodes them through FreeImage's
+    // defaults (libjpeg's fast integer IDCT, no fancy upsampling: 1.16 grey
+    // levels from the accurate decoding OpenCV does, on average over the
+    // sample's photos) and both programs encode the result again, so the
+    // pixels differ by about a grey level here; on lossless photos the two
+    // agree within one (UndistortCli test, tools/check-undistort).
     const testing::ImageDifference d = testing::CompareImages(
         ours / "images" / image.name, colmap / "images" / image.name);
+    std::cout << image.name << " (JPEG decoders): mean |difference| " << d.mean
+              << ", max " << d.max << "\n";
     EXPECT_LT(d.mean, 2.0) << image.name;
   }
   std::cout << "largest distance between the two programs' undistorted "
