@@ -17,9 +17,11 @@ add_library(vantage_cli STATIC
   cli/features_command.cc
   cli/match_command.cc
   cli/evaluate_command.cc
+  cli/export_command.cc
   cli/inspect_command.cc
   cli/option_parsing.cc
-  cli/reconstruct_command.cc)
+  cli/reconstruct_command.cc
+  cli/undistort_command.cc)
 target_include_directories(vantage_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_cli PUBLIC vantage_ba vantage_io
   vantage_datasets vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -27,6 +29,8 @@ target_link_libraries(vantage_cli PUBLIC vantage_pipeline)
 target_link_libraries(vantage_cli PUBLIC vantage_mapper)  # evaluate
 target_link_libraries(vantage_cli PUBLIC vantage_render)  # preview.png
 target_link_libraries(vantage_cli PUBLIC vantage_inspect vantage_render)
+target_link_libraries(vantage_cli PUBLIC vantage_undistort)  # undistort
+target_link_libraries(vantage_cli PUBLIC vantage_export)  # export
 target_compile_definitions(vantage_cli PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

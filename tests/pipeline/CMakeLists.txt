@@ -10,3 +10,6 @@ vantage_add_test(pipeline_tests
 add_dependencies(pipeline_tests vantage)
 target_compile_definitions(pipeline_tests PRIVATE
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# vantage undistort (pipeline/undistort/).
+add_subdirectory(undistort)

@@ -11,6 +11,8 @@ void RegisterAllCommands(CLI::App& app) {
   RegisterReconstructCommand(app);
   RegisterEvaluateCommand(app);
   RegisterInspectCommand(app);
+  RegisterUndistortCommand(app);
+  RegisterExportCommand(app);
 }
 
 }  // namespace vantage::cli
