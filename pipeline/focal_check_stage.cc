@@ -87,6 +87,7 @@ nlohmann::json ToJson(const FocalEstimate& e) {
   return {{"prior_px", e.prior_px},
           {"prior_from_exif", e.prior_trusted},
           {"data_px", e.data_px},
+          {"data_halves_px", {e.data_even_px, e.data_odd_px}},
           {"pairs_used", e.pairs_used},
           {"pairs_with_prior", e.pairs_with_prior},
           {"pairs_rejecting_prior", e.pairs_mismatched},

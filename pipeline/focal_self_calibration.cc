@@ -108,10 +108,13 @@ std::vector<FocalEstimate> CalibrateFocalLengths(
   }
 
   // The score of camera `id` at focal `f`, the other cameras at their
-  // current estimates.
-  auto score = [&](CameraId id, double f) {
+  // current estimates, over its pairs of the given parity (-1: all).
+  auto score = [&](CameraId id, double f, int parity) {
     double sum = 0;
-    for (const FocalPair* p : pairs_of.at(id)) {
+    const std::vector<const FocalPair*>& mine = pairs_of.at(id);
+    for (size_t k = 0; k < mine.size(); ++k) {
+      if (parity >= 0 && static_cast<int>(k % 2) != parity) continue;
+      const FocalPair* p = mine[k];
       const Camera& a = input.cameras.at(p->camera1);
       const Camera& b = input.cameras.at(p->camera2);
       const double fa = p->camera1 == id ? f : focal.at(p->camera1);
@@ -120,6 +123,28 @@ std::vector<FocalEstimate> CalibrateFocalLengths(
                                PrincipalPoint(b), options.truncation_px);
     }
     return sum;
+  };
+  struct Minimum {
+    double focal = 0, sharpness = 0;
+  };
+  auto minimum = [&](CameraId id, int parity) {
+    const Camera& camera = input.cameras.at(id);
+    const double side = std::max(camera.width, camera.height);
+    double best_f = 0, best = std::numeric_limits<double>::infinity();
+    double worst = 0;
+    for (double f = options.min_focal_factor * side;
+         f <= options.max_focal_factor * side; f *= kGridStep) {
+      const double value = score(id, f, parity);
+      worst = std::max(worst, value);
+      if (value < best) {
+        best = value;
+        best_f = f;
+      }
+    }
+    const double away =
+        std::min(score(id, best_f * options.sharpness_factor, parity),
+                 score(id, best_f / options.sharpness_factor, parity));
+    return Minimum{best_f, worst > best ? (away - best) / (worst - best) : 0};
   };
 
   // Coordinate descent: cameras seen in many pairs settle first and anchor
@@ -133,62 +158,66 @@ std::vector<FocalEstimate> CalibrateFocalLengths(
                    });
   for (int round = 0; round < 3; ++round) {
     for (FocalEstimate& e : estimates) {
-      const Camera& camera = input.cameras.at(e.camera_id);
       e.pairs_used = static_cast<int>(pairs_of.at(e.camera_id).size());
       if (e.pairs_used < options.min_pairs) continue;
-      const double side = std::max(camera.width, camera.height);
-      double best_f = 0, best = std::numeric_limits<double>::infinity();
-      double worst = 0;
-      for (double f = options.min_focal_factor * side;
-           f <= options.max_focal_factor * side; f *= kGridStep) {
-        const double value = score(e.camera_id, f);
-        worst = std::max(worst, value);
-        if (value < best) {
-          best = value;
-          best_f = f;
-        }
-      }
-      const double away =
-          std::min(score(e.camera_id, best_f * options.sharpness_factor),
-                   score(e.camera_id, best_f / options.sharpness_factor));
-      e.sharpness = worst > best ? (away - best) / (worst - best) : 0;
-      e.data_px = best_f;
+      const Minimum all = minimum(e.camera_id, -1);
+      e.data_px = all.focal;
+      e.sharpness = all.sharpness;
       // Only a sharp minimum moves the estimate the others are judged by.
-      if (e.sharpness >= options.min_sharpness) focal[e.camera_id] = best_f;
+      if (e.sharpness >= options.min_sharpness) focal[e.camera_id] = all.focal;
     }
+  }
+  // The estimate is believed only when the two halves of the pairs find
+  // the same minimum: a lens's distortion, a near-planar scene or motions
+  // that leave the focal length undetermined make F-based estimates
+  // wander, and then the halves disagree.
+  for (FocalEstimate& e : estimates) {
+    if (e.pairs_used < 2 * options.min_pairs) continue;
+    e.data_even_px = minimum(e.camera_id, 0).focal;
+    e.data_odd_px = minimum(e.camera_id, 1).focal;
   }
 
   for (FocalEstimate& e : estimates) {
     const bool rejected_by_pairs =
         e.prior_trusted && e.pairs_with_prior > 0 &&
         e.pairs_mismatched > options.max_mismatch_share * e.pairs_with_prior;
-    const bool sharp = e.pairs_used >= options.min_pairs &&
-                       e.sharpness >= options.min_sharpness;
     if (e.pairs_used < options.min_pairs) e.data_px = 0;
+    const bool sharp = e.data_px > 0 && e.sharpness >= options.min_sharpness;
+    const bool halves_agree = e.data_even_px > 0 && e.data_odd_px > 0 &&
+                              std::max(e.data_even_px, e.data_odd_px) <=
+                                  options.max_half_disagreement *
+                                      std::min(e.data_even_px, e.data_odd_px);
+    const bool reliable = sharp && halves_agree;
     const double ratio =
-        sharp ? std::max(e.data_px / e.prior_px, e.prior_px / e.data_px) : 1;
-    const std::string inconclusive =
+        reliable ? std::max(e.data_px / e.prior_px, e.prior_px / e.data_px) : 1;
+    const std::string why_not =
         e.pairs_used < options.min_pairs
             ? "no estimate: " + std::to_string(e.pairs_used) + " usable pairs"
-            : "the data is inconclusive";
-    if (e.prior_trusted && !rejected_by_pairs &&
-        (!sharp || ratio <= options.max_prior_ratio)) {
-      e.trusted = true;
-      e.decision = sharp ? "prior kept (the data agrees)"
-                         : "prior kept (" + inconclusive + ")";
-      continue;
-    }
-    if (sharp) {
+        : !sharp ? "the data is inconclusive: no clear minimum"
+        : !halves_agree
+            ? "the data is inconclusive: the halves of the pairs disagree"
+            : "";
+    if (e.prior_trusted) {
+      if (reliable && ratio > options.max_prior_ratio) {
+        e.replaced = true;
+        e.decision = rejected_by_pairs
+                         ? "prior rejected by the pairs, replaced by the data"
+                         : "prior replaced by the data";
+      } else if (reliable) {
+        e.trusted = true;
+        e.decision = "prior kept (the data agrees)";
+      } else if (rejected_by_pairs) {
+        e.decision =
+            "prior rejected by the pairs, kept as a guess (" + why_not + ")";
+      } else {
+        e.trusted = true;
+        e.decision = "prior kept (" + why_not + ")";
+      }
+    } else if (reliable) {
       e.replaced = true;
-      e.decision = !e.prior_trusted ? "guess replaced by the data"
-                   : rejected_by_pairs
-                       ? "prior rejected by the pairs, replaced by the data"
-                       : "prior replaced by the data";
+      e.decision = "guess replaced by the data";
     } else {
-      e.decision = e.prior_trusted
-                       ? "prior rejected by the pairs, kept as a guess (" +
-                             inconclusive + ")"
-                       : "guess kept (" + inconclusive + ")";
+      e.decision = "guess kept (" + why_not + ")";
     }
   }
   std::sort(estimates.begin(), estimates.end(),

@@ -13,8 +13,11 @@
 //    pairs, the score is lowest near the true focal length. Pairs whose
 //    motion does not determine the focal length (translation along the
 //    axis, parallel axes) score alike at every f and do not move it.
-// Where the data's estimate is sharp and the prior is far from it (or the
-// pairs rejected the prior), the data's value replaces the prior.
+// Where the data's estimate is sharp and stable (both halves of the pairs
+// agree) and the prior is far from it, the data's value replaces the
+// prior. Where the pairs rejected a prior but the data cannot say better,
+// the prior's value stays, no longer trusted. A guess is replaced by any
+// reliable estimate.
 #pragma once
 
 #include <map>
@@ -55,6 +58,11 @@ struct FocalCalibrationOptions {
   // curve says nothing.
   double sharpness_factor = 1.3;
   double min_sharpness = 0.2;
+  // The estimates from the two halves of the camera's pairs (alternate
+  // pairs by inlier count) must agree within this factor, or the data is
+  // not believed: its own scatter is then larger than the prior's error
+  // it would correct.
+  double max_half_disagreement = 1.15;
   // At most this many inliers of a pair (evenly spaced) and pairs of a
   // camera (those with the most inliers) are scored: enough for a per-cent
   // estimate, bounded on large folders.
@@ -85,6 +93,8 @@ struct FocalEstimate {
   double prior_px = 0;         // the focal length the camera came with
   bool prior_trusted = false;  // the prior was known (EXIF), not a guess
   double data_px = 0;          // the estimate from the pairs, 0 if none
+  double data_even_px = 0;     // from every other pair, and the rest
+  double data_odd_px = 0;
   int pairs_used = 0;
   int pairs_mismatched = 0;  // of those verified with the prior
   int pairs_with_prior = 0;

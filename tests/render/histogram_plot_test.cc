@@ -67,7 +67,8 @@ TEST(HistogramPlotTest, InconsistentHistogramsAndBadPathsAreRefused) {
   h.edges = {0, 2, 1};
   EXPECT_THROW(WriteHistogramPng(h, "/tmp/unused.png"), std::invalid_argument);
   h.edges = {0, 1, 2};
-  EXPECT_THROW(WriteHistogramPng(h, "/nonexistent-dir/plot.png"), InputError);
+  // An output folder that does not exist is an I/O failure (exit 4).
+  EXPECT_THROW(WriteHistogramPng(h, "/nonexistent-dir/plot.png"), IoError);
 }
 
 }  // namespace

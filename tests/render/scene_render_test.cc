@@ -204,7 +204,7 @@ TEST(SceneRenderTest, PngIsWrittenWholeOrReportsTheFile) {
   try {
     WriteRenderPng(CloudFromReconstruction(r), &r, options, bad);
     ADD_FAILURE() << "no error";
-  } catch (const InputError& e) {
+  } catch (const IoError& e) {  // a missing output folder: I/O failure
     EXPECT_EQ(std::string(e.what()).rfind(bad, 0), 0u) << e.what();
   }
   std::filesystem::remove_all(dir);
