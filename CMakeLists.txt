@@ -25,7 +25,7 @@ option(VANTAGE_SANITIZE "Build with ASan and UBSan" OFF)
 option(VANTAGE_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
 if(VANTAGE_SANITIZE OR VANTAGE_FUZZ)
   set(VANTAGE_SANITIZER_FLAGS -fsanitize=address,undefined
-      -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+      -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_compile_options(${VANTAGE_SANITIZER_FLAGS})
   add_link_options(${VANTAGE_SANITIZER_FLAGS})
 endif()

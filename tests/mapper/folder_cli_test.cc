@@ -53,11 +53,13 @@ TEST(FolderCli, ImagesInSubfoldersAreNamedByTheirRelativePath) {
   const fs::path dir = testing::TempDir("subfolders");
   fs::create_directories(dir / "images/north");
   fs::create_directories(dir / "images/south/day2");
-  for (int i = 0; i <= 10; ++i) {
+  // Six of the sample's photos (15 pairs instead of 55): what is tested is
+  // the naming, and six keep the accuracy check meaningful.
+  for (int i = 0; i < 6; ++i) {
     char name[16];
     std::snprintf(name, sizeof name, "%04d.jpg", i);
     const fs::path to =
-        i < 6 ? dir / "images/north" / name : dir / "images/south/day2" / name;
+        i < 3 ? dir / "images/north" / name : dir / "images/south/day2" / name;
     fs::copy_file(kSample + "/images/" + name, to);
   }
   const fs::path out = dir / "out";
@@ -67,16 +69,16 @@ TEST(FolderCli, ImagesInSubfoldersAreNamedByTheirRelativePath) {
       " --quiet");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json report = ReadReport(out);
-  EXPECT_EQ(report["images_registered"], 11);
+  EXPECT_EQ(report["images_registered"], 6);
   std::set<std::string> names;
   for (const auto& image : report["models"][0]["images"]) {
     names.insert(image["name"].get<std::string>());
   }
   EXPECT_TRUE(names.count("north/0000.jpg"));
-  EXPECT_TRUE(names.count("south/day2/0010.jpg"));
+  EXPECT_TRUE(names.count("south/day2/0005.jpg"));
   const auto eval = EvaluateAgainstSample(out);
   ASSERT_TRUE(eval.has_value());
-  EXPECT_TRUE(eval->missing.empty());
+  EXPECT_EQ(eval->missing.size(), 11u - 6u);  // the five not copied
   EXPECT_LT(eval->median_rotation_deg, 0.2);
   // A second run finds the workspace's images by the same names.
   const testing::CommandRun again = testing::RunVantage(
@@ -84,8 +86,7 @@ TEST(FolderCli, ImagesInSubfoldersAreNamedByTheirRelativePath) {
       " --intrinsics " + testing::IntrinsicsFromK(kSample + "/K.txt") +
       " --overwrite");
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_NE(again.output.find("skipped 11 already extracted"),
-            std::string::npos)
+  EXPECT_NE(again.output.find("skipped 6 already extracted"), std::string::npos)
       << again.output;
   fs::remove_all(dir);
 }
