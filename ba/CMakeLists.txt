@@ -18,6 +18,7 @@ add_library(vantage_ba
   native/native_problem.cc
   native/schur_system.cc
   native/schur_kernels.cc
+  native/dense_cholesky.cc
   native/dense_reduced_solver.cc
   native/sparse_reduced_solver.cc
   native/iterative_reduced_solver.cc

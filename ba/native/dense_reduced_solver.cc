@@ -2,6 +2,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "ba/native/dense_cholesky.h"
 #include "ba/native/reduced_solver.h"
 
 namespace vantage::internal {
@@ -13,16 +14,34 @@ class DenseReducedSolver : public ReducedSolver {
   explicit DenseReducedSolver(const SchurSystem& system)
       : n_(system.problem().reduced_size()),
         a_(Eigen::MatrixXd::Zero(n_, n_)),  // blocks outside S's pattern
-        llt_(n_),
+        cholesky_(n_),
         ldlt_(n_) {}
 
   bool needs_formed_s() const override { return true; }
 
-  bool Solve(SchurSystem& system, ThreadPool& /*pool*/, double* x,
+  bool Solve(SchurSystem& system, ThreadPool& pool, double* x,
              int* iterations) override {
     *iterations = 1;
+    CopyLowerTriangle(system);
+    Eigen::Map<Eigen::VectorXd> out(x, n_);
+    out = Eigen::Map<const Eigen::VectorXd>(system.rhs().data(), n_);
+    if (cholesky_.Factor(a_.data(), pool)) {
+      cholesky_.Solve(a_.data(), x);
+      return out.allFinite();
+    }
+    // A pivot that is not positive: S is (numerically) singular or
+    // indefinite; LDLT, as before, on S copied again (Factor overwrote it).
+    CopyLowerTriangle(system);
+    ldlt_.compute(a_);
+    if (ldlt_.info() != Eigen::Success) return false;
+    out = ldlt_.solve(out.eval());
+    return out.allFinite();
+  }
+
+ private:
+  // The lower triangle: block (k, j) = (j, k)^T for k >= j.
+  void CopyLowerTriangle(const SchurSystem& system) {
     const auto& blocks = system.problem().blocks();
-    // The lower triangle: block (k, j) = (j, k)^T for k >= j.
     for (int j = 0; j < system.num_blocks(); ++j) {
       const double* strip = system.strip(j);
       const int width = system.row_width(j);
@@ -39,23 +58,11 @@ class DenseReducedSolver : public ReducedSolver {
         }
       }
     }
-    Eigen::Map<const Eigen::VectorXd> b(system.rhs().data(), n_);
-    Eigen::Map<Eigen::VectorXd> out(x, n_);
-    llt_.compute(a_);
-    if (llt_.info() == Eigen::Success) {
-      out = llt_.solve(b);
-      return out.allFinite();
-    }
-    ldlt_.compute(a_);
-    if (ldlt_.info() != Eigen::Success) return false;
-    out = ldlt_.solve(b);
-    return out.allFinite();
   }
 
- private:
   int n_;
   Eigen::MatrixXd a_;  // only the lower triangle is filled and read
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt_;
+  DenseCholesky cholesky_;
   Eigen::LDLT<Eigen::MatrixXd, Eigen::Lower> ldlt_;
 };
 

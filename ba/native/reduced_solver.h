@@ -1,8 +1,9 @@
 // Internal to ba/native: solvers of the reduced camera system S dc = rhs
 // that a SchurSystem has just formed (or, for PCG on the implicit S, can
 // multiply by).
-//  - dense:     S copied into a dense matrix, Eigen's LLT (LDLT if LLT
-//               fails on a nearly singular S);
+//  - dense:     S copied into a dense matrix, our blocked Cholesky
+//               (dense_cholesky.h; Eigen's LDLT if a pivot is not positive,
+//               on a nearly singular S);
 //  - sparse:    CHOLMOD's supernodal Cholesky of the strips in place,
 //               symbolic analysis (fill-reducing ordering) once per problem;
 //  - iterative: conjugate gradients preconditioned by the inverse diagonal

@@ -140,31 +140,36 @@ TEST(BundleAdjustment, SchurSolversAgreeOnFinalCost) {
 // The residuals are evaluated on our threads, each into its own slot, and
 // Ceres sums them on one thread: the thread count cannot change a bit.
 TEST(BundleAdjustment, ThreadCountDoesNotChangeTheResult) {
-  std::vector<Reconstruction> results;
-  std::vector<double> costs;
-  for (int threads : {1, 2, 3}) {
-    SyntheticScene scene = MakeScene(0.5, 0.02);
-    BundleAdjustmentOptions options;
-    options.linear_solver = LinearSolver::kSparseSchur;
-    options.refine_intrinsics = IntrinsicsRefinement::kAll;
-    options.num_threads = threads;
-    const BundleAdjustmentSummary s =
-        AdjustBundle(GaugeFixed(), options, &scene.initial);
-    ASSERT_TRUE(s.usable);
-    ASSERT_GT(s.iterations, 2);
-    costs.push_back(s.final_cost);
-    results.push_back(std::move(scene.initial));
-  }
-  for (size_t r = 1; r < results.size(); ++r) {
-    EXPECT_EQ(costs[r], costs[0]);
-    for (const auto& [id, image] : results[0].images()) {
-      const Pose& other = results[r].image(id).pose;
-      for (int i = 0; i < 6; ++i) {
-        EXPECT_EQ(other.params[i], image.pose.params[i]) << "image " << id;
-      }
+  // Dense too: 12 cameras with intrinsics make S larger than one block of
+  // the dense Cholesky, so its trailing update is split between threads.
+  for (const LinearSolver solver :
+       {LinearSolver::kSparseSchur, LinearSolver::kDenseSchur}) {
+    std::vector<Reconstruction> results;
+    std::vector<double> costs;
+    for (int threads : {1, 2, 3}) {
+      SyntheticScene scene = MakeScene(0.5, 0.02);
+      BundleAdjustmentOptions options;
+      options.linear_solver = solver;
+      options.refine_intrinsics = IntrinsicsRefinement::kAll;
+      options.num_threads = threads;
+      const BundleAdjustmentSummary s =
+          AdjustBundle(GaugeFixed(), options, &scene.initial);
+      ASSERT_TRUE(s.usable);
+      ASSERT_GT(s.iterations, 2);
+      costs.push_back(s.final_cost);
+      results.push_back(std::move(scene.initial));
     }
-    for (const auto& [id, point] : results[0].points()) {
-      EXPECT_EQ(results[r].point(id).xyz, point.xyz) << "point " << id;
+    for (size_t r = 1; r < results.size(); ++r) {
+      EXPECT_EQ(costs[r], costs[0]);
+      for (const auto& [id, image] : results[0].images()) {
+        const Pose& other = results[r].image(id).pose;
+        for (int i = 0; i < 6; ++i) {
+          EXPECT_EQ(other.params[i], image.pose.params[i]) << "image " << id;
+        }
+      }
+      for (const auto& [id, point] : results[0].points()) {
+        EXPECT_EQ(results[r].point(id).xyz, point.xyz) << "point " << id;
+      }
     }
   }
 }
