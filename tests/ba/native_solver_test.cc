@@ -55,6 +55,33 @@ Reconstruction ShareOneCamera(const Reconstruction& in) {
   return out;
 }
 
+// The same scene with its images (each on its own camera) added in a
+// scrambled order, every 7th along the line: cameras that share points are
+// no longer neighbours in S, whose pattern is then not a band, so its
+// Cholesky factor fills blocks outside the pattern.
+Reconstruction ScrambleImageOrder(const Reconstruction& in) {
+  Reconstruction out;
+  for (const auto& [id, p] : in.points()) {
+    Point3D copy = p;
+    copy.track.clear();
+    out.AddPoint(copy);
+  }
+  std::vector<const Image*> images;
+  for (const auto& [id, image] : in.images()) images.push_back(&image);
+  EXPECT_NE(images.size() % 7, 0u);  // so that i -> 7 i is a permutation
+  for (size_t i = 0; i < images.size(); ++i) {
+    const Image& image = *images[(7 * i) % images.size()];
+    Image copy = image;
+    copy.camera_id = out.AddCamera(in.cameras().at(image.camera_id));
+    copy.observations.clear();
+    const ImageId new_id = out.AddImage(copy);
+    for (const Observation& obs : image.observations) {
+      out.AddObservation(new_id, obs.xy, obs.point3d_id);
+    }
+  }
+  return out;
+}
+
 // The whole damped system (H + D) d = -g assembled from the problem's
 // Jacobians over (reduced coordinates, then 3 per point), solved by sparse
 // Cholesky; returns d.
@@ -137,6 +164,11 @@ void ExpectSchurEqualsFullCholesky(Reconstruction* rec,
   std::vector<double> step_c(problem.reduced_size()), step_p(dp.size());
   int iterations = 0;
   ASSERT_TRUE(reduced->Solve(system, pool, step_c.data(), &iterations));
+  // A solver is reused at every iteration: solving the same system again
+  // must not see anything the first solve left behind (a factor in place).
+  std::vector<double> again(step_c.size());
+  ASSERT_TRUE(reduced->Solve(system, pool, again.data(), &iterations));
+  EXPECT_EQ(again, step_c) << ToString(solver);
   system.BackSubstitute(step_c.data(), step_p.data(), pool);
 
   const Eigen::VectorXd full = FullSparseCholeskyStep(problem, dc, dp);
@@ -170,6 +202,22 @@ TEST(NativeSchur, EqualsTheFullSparseCholeskySolve) {
     BundleAdjustmentOptions focal;
     focal.refine_intrinsics = IntrinsicsRefinement::kFocal;
     ExpectSchurEqualsFullCholesky(&rec, held, focal, solver);
+
+    // A longer line of cameras with short tracks, scrambled: S is sparse,
+    // not banded, and larger than one block of the dense Cholesky.
+    SyntheticSceneOptions o;
+    o.num_cameras = 24;
+    o.num_points = 600;
+    o.model = CameraModelId::kBal;
+    o.max_observations_per_point = 3;
+    o.mean_track_length = 2.5;
+    o.noise_px = 0.5;
+    o.pose_perturbation = 3e-3;
+    o.point_perturbation = 3e-2;
+    Reconstruction scrambled = ScrambleImageOrder(SynthesizeScene(o).initial);
+    BundleAdjustmentConfig gauge;
+    gauge.gauge = GaugeFixing::kFirstImageAndScale;
+    ExpectSchurEqualsFullCholesky(&scrambled, gauge, options, solver);
   }
 }
 
