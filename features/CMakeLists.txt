@@ -9,6 +9,10 @@ add_library(vantage_features
   avx2_dot_kernel.cc
   flann_matcher.cc
   pair_selection.cc
+  visual_vocabulary.cc
+  global_descriptor.cc
+  image_retrieval.cc
+  metadata_neighbours.cc
   relative_pose_refinement.cc
   essential_pose.cc
   usac_params.cc

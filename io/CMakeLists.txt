@@ -36,6 +36,7 @@ add_library(vantage_workspace
   workspace_blobs.cc
   workspace_database.cc
   workspace_report.cc
+  workspace_retrieval_tables.cc
   workspace_tables.cc)
 target_include_directories(vantage_workspace PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_workspace

@@ -1,5 +1,7 @@
 #include "io/exif_reader.h"
 
+#include <cstdio>
+#include <ctime>
 #include <mutex>
 #include <string>
 
@@ -42,6 +44,78 @@ const Exiv2::Exifdatum* Find(const Exiv2::ExifData& exif, const char* key) {
   return it == exif.end() || it->count() == 0 ? nullptr : &*it;
 }
 
+// Degrees from EXIF's three rationals (degrees, minutes, seconds) and its
+// N/S or E/W reference; false if malformed.
+bool ReadGpsAngle(const Exiv2::ExifData& exif, const char* key,
+                  const char* ref_key, char negative_ref, double* degrees) {
+  const auto* value = Find(exif, key);
+  if (value == nullptr || value->count() != 3) return false;
+  double parts[3];
+  for (long i = 0; i < 3; ++i) {
+    const Exiv2::Rational r = value->toRational(i);
+    if (r.second <= 0 || r.first < 0) return false;
+    parts[i] = static_cast<double>(r.first) / r.second;
+  }
+  *degrees = parts[0] + parts[1] / 60 + parts[2] / 3600;
+  const auto* ref = Find(exif, ref_key);
+  if (ref != nullptr && !ref->toString().empty() &&
+      ref->toString()[0] == negative_ref) {
+    *degrees = -*degrees;
+  }
+  return true;
+}
+
+void ReadGps(const Exiv2::ExifData& exif, ExifInfo* info) {
+  double latitude = 0, longitude = 0;
+  if (!ReadGpsAngle(exif, "Exif.GPSInfo.GPSLatitude",
+                    "Exif.GPSInfo.GPSLatitudeRef", 'S', &latitude) ||
+      !ReadGpsAngle(exif, "Exif.GPSInfo.GPSLongitude",
+                    "Exif.GPSInfo.GPSLongitudeRef", 'W', &longitude) ||
+      latitude > 90 || longitude > 180 || latitude < -90 || longitude < -180) {
+    return;
+  }
+  info->has_gps = true;
+  info->gps_latitude_deg = latitude;
+  info->gps_longitude_deg = longitude;
+  if (const auto* altitude = Find(exif, "Exif.GPSInfo.GPSAltitude")) {
+    const Exiv2::Rational r = altitude->toRational();
+    if (r.second > 0) {
+      info->has_gps_altitude = true;
+      info->gps_altitude_m = static_cast<double>(r.first) / r.second;
+      // Reference 1: below sea level.
+      if (const auto* ref = Find(exif, "Exif.GPSInfo.GPSAltitudeRef")) {
+        if (ref->toLong() == 1) info->gps_altitude_m = -info->gps_altitude_m;
+      }
+    }
+  }
+}
+
+// "YYYY:MM:DD HH:MM:SS" as seconds since 1970 (read as UTC).
+void ReadCaptureTime(const Exiv2::ExifData& exif, ExifInfo* info) {
+  const auto* value = Find(exif, "Exif.Photo.DateTimeOriginal");
+  if (value == nullptr) return;
+  std::tm tm{};
+  const std::string text = value->toString();
+  if (std::sscanf(text.c_str(), "%d:%d:%d %d:%d:%d", &tm.tm_year, &tm.tm_mon,
+                  &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec) != 6 ||
+      tm.tm_year < 1900 || tm.tm_mon < 1 || tm.tm_mon > 12 || tm.tm_mday < 1 ||
+      tm.tm_mday > 31 || tm.tm_hour > 23 || tm.tm_min > 59 || tm.tm_sec > 60) {
+    return;  // blank ("    :  :     :  :  ") or malformed
+  }
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  info->has_capture_time = true;
+  info->capture_time_s = static_cast<double>(timegm(&tm));
+  if (const auto* sub = Find(exif, "Exif.Photo.SubSecTimeOriginal")) {
+    // Digits of a decimal fraction: "25" is 0.25 s.
+    const std::string digits = Trim(sub->toString().c_str());
+    if (!digits.empty() && digits.size() < 10 &&
+        digits.find_first_not_of("0123456789") == std::string::npos) {
+      info->capture_time_s += std::stod("0." + digits);
+    }
+  }
+}
+
 ExifInfo FromImage(Exiv2::Image& image) {
   image.readMetadata();
   const Exiv2::ExifData& exif = image.exifData();
@@ -71,6 +145,8 @@ ExifInfo FromImage(Exiv2::Image& image) {
     const long value = orientation->toLong();
     if (value >= 1 && value <= 8) info.orientation = static_cast<int>(value);
   }
+  ReadGps(exif, &info);
+  ReadCaptureTime(exif, &info);
   return info;
 }
 

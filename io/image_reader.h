@@ -21,6 +21,18 @@ struct ExifInfo {
   // decoding, for decisions over a whole folder.
   int header_width = 0;
   int header_height = 0;
+  // Where and when (candidate pairs for matching, never a veto): GPS
+  // latitude/longitude in degrees (north/east positive) and altitude in
+  // metres above sea level, and Exif.Photo.DateTimeOriginal as seconds
+  // since 1970 read as UTC (the camera's clock; only differences matter),
+  // with SubSecTimeOriginal when present.
+  bool has_gps = false;
+  double gps_latitude_deg = 0;
+  double gps_longitude_deg = 0;
+  bool has_gps_altitude = false;
+  double gps_altitude_m = 0;
+  bool has_capture_time = false;
+  double capture_time_s = 0;
 
   // Whether it says anything about the camera: a make, a model or a focal
   // length.

@@ -94,6 +94,19 @@ std::vector<FeatureMatch> DecodeMatches(std::string_view blob, int64_t rows,
   return matches;
 }
 
+std::string EncodeFloats(const std::vector<float>& values) {
+  return std::string(reinterpret_cast<const char*>(values.data()),
+                     values.size() * sizeof(float));
+}
+
+std::vector<float> DecodeFloats(std::string_view blob, int64_t count,
+                                const BlobSource& source) {
+  CheckSize(blob, count, sizeof(float), source);
+  std::vector<float> values(static_cast<size_t>(count));
+  if (!blob.empty()) std::memcpy(values.data(), blob.data(), blob.size());
+  return values;
+}
+
 std::string EncodeDoubles(const double* values, size_t count) {
   return std::string(reinterpret_cast<const char*>(values),
                      count * sizeof(double));

@@ -4,6 +4,7 @@
 //   descriptors  128 bytes a row, as Descriptors holds them
 //   matches      8 bytes a row: uint32 idx1, idx2
 //   matrices     row-major float64 (9 for 3x3, 3 for a vector)
+//   floats       float32 values (vocabulary words, global descriptors)
 // Decoding checks the byte count against the stored row count and throws
 // InputError naming the database, the table and the row. Private to io/.
 #pragma once
@@ -39,6 +40,11 @@ Descriptors DecodeDescriptors(std::string_view blob, int64_t rows,
 std::string EncodeMatches(const std::vector<FeatureMatch>& matches);
 std::vector<FeatureMatch> DecodeMatches(std::string_view blob, int64_t rows,
                                         const BlobSource& source);
+
+// float32 values (retrieval's vocabulary and global descriptors).
+std::string EncodeFloats(const std::vector<float>& values);
+std::vector<float> DecodeFloats(std::string_view blob, int64_t count,
+                                const BlobSource& source);
 
 std::string EncodeDoubles(const double* values, size_t count);
 // Fills `count` doubles; the blob must hold exactly that many.

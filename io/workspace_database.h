@@ -18,6 +18,10 @@
 //                        has_relative_pose, num_inliers_E/F/H,
 //                        triangulation_angle_deg (every pair tried)
 //   failed_images        name, reason, file_size, file_mtime_ns
+//   vocabulary           vocabulary_id, rows, cols, trained_on_images,
+//                        options (JSON), data (float32): retrieval's
+//                        visual words (created on first use)
+//   global_descriptors   image_id, vocabulary_id, rows, data (float32)
 // One image (row, keypoints, descriptors, a new camera) is one transaction,
 // and so is each batch of pair results: a killed run loses at most the
 // image or batch in flight. The journal is WAL with synchronous=NORMAL,
@@ -97,6 +101,17 @@ struct PairSummary {
   uint32_t risks = kRiskNone;  // PairRisk bits
 };
 
+// The visual vocabulary of retrieval (features/visual_vocabulary.h), kept
+// so that a resumed or grown folder reuses it.
+struct StoredVocabulary {
+  int64_t vocabulary_id = 0;  // assigned by WriteVocabulary
+  int rows = 0;               // words
+  int cols = 0;               // values per word
+  int trained_on_images = 0;  // images in the workspace when trained
+  std::string options;        // how it was trained (JSON text)
+  std::vector<float> data;    // rows x cols, row-major
+};
+
 class WorkspaceDatabase {
  public:
   static constexpr int kSchemaVersion = 2;
@@ -153,8 +168,23 @@ class WorkspaceDatabase {
   std::optional<TwoViewGeometry> ReadTwoViewGeometry(PairId pair_id);
   void ClearMatches();  // matches and geometries of every pair
 
+  // Retrieval (io/workspace_retrieval_tables.cc). The tables are created
+  // on first use; features and matches do not depend on them.
+  std::optional<StoredVocabulary> ReadVocabulary();
+  // Replaces the vocabulary and deletes the global descriptors made with
+  // the old one, in one transaction; returns the new id.
+  int64_t WriteVocabulary(const StoredVocabulary& vocabulary);
+  // Image id -> global descriptor, for images described with that
+  // vocabulary.
+  std::map<ImageId, std::vector<float>> ReadGlobalDescriptors(
+      int64_t vocabulary_id);
+  void WriteGlobalDescriptors(
+      int64_t vocabulary_id,
+      const std::vector<std::pair<ImageId, std::vector<float>>>& rows);
+
  private:
   void CreateSchema();
+  void CreateRetrievalTables();
   void CheckSchema();
 
   std::string folder_;

@@ -13,6 +13,7 @@ add_library(vantage_pipeline
   focal_check_stage.cc
   focal_self_calibration.cc
   matching_stage.cc
+  pair_candidates.cc
   progress.cc)
 target_include_directories(vantage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_pipeline

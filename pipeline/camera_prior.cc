@@ -150,13 +150,20 @@ WorkspaceCamera MakeCamera(const CameraOptions& options, const ImageInfo& image,
 }
 
 std::string ExifToJson(const ExifInfo& exif) {
-  return nlohmann::json{{"present", exif.present},
-                        {"make", exif.make},
-                        {"model", exif.model},
-                        {"focal_length_mm", exif.focal_length_mm},
-                        {"focal_length_35mm", exif.focal_length_35mm},
-                        {"orientation", exif.orientation}}
-      .dump();
+  nlohmann::json j{{"present", exif.present},
+                   {"make", exif.make},
+                   {"model", exif.model},
+                   {"focal_length_mm", exif.focal_length_mm},
+                   {"focal_length_35mm", exif.focal_length_35mm},
+                   {"orientation", exif.orientation}};
+  // Where and when, for pair selection (pipeline/pair_candidates.h).
+  if (exif.has_gps) {
+    j["gps_latitude_deg"] = exif.gps_latitude_deg;
+    j["gps_longitude_deg"] = exif.gps_longitude_deg;
+    if (exif.has_gps_altitude) j["gps_altitude_m"] = exif.gps_altitude_m;
+  }
+  if (exif.has_capture_time) j["capture_time_s"] = exif.capture_time_s;
+  return j.dump();
 }
 
 }  // namespace vantage

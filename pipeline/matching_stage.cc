@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <memory>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 
 #include "features/pair_selection.h"
+#include "io/atomic_write.h"
 #include "io/workspace_report.h"
 #include "pipeline/camera_prior.h"
 #include "pipeline/focal_check_stage.h"
@@ -122,14 +124,8 @@ bool IsVerified(TwoViewGeometryType type) {
          type == TwoViewGeometryType::kPanoramic;
 }
 
-// The selected pairs as pair ids, in the order of the name-sorted pairs.
-std::vector<PairId> SelectPairs(const MatchingStageOptions& options,
-                                const std::vector<WorkspaceImage>& by_name) {
-  const int n = static_cast<int>(by_name.size());
-  const std::vector<std::pair<int, int>> indices =
-      options.selection == PairSelection::kExhaustive
-          ? ExhaustivePairs(n)
-          : SequentialPairs(n, options.overlap);
+std::vector<PairId> ToPairIds(const IndexPairs& indices,
+                              const std::vector<WorkspaceImage>& by_name) {
   std::vector<PairId> pairs;
   pairs.reserve(indices.size());
   for (const auto& [i, j] : indices) {
@@ -137,6 +133,32 @@ std::vector<PairId> SelectPairs(const MatchingStageOptions& options,
         PairIdFromImageIds(by_name[i].image_id, by_name[j].image_id));
   }
   return pairs;
+}
+
+// The verified pairs among `selected` as (i, j, inliers) in name indices.
+std::vector<std::tuple<int, int, int>> VerifiedInliers(
+    const std::vector<PairSummary>& stored, const IndexPairs& selected,
+    const std::vector<WorkspaceImage>& by_name) {
+  std::unordered_map<PairId, const PairSummary*> by_id;
+  for (const PairSummary& pair : stored) by_id[pair.pair_id] = &pair;
+  std::vector<std::tuple<int, int, int>> verified;
+  for (const auto& [i, j] : selected) {
+    const auto it = by_id.find(
+        PairIdFromImageIds(by_name[i].image_id, by_name[j].image_id));
+    if (it != by_id.end() && IsVerified(it->second->type)) {
+      verified.emplace_back(i, j, it->second->num_inliers);
+    }
+  }
+  return verified;
+}
+
+void WritePairList(const std::string& path, const IndexPairs& pairs,
+                   const std::vector<WorkspaceImage>& by_name) {
+  std::string text;
+  for (const auto& [i, j] : pairs) {
+    text += by_name[i].name + " " + by_name[j].name + "\n";
+  }
+  WriteFileAtomically(path, text);
 }
 
 // Types, matches and inliers over the selected pairs, whichever run tried
@@ -161,6 +183,26 @@ void CountSelectedPairs(const std::vector<PairSummary>& stored,
   }
 }
 
+// Matches and verifies `todo` in batches (one transaction each).
+void MatchPairs(const std::vector<PairId>& todo,
+                const MatchingStageOptions& options, const MatchOptions& match,
+                ImageCache* cache, WorkspaceDatabase* db, std::ostream& log) {
+  Progress progress("match", "pairs", todo.size(), log, options.progress);
+  for (size_t begin = 0; begin < todo.size(); begin += options.batch_size) {
+    const size_t count =
+        std::min<size_t>(options.batch_size, todo.size() - begin);
+    cache->LoadFor(&todo[begin], count, options.num_threads);
+    std::vector<PairResult> results(count);
+    ParallelFor(count, options.num_threads, [&](size_t i) {
+      results[i] =
+          MatchPair(todo[begin + i], *cache, match, options.verification);
+      progress.Advance();
+    });
+    db->WritePairResults(results);  // in pair order, whatever finished first
+  }
+  progress.Finish();
+}
+
 }  // namespace
 
 uint64_t PairSeed(uint64_t seed, PairId pair_id) {
@@ -175,6 +217,7 @@ std::string MatchingStageOptions::Check() const {
   if (selection == PairSelection::kSequential && overlap < 1) {
     return "--overlap must be >= 1";
   }
+  if (const std::string why = retrieval.Check(); !why.empty()) return why;
   if (num_threads < 1) return "--threads must be >= 1";
   if (batch_size < 1) return "batch size must be >= 1";
   if (const std::string why = match.Check(); !why.empty()) return why;
@@ -207,7 +250,10 @@ OptionsFingerprint MatchingStageOptions::Fingerprint() const {
 
 nlohmann::json MatchingStageSummary::ToJson() const {
   return {{"images", num_images},
+          {"selection", ToString(selection_used)},
+          {"pair_selection", selection},
           {"pairs_selected", pairs_selected},
+          {"pairs_from_query_expansion", pairs_from_query_expansion},
           {"pairs_skipped", pairs_skipped},
           {"pairs_tried", pairs_tried},
           {"pairs_verified", pairs_verified},
@@ -231,64 +277,85 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   WorkspaceDatabase db(options.workspace,
                        WorkspaceDatabase::OpenMode::kExisting);
   MatchingStageSummary summary;
-  summary.options_changed =
-      db.ResetMatchesIfOptionsChanged(options.Fingerprint());
 
   std::vector<WorkspaceImage> by_name = db.ReadImages();
   std::sort(by_name.begin(), by_name.end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });
-  const std::vector<PairId> selected = SelectPairs(options, by_name);
+  summary.num_images = static_cast<int>(by_name.size());
+  // Lines of the selection and the stage's clock (no bar: total 0).
+  Progress selection_log("match", "pairs", 0, log, options.progress);
+  CandidatePairs candidates = SelectCandidatePairs(
+      db, by_name, options.selection, options.overlap, options.retrieval,
+      options.num_threads, selection_log);
+  summary.selection_used = candidates.used;
+  summary.selection = candidates.report;
+  if (!options.list_pairs_path.empty()) {
+    WritePairList(options.list_pairs_path, candidates.pairs, by_name);
+    summary.pairs_selected = static_cast<int>(candidates.pairs.size());
+    return summary;
+  }
+  summary.options_changed =
+      db.ResetMatchesIfOptionsChanged(options.Fingerprint());
+  std::vector<PairId> selected = ToPairIds(candidates.pairs, by_name);
   const std::set<PairId> tried = db.ReadTriedPairIds();
   std::vector<PairId> todo;
   for (PairId id : selected) {
     if (tried.count(id) == 0) todo.push_back(id);
   }
-  summary.num_images = static_cast<int>(by_name.size());
   summary.pairs_selected = static_cast<int>(selected.size());
   summary.pairs_skipped = static_cast<int>(selected.size() - todo.size());
 
-  Progress progress("match", "pairs", todo.size(), log, options.progress);
   if (!summary.options_changed.empty()) {
-    progress.Note("match: matching options changed (" +
-                  summary.options_changed +
-                  "): cleared the stored matches of every pair");
+    selection_log.Note("match: matching options changed (" +
+                       summary.options_changed +
+                       "): cleared the stored matches of every pair");
   }
-  progress.Info("match: " + std::to_string(by_name.size()) + " images, " +
-                std::to_string(selected.size()) + " pairs selected, " +
-                "skipped " + std::to_string(summary.pairs_skipped) +
-                " already matched, " + std::to_string(todo.size()) +
-                " to match");
+  selection_log.Info("match: " + std::to_string(by_name.size()) + " images, " +
+                     std::to_string(selected.size()) + " pairs selected (" +
+                     ToString(candidates.used) + "), skipped " +
+                     std::to_string(summary.pairs_skipped) +
+                     " already matched, " + std::to_string(todo.size()) +
+                     " to match");
 
   MatchOptions match = options.match;
   match.num_threads = 1;  // the parallelism is across pairs
   ImageCache cache(&db, match);
-  for (size_t begin = 0; begin < todo.size(); begin += options.batch_size) {
-    const size_t count =
-        std::min<size_t>(options.batch_size, todo.size() - begin);
-    cache.LoadFor(&todo[begin], count, options.num_threads);
-    std::vector<PairResult> results(count);
-    ParallelFor(count, options.num_threads, [&](size_t i) {
-      results[i] =
-          MatchPair(todo[begin + i], cache, match, options.verification);
-      progress.Advance();
-    });
-    db.WritePairResults(results);  // in pair order, whatever finished first
-    summary.pairs_tried += static_cast<int>(count);
+  MatchPairs(todo, options, match, &cache, &db, log);
+  summary.pairs_tried += static_cast<int>(todo.size());
+  if (!candidates.neighbours.empty()) {
+    // Query expansion: a second pass over the neighbours of solidly
+    // verified images.
+    const IndexPairs more = QueryExpansionPairs(
+        candidates.neighbours,
+        VerifiedInliers(db.ReadPairSummaries(), candidates.pairs, by_name),
+        candidates.pairs, options.retrieval);
+    if (!more.empty()) {
+      std::vector<PairId> expansion;
+      for (PairId id : ToPairIds(more, by_name)) {
+        selected.push_back(id);
+        if (tried.count(id) == 0) expansion.push_back(id);
+      }
+      selection_log.Info(
+          "match: query expansion: " + std::to_string(more.size()) +
+          " more pairs, " + std::to_string(expansion.size()) + " to match");
+      MatchPairs(expansion, options, match, &cache, &db, log);
+      summary.pairs_tried += static_cast<int>(expansion.size());
+      summary.pairs_skipped += static_cast<int>(more.size() - expansion.size());
+      summary.pairs_selected += static_cast<int>(more.size());
+      summary.pairs_from_query_expansion = static_cast<int>(more.size());
+    }
   }
-  progress.Finish();
   const FocalCheckSummary focal = CheckFocalLengths(
       db, options.verification, options.num_threads, log, options.progress);
   summary.focal_calibration = focal.cameras;
   summary.pairs_reverified = focal.pairs_reverified;
 
   CountSelectedPairs(db.ReadPairSummaries(), selected, &summary);
-  summary.seconds = progress.ElapsedSeconds();
+  summary.seconds = selection_log.ElapsedSeconds();
   summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
   nlohmann::json report = summary.ToJson();
-  report["selection"] = options.selection == PairSelection::kExhaustive
-                            ? "exhaustive"
-                            : "sequential";
-  if (options.selection == PairSelection::kSequential) {
+  report["selection_requested"] = ToString(options.selection);
+  if (summary.selection_used == PairSelection::kSequential) {
     report["overlap"] = options.overlap;
   }
   report["threads"] = options.num_threads;

@@ -13,16 +13,20 @@
 #include "features/matcher.h"
 #include "features/two_view_verification.h"
 #include "io/workspace_database.h"
+#include "pipeline/pair_candidates.h"
 #include "pipeline/progress.h"
 
 namespace vantage {
 
-enum class PairSelection { kExhaustive, kSequential };
-
 struct MatchingStageOptions {
   std::string workspace;  // folder made by `vantage features`
-  PairSelection selection = PairSelection::kExhaustive;
-  int overlap = 10;  // sequential: each image with the next `overlap`
+  // auto: exhaustive for small folders, retrieval above (pair_candidates.h)
+  PairSelection selection = PairSelection::kAuto;
+  int overlap = 10;            // sequential: each image with the next `overlap`
+  RetrievalOptions retrieval;  // retrieval and auto
+  // When set, the selected pairs are written there (one "name1 name2" line
+  // each) and nothing is matched: to inspect or benchmark a selection.
+  std::string list_pairs_path;
   MatchOptions match;
   // Its `seed` is mixed with each pair id to seed that pair's RANSAC.
   VerificationOptions verification;
@@ -41,9 +45,12 @@ struct MatchingStageOptions {
 
 struct MatchingStageSummary {
   int num_images = 0;
+  PairSelection selection_used = PairSelection::kExhaustive;  // auto resolved
+  nlohmann::json selection;  // how the pairs were selected (retrieval)
   int pairs_selected = 0;
-  int pairs_skipped = 0;  // tried by an earlier run
-  int pairs_tried = 0;    // by this run
+  int pairs_from_query_expansion = 0;  // of pairs_selected
+  int pairs_skipped = 0;               // tried by an earlier run
+  int pairs_tried = 0;                 // by this run
   // Over every selected pair, including those of earlier runs:
   int pairs_verified = 0;  // calibrated, uncalibrated, planar or panoramic
   int64_t total_matches = 0;

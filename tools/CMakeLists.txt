@@ -16,6 +16,7 @@ add_executable(vantage-full
   cli/evaluate_command.cc
   cli/inspect_command.cc
   cli/option_parsing.cc
+  cli/pair_selection_options.cc
   cli/reconstruct_command.cc)
 target_link_libraries(vantage-full PRIVATE vantage_ba vantage_io
   vantage_datasets vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -6,6 +6,9 @@ vantage_add_test(features_tests
     avx2_dot_kernel_test.cc
     verification_test.cc
     matching_benchmark_test.cc
+    retrieval_test.cc
+    synthetic_views.cc
+    metadata_neighbours_test.cc
     fountain_pairs.cc
     strecha_data.cc
     synthetic_two_view.cc

@@ -10,7 +10,7 @@ vantage_add_test(workspace_tests
 
 # libexiv2 is not linked: the EXIF the tests need is written by hand.
 vantage_add_test(image_reader_tests
-  SOURCES image_reader_test.cc
+  SOURCES image_reader_test.cc exif_gps_test.cc
   LIBS vantage_io opencv_imgcodecs opencv_imgproc)
 
 # COLMAP text models and camera frusta. assimp reads the frusta PLYs as an

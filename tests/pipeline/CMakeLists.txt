@@ -2,7 +2,8 @@
 # `vantage` binary as a child process, so it is built first.
 vantage_add_test(pipeline_tests
   SOURCES camera_prior_test.cc feature_stage_test.cc matching_stage_test.cc
-          focal_self_calibration_test.cc
+          focal_self_calibration_test.cc pair_candidates_test.cc
+          ../features/synthetic_views.cc
           pipeline_test_util.cc progress_test.cc
   LIBS vantage_pipeline vantage_workspace SQLite::SQLite3 opencv_imgcodecs
        opencv_imgproc)

@@ -7,19 +7,21 @@
 #include "pipeline/matching_stage.h"
 #include "pipeline/model/error.h"
 #include "tools/cli/commands.h"
+#include "tools/cli/pair_selection_options.h"
 
 namespace vantage::cli {
 namespace {
 
 struct MatchArgs {
   MatchingStageOptions stage;
-  std::string matcher = "exhaustive";
+  PairSelectionArgs pairs;
   bool quiet = false;
 };
 
 void PrintSummary(const MatchingStageSummary& s) {
   std::cout << "match: " << s.pairs_selected << " pairs of " << s.num_images
-            << " images, " << s.pairs_tried << " matched, " << s.pairs_skipped
+            << " images (" << ToString(s.selection_used) << "), "
+            << s.pairs_tried << " matched, " << s.pairs_skipped
             << " skipped (already matched), in " << FormatDuration(s.seconds)
             << "\n";
   std::cout << "match: " << s.pairs_verified << " pairs verified, "
@@ -46,16 +48,17 @@ void PrintSummary(const MatchingStageSummary& s) {
 }
 
 void RunMatch(MatchArgs& args) {
-  if (args.matcher == "exhaustive") {
-    args.stage.selection = PairSelection::kExhaustive;
-  } else if (args.matcher == "sequential") {
-    args.stage.selection = PairSelection::kSequential;
-  } else {
-    throw InputError("--matcher: expected exhaustive or sequential, got '" +
-                     args.matcher + "'");
-  }
+  ApplyPairSelectionArgs(args.pairs, &args.stage);
   args.stage.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
   const MatchingStageSummary summary = RunMatchingStage(args.stage, std::cerr);
+  if (!args.stage.list_pairs_path.empty()) {
+    if (!args.quiet) {
+      std::cout << "match: " << summary.pairs_selected << " pairs ("
+                << ToString(summary.selection_used) << ") written to "
+                << args.stage.list_pairs_path << "\n";
+    }
+    return;
+  }
   if (!args.quiet) PrintSummary(summary);
 }
 
@@ -69,11 +72,10 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("-w,--workspace", stage.workspace,
                   "Workspace folder made by `vantage features`")
       ->required();
-  cmd->add_option("--matcher", args->matcher, "exhaustive or sequential")
-      ->capture_default_str();
-  cmd->add_option("--overlap", stage.overlap,
-                  "sequential: each image with the next K")
-      ->capture_default_str();
+  AddPairSelectionOptions(cmd, &args->pairs, &stage);
+  cmd->add_option("--list-pairs", stage.list_pairs_path,
+                  "Write the selected pairs to FILE (\"name1 name2\" "
+                  "lines) and match nothing");
   cmd->add_option("--ratio", stage.match.ratio, "Lowe's ratio test threshold")
       ->capture_default_str();
   cmd->add_option("--min-inliers", stage.verification.min_inliers,

@@ -9,6 +9,7 @@
 #include "pipeline/reconstruct_stage.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
+#include "tools/cli/pair_selection_options.h"
 #include "tools/render/scene_render.h"
 
 namespace vantage::cli {
@@ -18,7 +19,7 @@ struct ReconstructArgs {
   ReconstructOptions options;
   std::string intrinsics;
   std::string camera_model;
-  std::string matcher = "exhaustive";
+  PairSelectionArgs pairs;
   std::string refine;
   int threads = 0;
   uint64_t seed = 0;
@@ -34,14 +35,7 @@ void RunReconstruct(ReconstructArgs& args) {
   if (!args.camera_model.empty()) {
     o.features.camera.model = ParseImageCameraModel(args.camera_model);
   }
-  if (args.matcher == "exhaustive") {
-    o.matching.selection = PairSelection::kExhaustive;
-  } else if (args.matcher == "sequential") {
-    o.matching.selection = PairSelection::kSequential;
-  } else {
-    throw InputError("--matcher: expected exhaustive or sequential, got '" +
-                     args.matcher + "'");
-  }
+  ApplyPairSelectionArgs(args.pairs, &o.matching);
   if (!args.refine.empty()) {
     // Asked for explicitly: applies to known intrinsics too.
     o.mapper.refine_unknown = ParseIntrinsicsRefinement(args.refine);
@@ -103,11 +97,7 @@ void RegisterReconstructCommand(CLI::App& app) {
   cmd->add_option("--refine-intrinsics", args->refine,
                   "none|focal|focal-distortion|all (default: "
                   "focal-distortion for guessed intrinsics, none for known)");
-  cmd->add_option("--matcher", args->matcher, "exhaustive|sequential")
-      ->capture_default_str();
-  cmd->add_option("--overlap", o.matching.overlap,
-                  "sequential: each image with the next K")
-      ->capture_default_str();
+  AddPairSelectionOptions(cmd, &args->pairs, &o.matching);
   cmd->add_option("--max-features", o.features.sift.max_features,
                   "Strongest keypoint locations kept per image")
       ->capture_default_str();

@@ -1,0 +1,135 @@
+// Retrieval on a synthetic world with known overlaps
+// (tests/features/synthetic_views.h): three unrelated scenes of ten images.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "features/global_descriptor.h"
+#include "features/image_retrieval.h"
+#include "features/visual_vocabulary.h"
+#include "tests/features/synthetic_views.h"
+
+namespace vantage {
+namespace {
+
+using testing::MakeRingWorld;
+using testing::RingDistance;
+using testing::RingWorldOptions;
+
+Descriptors TrainingSample(const std::vector<Descriptors>& images,
+                           int per_image) {
+  Descriptors sample(per_image * images.size(), 128);
+  for (size_t i = 0; i < images.size(); ++i) {
+    sample.middleRows(i * per_image, per_image) =
+        SampleDescriptorRows(images[i], per_image);
+  }
+  return sample;
+}
+
+GlobalDescriptorMatrix Describe(const std::vector<Descriptors>& images,
+                                const VisualVocabulary& vocabulary) {
+  GlobalDescriptorMatrix m(images.size(), vocabulary.words.rows() * 128);
+  for (size_t i = 0; i < images.size(); ++i) {
+    m.row(i) = ComputeVlad(images[i], vocabulary).transpose();
+  }
+  return m;
+}
+
+class RetrievalTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    images_ = new std::vector<Descriptors>(MakeRingWorld(RingWorldOptions()));
+    VocabularyOptions options;
+    options.num_words = 32;
+    vocabulary_ = new VisualVocabulary(
+        TrainVocabulary(TrainingSample(*images_, 200), options, 30));
+  }
+  static void TearDownTestSuite() {
+    delete images_;
+    delete vocabulary_;
+  }
+  static std::vector<Descriptors>* images_;
+  static VisualVocabulary* vocabulary_;
+};
+std::vector<Descriptors>* RetrievalTest::images_ = nullptr;
+VisualVocabulary* RetrievalTest::vocabulary_ = nullptr;
+
+TEST_F(RetrievalTest, ReturnsEachImagesTrueNeighboursFirst) {
+  const RingWorldOptions world;
+  const GlobalDescriptorMatrix global = Describe(*images_, *vocabulary_);
+  for (Eigen::Index i = 0; i < global.rows(); ++i) {
+    EXPECT_NEAR(global.row(i).norm(), 1.0f, 1e-5f);
+  }
+  const auto neighbours = RetrieveNearestImages(global, 4, 2);
+  ASSERT_EQ(neighbours.size(), images_->size());
+  for (int image = 0; image < static_cast<int>(images_->size()); ++image) {
+    // The images sharing points: ring distance 1 and 2, four of them, the
+    // two at distance 1 (20% shared) before those at 2 (10%).
+    ASSERT_EQ(neighbours[image].size(), 4u);
+    for (size_t r = 0; r < 4; ++r) {
+      EXPECT_EQ(RingDistance(world, image, neighbours[image][r].image),
+                r < 2 ? 1 : 2)
+          << "image " << image << " rank " << r;
+      if (r > 0) {
+        EXPECT_GE(neighbours[image][r - 1].similarity,
+                  neighbours[image][r].similarity);
+      }
+    }
+  }
+}
+
+TEST_F(RetrievalTest, UnrelatedScenesAreLessSimilarThanAnyOverlap) {
+  const RingWorldOptions world;
+  const GlobalDescriptorMatrix global = Describe(*images_, *vocabulary_);
+  const Eigen::MatrixXf similarity = global * global.transpose();
+  float worst_overlap = 1, best_unrelated = -1;
+  for (int a = 0; a < similarity.rows(); ++a) {
+    for (int b = 0; b < similarity.cols(); ++b) {
+      const int d = RingDistance(world, a, b);
+      if (d < 0) best_unrelated = std::max(best_unrelated, similarity(a, b));
+      if (d == 1 || d == 2) {
+        worst_overlap = std::min(worst_overlap, similarity(a, b));
+      }
+    }
+  }
+  EXPECT_GT(worst_overlap, best_unrelated + 0.05f);
+}
+
+TEST_F(RetrievalTest, TrainingIsDeterministicAndWordsAreNearest) {
+  VocabularyOptions options;
+  options.num_words = 32;
+  const VisualVocabulary again =
+      TrainVocabulary(TrainingSample(*images_, 200), options, 30);
+  EXPECT_EQ(again.words, vocabulary_->words);
+  EXPECT_EQ(again.trained_on_images, 30);
+  const Descriptors& d = (*images_)[3];
+  const std::vector<int> words = AssignWords(d, *vocabulary_);
+  for (Eigen::Index r = 0; r < d.rows(); r += 37) {
+    Eigen::Index best = 0;
+    (vocabulary_->words.rowwise() - d.row(r).cast<float>())
+        .rowwise()
+        .squaredNorm()
+        .minCoeff(&best);
+    EXPECT_EQ(words[r], best) << "row " << r;
+  }
+}
+
+TEST(RetrievalEdgeTest, SmallInputs) {
+  GlobalDescriptorMatrix three = GlobalDescriptorMatrix::Zero(3, 4);
+  three(0, 0) = three(1, 1) = three(2, 0) = 1;
+  const auto n = RetrieveNearestImages(three, 5, 1);
+  ASSERT_EQ(n[0].size(), 2u);  // k capped at n - 1
+  EXPECT_EQ(n[0][0].image, 2);
+  EXPECT_EQ(n[1][0].image, 0);  // equal similarity: lower index first
+  EXPECT_THROW(RetrieveNearestImages(three, 0, 1), std::invalid_argument);
+  const VisualVocabulary two{WordMatrix::Ones(2, 128), 1};
+  EXPECT_EQ(ComputeVlad(Descriptors(0, 128), two).norm(), 0.0f);
+  EXPECT_EQ(SampleDescriptorRows(Descriptors::Zero(10, 128), 4).rows(), 4);
+  EXPECT_EQ(SampleDescriptorRows(Descriptors::Zero(3, 128), 4).rows(), 3);
+  EXPECT_THROW(TrainVocabulary(Descriptors(0, 128), VocabularyOptions(), 1),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vantage

@@ -1,0 +1,44 @@
+#include "tools/cli/pair_selection_options.h"
+
+#include "pipeline/model/error.h"
+
+namespace vantage::cli {
+
+void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
+                             MatchingStageOptions* options) {
+  RetrievalOptions& r = options->retrieval;
+  cmd->add_option("--matcher", args->matcher,
+                  "auto (exhaustive up to 2k+1 images, retrieval above), "
+                  "exhaustive, sequential or retrieval")
+      ->capture_default_str();
+  cmd->add_option("--overlap", options->overlap,
+                  "sequential: each image with the next K")
+      ->capture_default_str();
+  cmd->add_option("--retrieval-k", r.k,
+                  "retrieval: each image with its K most similar images")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--query-expansion", r.expansion_min_inliers,
+                  "retrieval: images verified with at least N inliers also "
+                  "match each other's neighbours (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_flag("!--no-metadata-neighbours", r.metadata_neighbours,
+                "retrieval: do not add GPS and file-name/capture-time "
+                "sequence neighbours");
+}
+
+void ApplyPairSelectionArgs(const PairSelectionArgs& args,
+                            MatchingStageOptions* options) {
+  const std::optional<PairSelection> selection =
+      PairSelectionFromName(args.matcher);
+  if (!selection) {
+    throw InputError(
+        "--matcher: expected auto, exhaustive, sequential or retrieval, "
+        "got '" +
+        args.matcher + "'");
+  }
+  options->selection = *selection;
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,25 @@
+// The pair-selection options `match` and `reconstruct` share (one place
+// for their names, help and validation).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "pipeline/matching_stage.h"
+
+namespace vantage::cli {
+
+struct PairSelectionArgs {
+  std::string matcher = "auto";
+};
+
+// --matcher, --overlap, --retrieval-k, --query-expansion,
+// --no-metadata-neighbours, writing into `options` (and `args`).
+void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
+                             MatchingStageOptions* options);
+// Sets options->selection from args; throws InputError for an unknown
+// matcher.
+void ApplyPairSelectionArgs(const PairSelectionArgs& args,
+                            MatchingStageOptions* options);
+
+}  // namespace vantage::cli
