@@ -47,6 +47,9 @@ enum class TwoViewGeometryType {
 };
 
 const char* ToString(TwoViewGeometryType type);
+// A model explains the matches: calibrated, uncalibrated, planar or
+// panoramic (not undefined or degenerate).
+bool IsVerified(TwoViewGeometryType type);
 
 // Why a pair was not verified (type kDegenerate); counted in report.json.
 enum class PairRejection {

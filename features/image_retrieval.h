@@ -9,7 +9,7 @@
 
 namespace vantage {
 
-// One row per image, unit length (ComputeVlad).
+// One row per image, unit length (features/global_descriptor.h).
 using GlobalDescriptorMatrix =
     Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 

@@ -1,7 +1,8 @@
 // A visual vocabulary: the k-means centres ("visual words") of a sample of
-// a folder's RootSIFT descriptors, the codebook of the VLAD global
-// descriptors (global_descriptor.h). Clustering is OpenCV's cv::kmeans
-// (k-means++ seeding), word assignment OpenCV's exact brute-force matcher.
+// a folder's RootSIFT descriptors, the codebook of the global descriptors
+// (bag of words or VLAD, global_descriptor.h). Clustering is OpenCV's
+// cv::kmeans (k-means++ seeding), word assignment OpenCV's exact brute-force
+// matcher.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,15 +16,18 @@ namespace vantage {
 
 using WordMatrix = Eigen::Matrix<float, Eigen::Dynamic, 128, Eigen::RowMajor>;
 
+// Each global descriptor's own sizes: DefaultVocabularyOptions
+// (global_descriptor.h). These defaults are VLAD's.
 struct VocabularyOptions {
-  // 64 words: VLAD's usual size (Jegou et al. 2010; Arandjelovic and
-  // Zisserman 2013), 8,192 dimensions, trained in seconds on a folder's
-  // own sample; larger vocabularies need far more training descriptors
-  // than a folder of tens of images holds.
+  // VLAD: 64 words, its usual size (Jegou et al. 2010; Arandjelovic and
+  // Zisserman 2013), 8,192 dimensions. Bag of words: 1,024, as many as
+  // ~50 training descriptors a word allow in a sample clustered in tens
+  // of seconds on 2 threads; more words split one surface's descriptors
+  // across words by noise, fewer merge unrelated surfaces into one word.
   int num_words = 64;
-  // Descriptors clustered, taken evenly from every image: ~500 a word is
-  // enough for k-means centres to stop moving while clustering stays a few
-  // seconds on 2 threads.
+  // Descriptors clustered, taken evenly from every image: ~50 a word
+  // already places k-means centres to within the descriptors' noise (a
+  // few grey levels); VLAD's 64 words afford ~500.
   int training_descriptors = 32768;
   int max_iterations = 30;  // Lloyd iterations (converged well before)
   uint64_t seed = 0;        // k-means++ seeding

@@ -7,7 +7,10 @@ add_library(vantage_io
   atomic_write.cc
   bal_io.cc
   camera_frusta.cc
+  colmap_binary_model.cc
   colmap_model.cc
+  colmap_model_folder.cc
+  colmap_model_parts.cc
   colmap_model_reader.cc
   exif_reader.cc
   image_file_check.cc
@@ -37,6 +40,7 @@ add_library(vantage_workspace
   workspace_database.cc
   workspace_report.cc
   workspace_retrieval_tables.cc
+  workspace_lock.cc
   workspace_tables.cc)
 target_include_directories(vantage_workspace PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_workspace
@@ -44,3 +48,6 @@ target_link_libraries(vantage_workspace
   PRIVATE vantage_io SQLite::SQLite3)
 target_compile_definitions(vantage_workspace PRIVATE
   VANTAGE_VERSION="${PROJECT_VERSION}")
+
+# Scenes for other programs through assimp (vantage export).
+add_subdirectory(export)

@@ -12,6 +12,7 @@ add_library(vantage_pipeline
   feature_stage.cc
   focal_check_stage.cc
   focal_self_calibration.cc
+  image_diagnosis.cc
   matching_stage.cc
   pair_candidates.cc
   progress.cc)
@@ -41,3 +42,6 @@ target_link_libraries(vantage_mapper
   PUBLIC vantage_ba vantage_features vantage_workspace vantage_pipeline
          vantage_io vantage_model nlohmann_json::nlohmann_json
   PRIVATE opencv_calib3d opencv_core)
+
+# Undistorted workspaces (images and PINHOLE model) for dense MVS.
+add_subdirectory(undistort)

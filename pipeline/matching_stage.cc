@@ -11,6 +11,7 @@
 #include "io/workspace_report.h"
 #include "pipeline/camera_prior.h"
 #include "pipeline/focal_check_stage.h"
+#include "pipeline/image_diagnosis.h"
 #include "pipeline/model/error.h"
 #include "pipeline/model/process_memory.h"
 #include "pipeline/option_text.h"
@@ -117,13 +118,7 @@ const char* RobustMethodName(RobustMethod method) {
   return method == RobustMethod::kMagsac ? "magsac" : "accurate";
 }
 
-bool IsVerified(TwoViewGeometryType type) {
-  return type == TwoViewGeometryType::kCalibrated ||
-         type == TwoViewGeometryType::kUncalibrated ||
-         type == TwoViewGeometryType::kPlanar ||
-         type == TwoViewGeometryType::kPanoramic;
-}
-
+// The pairs as pair ids, in the order given.
 std::vector<PairId> ToPairIds(const IndexPairs& indices,
                               const std::vector<WorkspaceImage>& by_name) {
   std::vector<PairId> pairs;
@@ -351,6 +346,13 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   summary.pairs_reverified = focal.pairs_reverified;
 
   CountSelectedPairs(db.ReadPairSummaries(), selected, &summary);
+  summary.degenerate_images = DiagnoseDegenerateImages(db, selected);
+  for (const WorkspaceImage& image : by_name) {
+    const auto it = summary.degenerate_images.find(image.image_id);
+    if (it != summary.degenerate_images.end()) {
+      selection_log.Note("match: " + image.name + ": " + it->second);
+    }
+  }
   summary.seconds = selection_log.ElapsedSeconds();
   summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
   nlohmann::json report = summary.ToJson();

@@ -20,8 +20,13 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
-nlohmann::json VocabularyOptionsJson(const VocabularyOptions& o) {
-  return {{"words", o.num_words},
+// What a stored vocabulary and its global descriptors were made with: one
+// of another descriptor kind is never reused (its stored rows mean other
+// things).
+nlohmann::json VocabularyOptionsJson(const RetrievalOptions& r) {
+  const VocabularyOptions& o = r.vocabulary;
+  return {{"descriptor", ToString(r.descriptor)},
+          {"words", o.num_words},
           {"training_descriptors", o.training_descriptors},
           {"max_iterations", o.max_iterations},
           {"seed", o.seed}};
@@ -47,7 +52,7 @@ Vocabulary LoadOrTrainVocabulary(WorkspaceDatabase& db,
                                  const std::vector<WorkspaceImage>& images,
                                  const RetrievalOptions& options,
                                  Progress& log) {
-  const std::string how = VocabularyOptionsJson(options.vocabulary).dump();
+  const std::string how = VocabularyOptionsJson(options).dump();
   const int n = static_cast<int>(images.size());
   if (std::optional<StoredVocabulary> stored = db.ReadVocabulary()) {
     if (stored->cols == 128 && stored->rows > 0 && stored->options == how &&
@@ -103,15 +108,30 @@ Vocabulary LoadOrTrainVocabulary(WorkspaceDatabase& db,
   return v;
 }
 
-// One row per image (in `images` order): stored descriptors of this
-// vocabulary, the missing ones computed (a batch of images per
-// transaction) and stored.
+// What is stored per image: word counts for a bag of words (the idf
+// depends on the folder, so it is applied at retrieval), the descriptor
+// itself for VLAD.
+Eigen::VectorXf StoredRow(const Descriptors& descriptors,
+                          const VisualVocabulary& vocabulary,
+                          GlobalDescriptorKind kind) {
+  return kind == GlobalDescriptorKind::kVlad
+             ? ComputeVlad(descriptors, vocabulary)
+             : ComputeWordCounts(descriptors, vocabulary);
+}
+
+// One row per image (in `images` order): stored rows of this vocabulary,
+// the missing ones computed (a batch of images per transaction) and
+// stored; then unit global descriptors (tf-idf over these images for a
+// bag of words).
 GlobalDescriptorMatrix GlobalDescriptors(
     WorkspaceDatabase& db, const std::vector<WorkspaceImage>& images,
-    const Vocabulary& vocabulary, int num_threads, int* computed) {
+    const Vocabulary& vocabulary, GlobalDescriptorKind kind, int num_threads,
+    int* computed) {
   std::map<ImageId, std::vector<float>> stored =
       db.ReadGlobalDescriptors(vocabulary.id);
-  const Eigen::Index dims = vocabulary.words.words.size();
+  const Eigen::Index dims = kind == GlobalDescriptorKind::kVlad
+                                ? vocabulary.words.words.size()
+                                : vocabulary.words.words.rows();
   GlobalDescriptorMatrix matrix(static_cast<Eigen::Index>(images.size()), dims);
   std::vector<size_t> missing;
   for (size_t i = 0; i < images.size(); ++i) {
@@ -136,10 +156,10 @@ GlobalDescriptorMatrix GlobalDescriptors(
     }
     std::vector<std::pair<ImageId, std::vector<float>>> rows(count);
     ParallelFor(count, num_threads, [&](size_t k) {
-      const Eigen::VectorXf vlad =
-          ComputeVlad(descriptors[k], vocabulary.words);
+      const Eigen::VectorXf row =
+          StoredRow(descriptors[k], vocabulary.words, kind);
       rows[k] = {images[missing[begin + k]].image_id,
-                 std::vector<float>(vlad.data(), vlad.data() + vlad.size())};
+                 std::vector<float>(row.data(), row.data() + row.size())};
     });
     for (size_t k = 0; k < count; ++k) {
       matrix.row(missing[begin + k]) =
@@ -147,7 +167,8 @@ GlobalDescriptorMatrix GlobalDescriptors(
     }
     db.WriteGlobalDescriptors(vocabulary.id, rows);
   }
-  return matrix;
+  return kind == GlobalDescriptorKind::kVlad ? matrix
+                                             : TfIdfFromWordCounts(matrix);
 }
 
 // GPS positions and capture times from the EXIF the feature stage stored.
@@ -215,8 +236,8 @@ CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
       LoadOrTrainVocabulary(db, by_name, options, log);
   const double vocabulary_s = SecondsSince(start);
   int computed = 0;
-  const GlobalDescriptorMatrix descriptors =
-      GlobalDescriptors(db, by_name, vocabulary, num_threads, &computed);
+  const GlobalDescriptorMatrix descriptors = GlobalDescriptors(
+      db, by_name, vocabulary, options.descriptor, num_threads, &computed);
   result.neighbours =
       RetrieveNearestImages(descriptors, options.k, num_threads);
   std::set<std::pair<int, int>> pairs;
@@ -239,6 +260,7 @@ CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
   }
   result.pairs.assign(pairs.begin(), pairs.end());
   result.report = {{"k", options.k},
+                   {"descriptor", ToString(options.descriptor)},
                    {"vocabulary",
                     {{"words", vocabulary.words.words.rows()},
                      {"trained_on_images", vocabulary.words.trained_on_images},

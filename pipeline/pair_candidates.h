@@ -1,6 +1,7 @@
 // Which image pairs the matching stage compares: exhaustive, sequential,
-// retrieval (each image with its k nearest by VLAD global descriptor,
-// features/global_descriptor.h, plus GPS and sequence neighbours) or auto
+// retrieval (each image with its k nearest by global descriptor, a bag of
+// words with tf-idf or VLAD, features/global_descriptor.h, plus GPS and
+// sequence neighbours) or auto
 // (exhaustive for small folders, retrieval above). The vocabulary and the
 // global descriptors are kept in the workspace and reused on a resumed or
 // slightly grown folder.
@@ -12,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "features/global_descriptor.h"
 #include "features/image_retrieval.h"
 #include "features/metadata_neighbours.h"
 #include "features/visual_vocabulary.h"
@@ -31,7 +33,10 @@ struct RetrievalOptions {
   // tools/bench-scale (README): the smallest k that finds 95% of the
   // pairs exhaustive matching verifies with 50 inliers or more.
   int k = 10;
-  VocabularyOptions vocabulary;
+  GlobalDescriptorKind descriptor = GlobalDescriptorKind::kBagOfWords;
+  // The descriptor's own (DefaultVocabularyOptions): set both together.
+  VocabularyOptions vocabulary =
+      DefaultVocabularyOptions(GlobalDescriptorKind::kBagOfWords);
   // A stored vocabulary is retrained once the folder holds more than this
   // many times the images it was trained on: a sample of half the folder
   // still represents its appearance, a sample of less may miss whole

@@ -5,7 +5,7 @@ vantage_add_test(io_tests
   LIBS vantage_io assimp::assimp BZip2::BZip2)
 
 vantage_add_test(workspace_tests
-  SOURCES workspace_database_test.cc
+  SOURCES workspace_database_test.cc workspace_lock_test.cc
   LIBS vantage_workspace SQLite::SQLite3)
 
 # libexiv2 is not linked: the EXIF the tests need is written by hand.
@@ -17,5 +17,15 @@ vantage_add_test(image_reader_tests
 # independent reader; the COLMAP interop test runs `colmap` if installed.
 vantage_add_test(colmap_model_tests
   SOURCES colmap_model_test.cc colmap_model_errors_test.cc
-          camera_frusta_test.cc
+          colmap_binary_model_test.cc camera_frusta_test.cc
   LIBS vantage_io vantage_datasets assimp::assimp)
+
+# vantage export's files read back by assimp's importers (the exporter is
+# assimp too: the importers are separate code); Blender, when installed,
+# reads the glb as a second, independent reader.
+vantage_add_test(scene_export_tests
+  SOURCES scene_export_test.cc
+  LIBS vantage_export vantage_io vantage_datasets assimp::assimp
+       nlohmann_json::nlohmann_json)
+target_compile_definitions(scene_export_tests PRIVATE
+  VANTAGE_BLENDER_READER="${CMAKE_CURRENT_SOURCE_DIR}/blender_read_gltf.py")

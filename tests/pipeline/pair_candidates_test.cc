@@ -67,11 +67,16 @@ int WorldIndex(const WorkspaceImage& image, const RingWorldOptions& world) {
   return -1;
 }
 
+// The default descriptor (a bag of words) on a vocabulary sized for the
+// synthetic world: more words (1,024) than an image has descriptors (750),
+// as a bag of words needs, on ~6 training descriptors a word (the world
+// has 6,000 distinct surface points).
 RetrievalOptions SmallRetrieval(int k) {
   RetrievalOptions r;
   r.k = k;
-  r.vocabulary.num_words = 16;
-  r.vocabulary.training_descriptors = 4096;
+  r.vocabulary.num_words = 1024;
+  r.vocabulary.training_descriptors = 6144;
+  r.vocabulary.max_iterations = 10;  // the test's time; words settle by then
   return r;
 }
 
@@ -124,7 +129,7 @@ TEST_F(PairCandidatesTest, TrainedOnceThenReusedUntilTheFolderDoubles) {
     WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kExisting);
     const std::optional<StoredVocabulary> v = db.ReadVocabulary();
     ASSERT_TRUE(v.has_value());
-    EXPECT_EQ(v->rows, 16);
+    EXPECT_EQ(v->rows, r.vocabulary.num_words);
     EXPECT_EQ(v->trained_on_images, 10);
     id = v->vocabulary_id;
   }
@@ -148,6 +153,14 @@ TEST_F(PairCandidatesTest, TrainedOnceThenReusedUntilTheFolderDoubles) {
   EXPECT_GT(db.ReadVocabulary()->vocabulary_id, id);
   EXPECT_EQ(db.ReadVocabulary()->trained_on_images, 21);
   EXPECT_TRUE(db.ReadGlobalDescriptors(id).empty());
+
+  // Another descriptor kind never reuses the stored words.
+  RetrievalOptions vlad = r;
+  vlad.descriptor = GlobalDescriptorKind::kVlad;
+  vlad.vocabulary.num_words = 16;
+  const CandidatePairs other = Select(ws, PairSelection::kRetrieval, vlad);
+  EXPECT_TRUE(other.report["vocabulary"]["trained_now"].get<bool>());
+  EXPECT_EQ(other.report["descriptor"], "vlad");
 }
 
 TEST_F(PairCandidatesTest, AutoPicksExhaustiveUpTo2kPlus1Images) {

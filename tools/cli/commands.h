@@ -14,5 +14,10 @@ void RegisterMatchCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 void RegisterReconstructCommand(CLI::App& app);
 void RegisterInspectCommand(CLI::App& app);
+void RegisterUndistortCommand(CLI::App& app);
+void RegisterExportCommand(CLI::App& app);
+
+// Every subcommand above, as vantage-full offers them.
+void RegisterAllCommands(CLI::App& app);
 
 }  // namespace vantage::cli

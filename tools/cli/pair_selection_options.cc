@@ -18,6 +18,9 @@ void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
                   "retrieval: each image with its K most similar images")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--retrieval-descriptor", args->descriptor,
+                  "retrieval: bow (bag of words, tf-idf) or vlad")
+      ->capture_default_str();
   cmd->add_option("--query-expansion", r.expansion_min_inliers,
                   "retrieval: images verified with at least N inliers also "
                   "match each other's neighbours (0: off)")
@@ -39,6 +42,14 @@ void ApplyPairSelectionArgs(const PairSelectionArgs& args,
         args.matcher + "'");
   }
   options->selection = *selection;
+  const std::optional<GlobalDescriptorKind> kind =
+      GlobalDescriptorKindFromName(args.descriptor);
+  if (!kind) {
+    throw InputError("--retrieval-descriptor: expected bow or vlad, got '" +
+                     args.descriptor + "'");
+  }
+  options->retrieval.descriptor = *kind;
+  options->retrieval.vocabulary = DefaultVocabularyOptions(*kind);
 }
 
 }  // namespace vantage::cli

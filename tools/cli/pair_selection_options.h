@@ -11,14 +11,16 @@ namespace vantage::cli {
 
 struct PairSelectionArgs {
   std::string matcher = "auto";
+  std::string descriptor = "bow";
 };
 
-// --matcher, --overlap, --retrieval-k, --query-expansion,
+// --matcher, --overlap, --retrieval-k, --retrieval-descriptor,
+// --query-expansion,
 // --no-metadata-neighbours, writing into `options` (and `args`).
 void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
                              MatchingStageOptions* options);
-// Sets options->selection from args; throws InputError for an unknown
-// matcher.
+// Sets options->selection and the retrieval descriptor (with its
+// vocabulary) from args; throws InputError for an unknown name.
 void ApplyPairSelectionArgs(const PairSelectionArgs& args,
                             MatchingStageOptions* options);
 

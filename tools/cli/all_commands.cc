@@ -1,0 +1,18 @@
+#include "tools/cli/commands.h"
+
+namespace vantage::cli {
+
+void RegisterAllCommands(CLI::App& app) {
+  RegisterBaCommand(app);
+  RegisterBenchBaCommand(app);
+  RegisterSynthBaCommand(app);
+  RegisterFeaturesCommand(app);
+  RegisterMatchCommand(app);
+  RegisterReconstructCommand(app);
+  RegisterEvaluateCommand(app);
+  RegisterInspectCommand(app);
+  RegisterUndistortCommand(app);
+  RegisterExportCommand(app);
+}
+
+}  // namespace vantage::cli
