@@ -25,6 +25,11 @@ VocabularyOptions DefaultVocabularyOptions(GlobalDescriptorKind kind) {
   } else {
     options.num_words = 1024;
     options.training_descriptors = 51200;
+    // Each Lloyd iteration is a full assignment of the sample (52 million
+    // distances): 10 keep training to tens of seconds on 2 threads, and
+    // retrieval needs words that partition the descriptors, not centres
+    // converged to the last grey level.
+    options.max_iterations = 10;
   }
   return options;
 }

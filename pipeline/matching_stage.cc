@@ -1,6 +1,7 @@
 #include "pipeline/matching_stage.h"
 
 #include <algorithm>
+#include <chrono>
 #include <memory>
 #include <set>
 #include <tuple>
@@ -178,22 +179,38 @@ void CountSelectedPairs(const std::vector<PairSummary>& stored,
   }
 }
 
-// Matches and verifies `todo` in batches (one transaction each).
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// Matches and verifies `todo` in batches (one transaction each); adds half
+// of each pair's time to each of its images in `image_seconds`.
 void MatchPairs(const std::vector<PairId>& todo,
                 const MatchingStageOptions& options, const MatchOptions& match,
-                ImageCache* cache, WorkspaceDatabase* db, std::ostream& log) {
+                ImageCache* cache, WorkspaceDatabase* db,
+                std::unordered_map<ImageId, double>* image_seconds,
+                std::ostream& log) {
   Progress progress("match", "pairs", todo.size(), log, options.progress);
   for (size_t begin = 0; begin < todo.size(); begin += options.batch_size) {
     const size_t count =
         std::min<size_t>(options.batch_size, todo.size() - begin);
     cache->LoadFor(&todo[begin], count, options.num_threads);
     std::vector<PairResult> results(count);
+    std::vector<double> pair_seconds(count);
     ParallelFor(count, options.num_threads, [&](size_t i) {
+      const auto start = std::chrono::steady_clock::now();
       results[i] =
           MatchPair(todo[begin + i], *cache, match, options.verification);
+      pair_seconds[i] = SecondsSince(start);
       progress.Advance();
     });
     db->WritePairResults(results);  // in pair order, whatever finished first
+    for (size_t i = 0; i < count; ++i) {
+      const auto [a, b] = ImageIdsFromPairId(todo[begin + i]);
+      (*image_seconds)[a] += pair_seconds[i] / 2;
+      (*image_seconds)[b] += pair_seconds[i] / 2;
+    }
   }
   progress.Finish();
 }
@@ -261,6 +278,12 @@ nlohmann::json MatchingStageSummary::ToJson() const {
           {"pairs_reverified", pairs_reverified},
           {"options_changed", options_changed},
           {"seconds", seconds},
+          {"seconds_by_step",
+           {{"selection", selection_seconds},
+            {"pair_matching", pair_matching_seconds},
+            {"focal_check", focal_check_seconds}}},
+          {"seconds_per_image", num_images > 0 ? seconds / num_images : 0.0},
+          {"image_seconds", image_seconds},
           {"peak_memory_mb", peak_memory_mb}};
 }
 
@@ -282,6 +305,7 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   CandidatePairs candidates = SelectCandidatePairs(
       db, by_name, options.selection, options.overlap, options.retrieval,
       options.num_threads, selection_log);
+  summary.selection_seconds = selection_log.ElapsedSeconds();
   summary.selection_used = candidates.used;
   summary.selection = candidates.report;
   if (!options.list_pairs_path.empty()) {
@@ -315,7 +339,9 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   MatchOptions match = options.match;
   match.num_threads = 1;  // the parallelism is across pairs
   ImageCache cache(&db, match);
-  MatchPairs(todo, options, match, &cache, &db, log);
+  const auto matching_start = std::chrono::steady_clock::now();
+  std::unordered_map<ImageId, double> image_seconds;
+  MatchPairs(todo, options, match, &cache, &db, &image_seconds, log);
   summary.pairs_tried += static_cast<int>(todo.size());
   if (!candidates.neighbours.empty()) {
     // Query expansion: a second pass over the neighbours of solidly
@@ -333,15 +359,23 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
       selection_log.Info(
           "match: query expansion: " + std::to_string(more.size()) +
           " more pairs, " + std::to_string(expansion.size()) + " to match");
-      MatchPairs(expansion, options, match, &cache, &db, log);
+      MatchPairs(expansion, options, match, &cache, &db, &image_seconds, log);
       summary.pairs_tried += static_cast<int>(expansion.size());
       summary.pairs_skipped += static_cast<int>(more.size() - expansion.size());
       summary.pairs_selected += static_cast<int>(more.size());
       summary.pairs_from_query_expansion = static_cast<int>(more.size());
     }
   }
+  summary.pair_matching_seconds = SecondsSince(matching_start);
+  const auto focal_start = std::chrono::steady_clock::now();
   const FocalCheckSummary focal = CheckFocalLengths(
       db, options.verification, options.num_threads, log, options.progress);
+  summary.focal_check_seconds = SecondsSince(focal_start);
+  for (const WorkspaceImage& image : by_name) {
+    const auto it = image_seconds.find(image.image_id);
+    summary.image_seconds[image.name] =
+        it == image_seconds.end() ? 0.0 : it->second;
+  }
   summary.focal_calibration = focal.cameras;
   summary.pairs_reverified = focal.pairs_reverified;
 

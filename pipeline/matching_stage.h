@@ -69,6 +69,15 @@ struct MatchingStageSummary {
   // (pipeline/image_diagnosis.h).
   std::map<ImageId, std::string> degenerate_images;
   double seconds = 0;
+  // Where the time went: choosing the pairs (vocabulary, global
+  // descriptors, retrieval), matching and verifying them (both passes),
+  // checking the focal lengths.
+  double selection_seconds = 0;
+  double pair_matching_seconds = 0;
+  double focal_check_seconds = 0;
+  // Per image (by name): half the time of every pair it was matched in by
+  // this run, summed over threads; what an image costs matching.
+  std::map<std::string, double> image_seconds;
   double peak_memory_mb = 0;
 
   nlohmann::json ToJson() const;

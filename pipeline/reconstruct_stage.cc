@@ -144,8 +144,18 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   Progress progress("mapper", "images registered", input.images.size(), log,
                     options.progress);
   MapperCallbacks callbacks;
-  callbacks.on_registered = [&](size_t registered, size_t, const std::string&) {
+  // Per registered image, the mapper's time since the previous one (its
+  // registration, triangulation and the adjustments it triggered) and the
+  // model's size then: how the cost per image grows with the model.
+  nlohmann::json image_times = nlohmann::json::array();
+  auto last_registration = std::chrono::steady_clock::now();
+  callbacks.on_registered = [&](size_t registered, size_t,
+                                const std::string& name) {
     progress.Update(registered);
+    image_times.push_back({{"name", name},
+                           {"model_images", registered},
+                           {"seconds", SecondsSince(last_registration)}});
+    last_registration = std::chrono::steady_clock::now();
   };
   callbacks.on_note = [&](const std::string& text) { progress.Info(text); };
   const std::string checkpoint_dir = options.workspace + "/checkpoint";
@@ -211,7 +221,16 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   report["median_reprojection_error_px"] = stats.median_reprojection_px;
   report["tracks"] = result.num_tracks;
   report["models"] = models;
-  report["stages"]["mapping"] = {{"seconds", mapping_seconds}};
+  const size_t registered_all = image_times.size();
+  report["stages"]["mapping"] = {
+      {"seconds", mapping_seconds},
+      {"seconds_per_registered_image",
+       registered_all > 0 ? mapping_seconds / registered_all : 0.0},
+      {"images", image_times}};
+  report["stages"]["features"]["seconds_per_image"] =
+      features.images_extracted > 0
+          ? features.seconds / features.images_extracted
+          : 0.0;
   report["stages"]["export"] = {{"seconds", SecondsSince(export_start)}};
   report["total_seconds"] = SecondsSince(start);
   report["peak_memory_mb"] = PeakMemoryBytes() / 1e6;
