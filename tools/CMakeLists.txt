@@ -20,6 +20,7 @@ add_library(vantage_cli STATIC
   cli/export_command.cc
   cli/inspect_command.cc
   cli/option_parsing.cc
+  cli/pair_selection_options.cc
   cli/reconstruct_command.cc
   cli/undistort_command.cc)
 target_include_directories(vantage_cli PUBLIC ${PROJECT_SOURCE_DIR})

@@ -223,7 +223,8 @@ TEST_F(MatchingStageTest, MatchCommandPrintsTheSummaryAndWritesTheReport) {
   const ChildResult run = RunVantage(
       {"match", "-w", ws, "--matcher", "sequential", "--overlap", "2"});
   ASSERT_EQ(run.exit_code, 0) << run.out;
-  EXPECT_NE(run.out.find("7 pairs of 5 images, 7 matched"), std::string::npos)
+  EXPECT_NE(run.out.find("7 pairs of 5 images (sequential), 7 matched"),
+            std::string::npos)
       << run.out;
   EXPECT_NE(run.out.find("match: 7 / 7 pairs"), std::string::npos) << run.out;
   const std::string report = ReadFile(ws + "/report.json");
