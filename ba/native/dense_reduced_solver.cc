@@ -13,7 +13,7 @@ class DenseReducedSolver : public ReducedSolver {
  public:
   explicit DenseReducedSolver(const SchurSystem& system)
       : n_(system.problem().reduced_size()),
-        a_(Eigen::MatrixXd::Zero(n_, n_)),  // blocks outside S's pattern
+        a_(n_, n_),
         cholesky_(n_),
         ldlt_(n_) {}
 
@@ -39,8 +39,12 @@ class DenseReducedSolver : public ReducedSolver {
   }
 
  private:
-  // The lower triangle: block (k, j) = (j, k)^T for k >= j.
+  // The lower triangle: block (k, j) = (j, k)^T for k >= j, zero outside
+  // S's pattern. The zeros are written again every time: the previous
+  // factor filled blocks outside the pattern (two cameras that share no
+  // point but a third camera), and S must not inherit them.
   void CopyLowerTriangle(const SchurSystem& system) {
+    a_.triangularView<Eigen::Lower>().setZero();
     const auto& blocks = system.problem().blocks();
     for (int j = 0; j < system.num_blocks(); ++j) {
       const double* strip = system.strip(j);

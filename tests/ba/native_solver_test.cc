@@ -71,8 +71,12 @@ Reconstruction ScrambleImageOrder(const Reconstruction& in) {
   EXPECT_NE(images.size() % 7, 0u);  // so that i -> 7 i is a permutation
   for (size_t i = 0; i < images.size(); ++i) {
     const Image& image = *images[(7 * i) % images.size()];
+    // New ids in the new order (Add* keeps an id that is still free).
+    Camera camera = in.cameras().at(image.camera_id);
+    camera.camera_id = 0;
     Image copy = image;
-    copy.camera_id = out.AddCamera(in.cameras().at(image.camera_id));
+    copy.image_id = 0;
+    copy.camera_id = out.AddCamera(camera);
     copy.observations.clear();
     const ImageId new_id = out.AddImage(copy);
     for (const Observation& obs : image.observations) {
@@ -381,6 +385,44 @@ TEST(NativeLm, SchurSolversAgreeWithTheCeresBackend) {
         solver == LinearSolver::kIterativeSchur ? 1e-4 : 1e-8;
     EXPECT_NEAR(s.final_cost / ceres.final_cost, 1.0, tolerance)
         << ToString(solver);
+  }
+}
+
+// A whole LM run on a sparse S whose factor fills blocks outside S's
+// pattern (the scrambled line of cameras): the dense solver must take the
+// sparse one's steps. Every iteration refills S, and blocks outside the
+// pattern must be zeros again, not the previous factor's fill (on
+// Ladybug-49 that bug left the dense run 0.3% above the others).
+TEST(NativeLm, DenseAndSparseSchurTakeTheSameStepsOnASparseProblem) {
+  SyntheticSceneOptions o;
+  o.num_cameras = 24;
+  o.num_points = 600;
+  o.model = CameraModelId::kBal;
+  o.max_observations_per_point = 3;
+  o.mean_track_length = 2.5;
+  o.noise_px = 0.5;
+  o.pose_perturbation = 3e-3;
+  o.point_perturbation = 3e-2;
+  const Reconstruction scrambled =
+      ScrambleImageOrder(SynthesizeScene(o).initial);
+  BundleAdjustmentConfig config;
+  config.gauge = GaugeFixing::kFirstImageAndScale;
+  std::vector<BundleAdjustmentSummary> runs;
+  for (LinearSolver solver :
+       {LinearSolver::kSparseSchur, LinearSolver::kDenseSchur}) {
+    Reconstruction rec = scrambled;
+    BundleAdjustmentOptions options =
+        Backend(BaBackend::kNative, LossType::kHuber);
+    options.linear_solver = solver;
+    options.max_iterations = 20;
+    runs.push_back(AdjustBundle(config, options, &rec));
+    ASSERT_TRUE(runs.back().usable);
+  }
+  ASSERT_GT(runs[0].steps.size(), 3u);
+  ASSERT_EQ(runs[0].steps.size(), runs[1].steps.size());
+  for (size_t i = 0; i < runs[0].steps.size(); ++i) {
+    EXPECT_NEAR(runs[1].steps[i].cost / runs[0].steps[i].cost, 1.0, 1e-9)
+        << "iteration " << i;
   }
 }
 
