@@ -86,6 +86,22 @@ Reconstruction ScrambleImageOrder(const Reconstruction& in) {
   return out;
 }
 
+// A line of 24 BAL cameras with short tracks (at most 3 consecutive
+// cameras), scrambled: S is sparse, not banded, and its factor fills
+// blocks outside its pattern.
+Reconstruction ScrambledLine() {
+  SyntheticSceneOptions o;
+  o.num_cameras = 24;
+  o.num_points = 600;
+  o.model = CameraModelId::kBal;
+  o.max_observations_per_point = 3;
+  o.mean_track_length = 2.5;
+  o.noise_px = 0.5;
+  o.pose_perturbation = 3e-3;
+  o.point_perturbation = 3e-2;
+  return ScrambleImageOrder(SynthesizeScene(o).initial);
+}
+
 // The whole damped system (H + D) d = -g assembled from the problem's
 // Jacobians over (reduced coordinates, then 3 per point), solved by sparse
 // Cholesky; returns d.
@@ -209,16 +225,7 @@ TEST(NativeSchur, EqualsTheFullSparseCholeskySolve) {
 
     // A longer line of cameras with short tracks, scrambled: S is sparse,
     // not banded, and larger than one block of the dense Cholesky.
-    SyntheticSceneOptions o;
-    o.num_cameras = 24;
-    o.num_points = 600;
-    o.model = CameraModelId::kBal;
-    o.max_observations_per_point = 3;
-    o.mean_track_length = 2.5;
-    o.noise_px = 0.5;
-    o.pose_perturbation = 3e-3;
-    o.point_perturbation = 3e-2;
-    Reconstruction scrambled = ScrambleImageOrder(SynthesizeScene(o).initial);
+    Reconstruction scrambled = ScrambledLine();
     BundleAdjustmentConfig gauge;
     gauge.gauge = GaugeFixing::kFirstImageAndScale;
     ExpectSchurEqualsFullCholesky(&scrambled, gauge, options, solver);
@@ -394,17 +401,7 @@ TEST(NativeLm, SchurSolversAgreeWithTheCeresBackend) {
 // pattern must be zeros again, not the previous factor's fill (on
 // Ladybug-49 that bug left the dense run 0.3% above the others).
 TEST(NativeLm, DenseAndSparseSchurTakeTheSameStepsOnASparseProblem) {
-  SyntheticSceneOptions o;
-  o.num_cameras = 24;
-  o.num_points = 600;
-  o.model = CameraModelId::kBal;
-  o.max_observations_per_point = 3;
-  o.mean_track_length = 2.5;
-  o.noise_px = 0.5;
-  o.pose_perturbation = 3e-3;
-  o.point_perturbation = 3e-2;
-  const Reconstruction scrambled =
-      ScrambleImageOrder(SynthesizeScene(o).initial);
+  const Reconstruction scrambled = ScrambledLine();
   BundleAdjustmentConfig config;
   config.gauge = GaugeFixing::kFirstImageAndScale;
   std::vector<BundleAdjustmentSummary> runs;
