@@ -30,13 +30,20 @@ std::optional<PairSelection> PairSelectionFromName(const std::string& name);
 
 struct RetrievalOptions {
   // Nearest images each image is matched with (--retrieval-k); chosen by
-  // tools/bench-scale (README): the smallest k that finds 95% of the
-  // pairs exhaustive matching verifies with 50 inliers or more.
+  // tools/bench-scale (README): on its 79 images of six scenes, VLAD finds
+  // 95.8% of the pairs exhaustive matching verifies with 50 inliers or
+  // more at k = 8 and 97.3% at 10; 10 keeps a margin for folders less
+  // distinctive than those, for 18% more pairs.
   int k = 10;
-  GlobalDescriptorKind descriptor = GlobalDescriptorKind::kBagOfWords;
+  // VLAD by default: on the same folder it found more of those pairs than
+  // the bag of words (97.3% against 95.0% at k = 10) from fewer candidates
+  // (485 against 577), and its 64 words train in a tenth of the time; as
+  // Jegou et al. found, a small VLAD vocabulary matches a far larger bag
+  // of words.
+  GlobalDescriptorKind descriptor = GlobalDescriptorKind::kVlad;
   // The descriptor's own (DefaultVocabularyOptions): set both together.
   VocabularyOptions vocabulary =
-      DefaultVocabularyOptions(GlobalDescriptorKind::kBagOfWords);
+      DefaultVocabularyOptions(GlobalDescriptorKind::kVlad);
   // A stored vocabulary is retrained once the folder holds more than this
   // many times the images it was trained on: a sample of half the folder
   // still represents its appearance, a sample of less may miss whole

@@ -74,6 +74,7 @@ int WorldIndex(const WorkspaceImage& image, const RingWorldOptions& world) {
 RetrievalOptions SmallRetrieval(int k) {
   RetrievalOptions r;
   r.k = k;
+  r.descriptor = GlobalDescriptorKind::kBagOfWords;
   r.vocabulary.num_words = 1024;
   r.vocabulary.training_descriptors = 6144;
   r.vocabulary.max_iterations = 10;  // the test's time; words settle by then

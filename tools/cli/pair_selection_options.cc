@@ -18,8 +18,9 @@ void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
                   "retrieval: each image with its K most similar images")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--retrieval-descriptor", args->descriptor,
-                  "retrieval: bow (bag of words, tf-idf) or vlad")
+  cmd->add_option(
+         "--retrieval-descriptor", args->descriptor,
+         "retrieval: vlad (VLAD, 64 words) or bow (bag of words, tf-idf)")
       ->capture_default_str();
   cmd->add_option("--query-expansion", r.expansion_min_inliers,
                   "retrieval: images verified with at least N inliers also "

@@ -11,7 +11,7 @@ namespace vantage::cli {
 
 struct PairSelectionArgs {
   std::string matcher = "auto";
-  std::string descriptor = "bow";
+  std::string descriptor = "vlad";
 };
 
 // --matcher, --overlap, --retrieval-k, --retrieval-descriptor,
