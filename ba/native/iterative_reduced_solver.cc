@@ -23,6 +23,10 @@ class IterativeReducedSolver : public ReducedSolver {
       : explicit_s_(explicit_s) {
     const int n = system.problem().reduced_size();
     r_.resize(n), z_.resize(n), p_.resize(n), q_.resize(n);
+    // Reserved, so the vector never moves an LLT: Eigen's LLT(size) leaves
+    // its info unset until compute(), and moving it reads that (UBSan).
+    preconditioner_.reserve(system.problem().blocks().size());
+    scratch_.reserve(system.problem().blocks().size());
     for (const ReducedBlock& b : system.problem().blocks()) {
       preconditioner_.emplace_back(b.size);
       scratch_.emplace_back(b.size, b.size);
