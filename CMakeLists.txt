@@ -59,6 +59,21 @@ add_subdirectory(io)
 add_subdirectory(datasets)
 add_subdirectory(tools)
 
+# `cpack` in the build folder: a .deb of what `cmake --install` installs
+# (the three programs in /usr/bin, the plot script in /usr/share/vantage),
+# its Depends computed from the binaries by dpkg-shlibdeps, so it installs
+# on a Debian 12 machine with `apt-get install ./vantage_*.deb`.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME vantage)
+set(CPACK_PACKAGE_CONTACT "Vantage developers <vantage@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Offline structure-from-motion: camera poses and a sparse point cloud from photos")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+include(CPack)
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

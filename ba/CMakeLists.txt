@@ -27,5 +27,5 @@ add_library(vantage_ba
   native/native_bundle_adjustment.cc)
 target_include_directories(vantage_ba PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(vantage_ba PRIVATE ${VANTAGE_CHOLMOD_INCLUDE})
-target_link_libraries(vantage_ba PUBLIC vantage_model Ceres::ceres
+target_link_libraries(vantage_ba PUBLIC vantage_model vantage_base Ceres::ceres
   PRIVATE ${VANTAGE_CHOLMOD_LIBRARY} Threads::Threads)

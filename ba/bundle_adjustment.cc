@@ -13,8 +13,8 @@
 #include "ba/native/native_bundle_adjustment.h"
 #include "ba/pose_covariance.h"
 #include "ba/reprojection_cache.h"
-#include "pipeline/model/error.h"
-#include "pipeline/model/process_memory.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/process_memory.h"
 
 namespace vantage {
 

@@ -2,7 +2,7 @@
 #include <sstream>
 
 #include "ba/bundle_adjustment.h"
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 

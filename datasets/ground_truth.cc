@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "datasets/text_tokens.h"
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 namespace {

@@ -1,4 +1,4 @@
-// Ground-truth cameras of the benchmark sets, for pipeline/evaluation.h:
+// Ground-truth cameras of the benchmark sets, for datasets/evaluation.h:
 //  - Strecha et al. (CVPR 2008, via openMVG's SfM_quality_evaluation): one
 //    NAME.camera file per image holding K (3x3), d (3), R (3x3, camera to
 //    world), C (3) and "w h"; a world point X projects as K R^T (X - C).
@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include "pipeline/evaluation.h"
+#include "pipeline/model/ground_truth_pose.h"
 
 namespace vantage {
 

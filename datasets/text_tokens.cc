@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage::datasets_internal {
 namespace {

@@ -1,26 +1,26 @@
-# Features: SIFT extraction (OpenCV), descriptor matching and two-view
-# verification. Plain data in feature_types.h; OpenCV stays inside.
+# Features: SIFT extraction (extraction/, OpenCV), descriptor matching
+# (matching/), two-view verification (geometry/) and the choice of pairs to
+# match (retrieval/). Plain data in pipeline/model/feature_types.h; OpenCV
+# stays inside.
 add_library(vantage_features
-  sift_extractor.cc
-  parallel_extraction.cc
-  image_usability.cc
-  feature_types.cc
-  matcher.cc
-  gemm_matcher.cc
-  avx2_dot_kernel.cc
-  flann_matcher.cc
-  pair_selection.cc
-  visual_vocabulary.cc
-  global_descriptor.cc
-  image_retrieval.cc
-  metadata_neighbours.cc
-  relative_pose_refinement.cc
-  essential_pose.cc
-  usac_params.cc
-  chance_inliers.cc
-  two_view_verification.cc)
+  extraction/image_usability.cc
+  extraction/parallel_extraction.cc
+  extraction/sift_extractor.cc
+  matching/avx2_dot_kernel.cc
+  matching/flann_matcher.cc
+  matching/gemm_matcher.cc
+  matching/matcher.cc
+  geometry/chance_inliers.cc
+  geometry/essential_pose.cc
+  geometry/relative_pose_refinement.cc
+  geometry/two_view_verification.cc
+  geometry/usac_params.cc
+  retrieval/global_descriptor.cc
+  retrieval/image_retrieval.cc
+  retrieval/metadata_neighbours.cc
+  retrieval/pair_selection.cc
+  retrieval/visual_vocabulary.cc)
 target_include_directories(vantage_features PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_features
-  PUBLIC vantage_model vantage_io opencv_core
-  PRIVATE opencv_features2d opencv_imgproc opencv_flann opencv_calib3d
-          Threads::Threads)
+  PUBLIC vantage_model vantage_images vantage_base opencv_core
+  PRIVATE opencv_features2d opencv_imgproc opencv_flann opencv_calib3d)

@@ -1,50 +1,59 @@
-# File formats: BAL problems (plain or bzip2), PLY clouds, photos.
-# PLY is read and written by ply_format.cc rather than assimp: assimp 5.2's
-# binary PLY export corrupts vertex colours and its importer accepts
-# truncated files (see ply_io.cc). The tests still use assimp's importer as
-# an independent reader of what WritePly writes.
-add_library(vantage_io
-  atomic_write.cc
-  bal_io.cc
-  camera_frusta.cc
-  colmap_binary_model.cc
-  colmap_model.cc
-  colmap_model_folder.cc
-  colmap_model_parts.cc
-  colmap_model_reader.cc
-  exif_reader.cc
-  image_file_check.cc
-  image_reader.cc
-  output_file.cc
-  ply_format.cc
-  ply_io.cc
-  ply_mesh.cc
-  text_reader.cc)
-target_include_directories(vantage_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vantage_io PUBLIC vantage_model PRIVATE BZip2::BZip2)
+# File formats. PLY is read and written by ply/ply_format.cc rather than
+# assimp: assimp 5.2's binary PLY export corrupts vertex colours and its
+# importer accepts truncated files (see ply/ply_io.cc). The tests still use
+# assimp's importer as an independent reader of what WritePly writes.
 
-# Photos: pixels through OpenCV, EXIF through exiv2; libjpeg and zlib (both
-# already under OpenCV) check JPEG and PNG data before it is decoded, since
-# OpenCV's decoders accept truncated JPEGs and say nothing about bad PNGs.
+# Files that appear complete or not at all, text and bzip2 token readers
+# (files/); PLY clouds, frusta and meshes (ply/); whole reconstructions as
+# COLMAP text and binary models and BAL problems (models/).
+add_library(vantage_io
+  files/atomic_write.cc
+  files/output_file.cc
+  files/staged_output_folder.cc
+  files/text_reader.cc
+  ply/camera_frusta.cc
+  ply/ply_format.cc
+  ply/ply_io.cc
+  ply/ply_mesh.cc
+  models/bal_io.cc
+  models/colmap_binary_model.cc
+  models/colmap_model.cc
+  models/colmap_model_folder.cc
+  models/colmap_model_parts.cc
+  models/colmap_model_reader.cc)
+target_include_directories(vantage_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_io PUBLIC vantage_model vantage_base
+  PRIVATE BZip2::BZip2)
+
+# Photos (images/): pixels through OpenCV, EXIF through exiv2; libjpeg and
+# zlib (both already under OpenCV) check JPEG and PNG data before it is
+# decoded, since OpenCV's decoders accept truncated JPEGs and say nothing
+# about bad PNGs. A target of its own, so that what needs no photo (`vantage
+# ba`, the BAL and PLY readers) does not load OpenCV's codecs.
 find_package(JPEG REQUIRED)
 find_package(ZLIB REQUIRED)
-target_link_libraries(vantage_io
-  PUBLIC opencv_core
+add_library(vantage_images
+  images/exif_reader.cc
+  images/image_file_check.cc
+  images/image_reader.cc)
+target_include_directories(vantage_images PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_images
+  PUBLIC vantage_base opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::EXIV2 JPEG::JPEG
           ZLIB::ZLIB)
 
-# The resumable workspace: database.db (SQLite) and report.json.
+# The resumable workspace (workspace/): database.db (SQLite) and report.json.
 add_library(vantage_workspace
-  sqlite_database.cc
-  workspace_blobs.cc
-  workspace_database.cc
-  workspace_report.cc
-  workspace_retrieval_tables.cc
-  workspace_lock.cc
-  workspace_tables.cc)
+  workspace/sqlite_database.cc
+  workspace/workspace_blobs.cc
+  workspace/workspace_database.cc
+  workspace/workspace_report.cc
+  workspace/workspace_retrieval_tables.cc
+  workspace/workspace_lock.cc
+  workspace/workspace_tables.cc)
 target_include_directories(vantage_workspace PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_workspace
-  PUBLIC vantage_model nlohmann_json::nlohmann_json
+  PUBLIC vantage_model vantage_base nlohmann_json::nlohmann_json
   PRIVATE vantage_io SQLite::SQLite3)
 target_compile_definitions(vantage_workspace PRIVATE
   VANTAGE_VERSION="${PROJECT_VERSION}")

@@ -1,47 +1,56 @@
-# The shared data model (cameras, images, points, reconstruction). Every other
-# library links it; it depends on nothing of ours.
+# The bottom of the layering (README "Architecture") and the stages on top.
+
+# What every layer shares: errors and exit codes, the timer, the parallel
+# loops, progress lines, peak memory. Depends on nothing of ours.
+add_library(vantage_base
+  base/progress.cc)
+target_include_directories(vantage_base PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_base PUBLIC Threads::Threads)
+
+# The data model every stage shares: cameras, images, points, tracks, the
+# reconstruction, feature types, ground-truth poses.
 add_library(vantage_model
   model/camera_model.cc
+  model/feature_types.cc
   model/reconstruction.cc)
 target_include_directories(vantage_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vantage_model PUBLIC Eigen3::Eigen Ceres::ceres)
+target_link_libraries(vantage_model PUBLIC Eigen3::Eigen
+  Ceres::ceres)
 
-# The feature and matching stages on the resumable workspace, with progress.
-add_library(vantage_pipeline
-  camera_prior.cc
-  feature_stage.cc
-  focal_check_stage.cc
-  focal_self_calibration.cc
-  image_diagnosis.cc
-  matching_stage.cc
-  pair_candidates.cc
-  progress.cc)
-target_include_directories(vantage_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vantage_pipeline
-  PUBLIC vantage_features vantage_io vantage_workspace vantage_model
-         nlohmann_json::nlohmann_json
-  PRIVATE Threads::Threads)
-
-# The incremental mapper: tracks, initialisation, registration,
-# triangulation, local and global bundle adjustment.
-add_library(vantage_mapper
-  absolute_pose.cc
-  evaluation.cc
-  incremental_mapper.cc
-  mapper_input_loader.cc
-  model_alignment.cc
-  reconstruction_report.cc
-  model_export.cc
-  reconstruct_stage.cc
-  staged_output_folder.cc
-  model_builder.cc
-  track_builder.cc
-  triangulation.cc)
-target_include_directories(vantage_mapper PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vantage_mapper
-  PUBLIC vantage_ba vantage_features vantage_workspace vantage_pipeline
-         vantage_io vantage_model nlohmann_json::nlohmann_json
+# The incremental mapper on plain data: tracks, initialisation, PnP
+# registration, triangulation, local and global bundle adjustment, model
+# merging, the model's report.
+add_library(vantage_sfm
+  sfm/absolute_pose.cc
+  sfm/incremental_mapper.cc
+  sfm/model_alignment.cc
+  sfm/model_builder.cc
+  sfm/reconstruction_report.cc
+  sfm/track_builder.cc
+  sfm/triangulation.cc)
+target_include_directories(vantage_sfm PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_sfm
+  PUBLIC vantage_ba vantage_model vantage_base nlohmann_json::nlohmann_json
   PRIVATE opencv_calib3d opencv_core)
+
+# The stages on the resumable workspace, with progress: features, matching
+# (pair selection, verification, the focal check), the mapper's input,
+# `vantage reconstruct` chaining them, the exported model folder.
+add_library(vantage_stages
+  stages/camera_prior.cc
+  stages/feature_stage.cc
+  stages/focal_check_stage.cc
+  stages/focal_self_calibration.cc
+  stages/image_diagnosis.cc
+  stages/mapper_input_loader.cc
+  stages/matching_stage.cc
+  stages/model_export.cc
+  stages/pair_candidates.cc
+  stages/reconstruct_stage.cc)
+target_include_directories(vantage_stages PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_stages
+  PUBLIC vantage_sfm vantage_features vantage_workspace vantage_images
+         vantage_io vantage_model vantage_base nlohmann_json::nlohmann_json)
 
 # Undistorted workspaces (images and PINHOLE model) for dense MVS.
 add_subdirectory(undistort)

@@ -3,10 +3,11 @@ include(GoogleTest)
 
 # The suites `tools/test --sanitize-fast` (and so CI, after the plain run)
 # builds and runs under ASan and UBSan, labelled sanitize-fast: the parsers
-# of outside data, the workspace and its lock, the data model and the
-# replayed fuzz corpora (tests/fuzz). Seconds to run; what costs is the
-# build, so the list stays with the libraries that parse and store.
-set(VANTAGE_SANITIZE_FAST_TESTS model_tests io_tests workspace_tests
+# of outside data, the workspace and its lock, the data model, the shared
+# parallel loops and the replayed fuzz corpora (tests/fuzz). Seconds to
+# run; what costs is the build, so the list stays with the libraries that
+# parse and store.
+set(VANTAGE_SANITIZE_FAST_TESTS base_tests model_tests io_tests workspace_tests
     image_reader_tests colmap_model_tests datasets_tests ground_truth_tests)
 
 # vantage_add_test(NAME SOURCES... LIBS ...): one gtest binary under ctest.
@@ -25,6 +26,13 @@ function(vantage_add_test name)
   endif()
 endfunction()
 
+# The layering README "Architecture" writes down, checked against every
+# #include line and CMake target (seconds; no build needed).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check-layering
+          --root ${PROJECT_SOURCE_DIR})
+
 # The embedded sample reconstructed once, RADIAL with every intrinsic
 # refined, for the tests that need a real model (the viewer's framing,
 # `vantage undistort`): a ctest fixture, ~40 s of CPU. Re-runs reuse its
@@ -38,16 +46,14 @@ add_test(NAME sample_radial_model
 set_tests_properties(sample_radial_model PROPERTIES
   FIXTURES_SETUP sample_radial_model TIMEOUT 600)
 
-add_subdirectory(model)
-add_subdirectory(features)
-add_subdirectory(ba)
+# One folder of tests per folder of code (tests/io/ply tests io/ply, ...);
+# tests/support holds the helpers several of them share.
+add_subdirectory(pipeline)
 add_subdirectory(io)
 add_subdirectory(datasets)
+add_subdirectory(features)
+add_subdirectory(ba)
 add_subdirectory(tools)
-add_subdirectory(pipeline)
-add_subdirectory(mapper)
-add_subdirectory(render)
-add_subdirectory(inspect)
 add_subdirectory(fuzz)
 
 # Everything the sanitize-fast label needs built, and nothing more.

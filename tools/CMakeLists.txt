@@ -24,33 +24,38 @@ add_library(vantage_cli STATIC
   cli/reconstruct_command.cc
   cli/undistort_command.cc)
 target_include_directories(vantage_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vantage_cli PUBLIC vantage_ba vantage_io
-  vantage_datasets vantage_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_link_libraries(vantage_cli PUBLIC vantage_pipeline)
-target_link_libraries(vantage_cli PUBLIC vantage_mapper)  # evaluate
-target_link_libraries(vantage_cli PUBLIC vantage_render)  # preview.png
-target_link_libraries(vantage_cli PUBLIC vantage_inspect vantage_render)
-target_link_libraries(vantage_cli PUBLIC vantage_undistort)  # undistort
-target_link_libraries(vantage_cli PUBLIC vantage_export)  # export
+target_link_libraries(vantage_cli PUBLIC
+  vantage_stages vantage_ba vantage_datasets vantage_undistort
+  vantage_inspect vantage_render vantage_export vantage_bench
+  vantage_workspace vantage_io vantage_model vantage_base
+  CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(vantage_cli PRIVATE
   VANTAGE_CERES_EXAMPLES="/usr/share/doc/ceres-solver-doc/examples"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(vantage-full cli/full_main.cc)
 target_link_libraries(vantage-full PRIVATE vantage_cli)
-# `vantage ba` alone. --as-needed drops the shared libraries that vantage_io
-# declares for images (OpenCV and everything it loads) but `ba` never calls.
+# `vantage ba` alone: no photo library (OpenCV, exiv2) is linked, and
+# --as-needed drops the shared libraries that a linked target declares but
+# `ba` never calls, so the process starts in a few milliseconds.
 add_executable(vantage-ba
   cli/ba_main.cc
   cli/cli_main.cc
   cli/ba_command.cc
   cli/ba_report.cc)
-target_link_libraries(vantage-ba PRIVATE vantage_ba vantage_io CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+target_link_libraries(vantage-ba PRIVATE vantage_ba vantage_io vantage_model
+  vantage_base CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_options(vantage-ba PRIVATE -Wl,--as-needed)
 
 add_executable(vantage cli/launcher_main.cc cli/huge_pages.cc)
 target_include_directories(vantage PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(vantage vantage-full vantage-ba)
+
+# `cmake --install build --prefix P`: the launcher and the two programs it
+# runs side by side in P/bin (our libraries are static, so nothing else of
+# ours is needed), and bench-ba's plot script in P/share/vantage. Tests,
+# benchmarks and the sources stay behind.
+install(TARGETS vantage vantage-full vantage-ba RUNTIME DESTINATION bin)
+install(PROGRAMS plot_cost_time.py DESTINATION share/vantage)
 
 # `vantage bench-ba`'s parts: child processes, the Ceres reference, reports.
 add_library(vantage_bench
@@ -66,9 +71,9 @@ add_library(vantage_bench
   bench/reference_solver.cc)
 target_include_directories(vantage_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_bench
-  PUBLIC nlohmann_json::nlohmann_json PRIVATE BZip2::BZip2)
+  PUBLIC nlohmann_json::nlohmann_json PRIVATE vantage_base BZip2::BZip2)
 
 # tools/make-sample's helper: the downscaled fountain-P11 in datasets/sample.
 add_executable(vantage_make_sample make_sample.cc)
 target_link_libraries(vantage_make_sample PRIVATE vantage_datasets
-  CLI11::CLI11 opencv_core opencv_imgcodecs opencv_imgproc)
+  vantage_base CLI11::CLI11 opencv_core opencv_imgcodecs opencv_imgproc)

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "datasets/ground_truth.h"
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace {
 

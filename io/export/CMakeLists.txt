@@ -5,5 +5,5 @@ add_library(vantage_export
   scene_export.cc)
 target_include_directories(vantage_export PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_export
-  PUBLIC vantage_model Eigen3::Eigen
+  PUBLIC vantage_model vantage_base Eigen3::Eigen
   PRIVATE vantage_io assimp::assimp)

@@ -4,7 +4,7 @@ namespace vantage::export_internal {
 namespace {
 
 // Frustum edges: apex (0) to the corners (1..4, image TL TR BR BL), then
-// the base. Triangles as cameras.ply's (io/camera_frusta.cc), outward.
+// the base. Triangles as cameras.ply's (io/ply/camera_frusta.cc), outward.
 constexpr unsigned kEdges[8][2] = {{0, 1}, {0, 2}, {0, 3}, {0, 4},
                                    {1, 2}, {2, 3}, {3, 4}, {4, 1}};
 constexpr unsigned kTriangles[6][3] = {{0, 2, 1}, {0, 3, 2}, {0, 4, 3},

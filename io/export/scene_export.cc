@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <system_error>
 
-#include "io/camera_frusta.h"
 #include "io/export/assimp_scene.h"
-#include "pipeline/model/error.h"
+#include "io/ply/camera_frusta.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 namespace {

@@ -8,6 +8,5 @@ add_library(vantage_undistort
   undistorted_camera.cc)
 target_include_directories(vantage_undistort PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_undistort
-  PUBLIC vantage_model vantage_pipeline opencv_core
-  PRIVATE vantage_io vantage_mapper opencv_imgcodecs
-          Threads::Threads)
+  PUBLIC vantage_model vantage_base opencv_core
+  PRIVATE vantage_io vantage_images vantage_sfm opencv_imgcodecs)

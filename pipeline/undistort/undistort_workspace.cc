@@ -3,17 +3,16 @@
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
-#include <thread>
 #include <vector>
 
-#include "io/colmap_binary_model.h"
-#include "io/colmap_model.h"
-#include "io/colmap_model_folder.h"
-#include "io/image_reader.h"
-#include "pipeline/model/error.h"
-#include "pipeline/parallel_for.h"
-#include "pipeline/reconstruction_report.h"
-#include "pipeline/staged_output_folder.h"
+#include "io/files/staged_output_folder.h"
+#include "io/images/image_reader.h"
+#include "io/models/colmap_binary_model.h"
+#include "io/models/colmap_model.h"
+#include "io/models/colmap_model_folder.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/parallel_for.h"
+#include "pipeline/sfm/reconstruction_report.h"
 #include "pipeline/undistort/undistort_image.h"
 #include "pipeline/undistort/undistort_model.h"
 
@@ -88,13 +87,6 @@ void UndistortOneImage(const Image& image, const Camera& camera,
   if (!written) throw InputError(target.string() + ": cannot write");
 }
 
-int ThreadCount(int requested, size_t jobs) {
-  const int cores =
-      static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = requested > 0 ? requested : cores;
-  return static_cast<int>(std::min<size_t>(threads, std::max<size_t>(jobs, 1)));
-}
-
 }  // namespace
 
 UndistortSummary UndistortWorkspace(const UndistortWorkspaceOptions& options,
@@ -118,7 +110,7 @@ UndistortSummary UndistortWorkspace(const UndistortWorkspaceOptions& options,
   // One image per job: at most num_threads photos are decoded at once.
   Progress progress("undistort", "images", images.size(), log,
                     options.progress);
-  ParallelFor(images.size(), ThreadCount(options.num_threads, images.size()),
+  ParallelFor(images.size(), ThreadsFor(options.num_threads, images.size()),
               [&](size_t i) {
                 const Image& image = *images[i];
                 UndistortOneImage(image, model.camera(image.camera_id),

@@ -17,8 +17,8 @@
 #include <ostream>
 #include <string>
 
+#include "pipeline/base/progress.h"
 #include "pipeline/model/types.h"
-#include "pipeline/progress.h"
 #include "pipeline/undistort/undistorted_camera.h"
 
 namespace vantage {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 namespace {

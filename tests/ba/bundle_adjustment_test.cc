@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "datasets/synthetic_scene.h"
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 namespace {

@@ -12,7 +12,7 @@ target_compile_definitions(ground_truth_tests PRIVATE
 # `vantage evaluate` end to end on a perturbed fountain-P11 model.
 vantage_add_test(evaluate_tests
   SOURCES evaluate_test.cc
-  LIBS vantage_io vantage_datasets vantage_mapper nlohmann_json::nlohmann_json)
+  LIBS vantage_io vantage_datasets nlohmann_json::nlohmann_json)
 target_compile_definitions(evaluate_tests PRIVATE
   VANTAGE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/sample")
 add_dependencies(evaluate_tests vantage)

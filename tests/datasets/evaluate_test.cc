@@ -16,9 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "datasets/evaluation.h"
 #include "datasets/ground_truth.h"
-#include "io/colmap_model.h"
-#include "pipeline/evaluation.h"
+#include "io/models/colmap_model.h"
+#include "tests/support/temp_dir_test.h"
 
 namespace vantage {
 namespace {
@@ -128,18 +129,8 @@ void ExpectErrorsMatchPerturbation(
   }
 }
 
-class EvaluateTest : public ::testing::Test {
+class EvaluateTest : public TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("vantage_evaluate_" + std::string(test->name()) + "_" +
-            std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // Runs the binary; returns its exit code, stdout and stderr.
   int Run(const std::string& args, std::string* out, std::string* err) {
     const std::string out_file = (dir_ / "stdout").string();
@@ -152,8 +143,6 @@ class EvaluateTest : public ::testing::Test {
     *err = std::string(std::istreambuf_iterator<char>(e), {});
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(EvaluateTest, ErrorsMatchThePerturbation) {

@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
+#include "tests/support/temp_dir_test.h"
 
 namespace vantage {
 namespace {
@@ -18,18 +19,8 @@ namespace fs = std::filesystem;
 
 const std::string kStrecha = std::string(VANTAGE_SHARED_DATASETS) + "/strecha";
 
-class GroundTruthTest : public ::testing::Test {
+class GroundTruthTest : public TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("vantage_gt_" + std::string(test->name()) + "_" +
-            std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string Write(const std::string& name, const std::string& text) {
     const fs::path path = dir_ / name;
     fs::create_directories(path.parent_path());
@@ -57,8 +48,6 @@ class GroundTruthTest : public ::testing::Test {
       }
     }
   }
-
-  fs::path dir_;
 };
 
 // The point nearest (least squares) to every camera's optical axis.

@@ -39,7 +39,7 @@ vantage_add_fuzzer(ply vantage_io)
 vantage_add_fuzzer(colmap_text vantage_io)
 vantage_add_fuzzer(strecha_camera vantage_datasets)
 vantage_add_fuzzer(middlebury_par vantage_datasets)
-vantage_add_fuzzer(image_file vantage_io)
+vantage_add_fuzzer(image_file vantage_images)
 vantage_add_fuzzer(workspace vantage_workspace)
 vantage_add_fuzzer(cli_options SLOW_BUILD vantage_cli)
 

@@ -1,7 +1,7 @@
 // ReadBal on arbitrary bytes: BAL text, and bzip2 (recognised by its magic,
 // so the same harness reaches the decompressor and the text parser behind
 // it).
-#include "io/bal_io.h"
+#include "io/models/bal_io.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -5,7 +5,7 @@
 #include <array>
 #include <string_view>
 
-#include "io/colmap_model.h"
+#include "io/models/colmap_model.h"
 #include "tests/fuzz/fuzz_input.h"
 
 namespace {

@@ -14,31 +14,21 @@
 #include <string>
 #include <string_view>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
+#include "tests/support/temp_dir.h"
 
 namespace vantage::fuzz {
 
 // A folder of this process's own under /dev/shm (memory, no disk wear at
 // thousands of inputs a second) or the temporary folder, removed at exit.
 inline const std::filesystem::path& ScratchDir() {
-  static const std::filesystem::path dir = [] {
+  static const testing::ScopedTempDir dir("fuzz", [] {
     std::error_code ec;
-    std::filesystem::path base = "/dev/shm";
-    if (!std::filesystem::is_directory(base, ec)) {
-      base = std::filesystem::temp_directory_path();
-    }
-    std::filesystem::path d =
-        base / ("vantage-fuzz-" + std::to_string(getpid()));
-    std::filesystem::remove_all(d, ec);
-    std::filesystem::create_directories(d);
-    static const std::string for_atexit = d.string();
-    std::atexit([] {
-      std::error_code e;
-      std::filesystem::remove_all(for_atexit, e);
-    });
-    return d;
-  }();
-  return dir;
+    return std::filesystem::is_directory("/dev/shm", ec)
+               ? std::filesystem::path("/dev/shm")
+               : std::filesystem::path();
+  }());
+  return dir.path();
 }
 
 // Writes `bytes` to `path`, replacing it; aborts if it cannot (the harness,

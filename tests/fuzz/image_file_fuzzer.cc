@@ -4,8 +4,8 @@
 // and is not fuzzed here.
 #include <vector>
 
-#include "io/exif_reader.h"
-#include "io/image_file_check.h"
+#include "io/images/exif_reader.h"
+#include "io/images/image_file_check.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,5 +1,5 @@
 // ReadPly on arbitrary bytes: ASCII and binary PLY of either byte order.
-#include "io/ply_io.h"
+#include "io/ply/ply_io.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

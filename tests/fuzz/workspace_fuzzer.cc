@@ -6,7 +6,7 @@
 // workspaces, so mutations land in real pages, rows and blobs.
 #include <filesystem>
 
-#include "io/workspace_database.h"
+#include "io/workspace/workspace_database.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,16 +1,32 @@
-# The feature and matching stages; the resume and bad-image tests run the
-# `vantage` binary as a child process, so it is built first.
+# pipeline/base: progress lines, the parallel loops, the timer.
+vantage_add_test(base_tests
+  SOURCES base/progress_test.cc base/parallel_for_test.cc
+  LIBS vantage_base)
+
+# pipeline/model: the reconstruction's invariants.
+vantage_add_test(model_tests SOURCES model/reconstruction_test.cc
+  LIBS vantage_model)
+
+# pipeline/sfm: the mapper's steps and the whole mapper on synthetic input.
+vantage_add_test(mapper_tests
+  SOURCES sfm/incremental_mapper_test.cc sfm/geometry_steps_test.cc
+    sfm/initial_pair_test.cc sfm/mapper_completeness_test.cc
+  LIBS vantage_sfm vantage_datasets)
+
+# pipeline/stages: the feature and matching stages; the resume and
+# bad-image tests run the `vantage` binary as a child process, so it is
+# built first.
 vantage_add_test(pipeline_tests
-  SOURCES camera_prior_test.cc feature_stage_test.cc matching_stage_test.cc
-          focal_self_calibration_test.cc pair_candidates_test.cc
-          ../features/synthetic_views.cc
-          pipeline_test_util.cc progress_test.cc hardening_cli_test.cc
-          degenerate_folders_test.cc
-  LIBS vantage_pipeline vantage_workspace vantage_datasets SQLite::SQLite3
+  SOURCES stages/camera_prior_test.cc stages/feature_stage_test.cc
+          stages/matching_stage_test.cc stages/focal_self_calibration_test.cc
+          stages/pair_candidates_test.cc stages/pipeline_test_util.cc
+          stages/hardening_cli_test.cc stages/degenerate_folders_test.cc
+          ../support/synthetic_views.cc
+  LIBS vantage_stages vantage_workspace vantage_datasets SQLite::SQLite3
        opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 add_dependencies(pipeline_tests vantage)
 target_compile_definitions(pipeline_tests PRIVATE
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# vantage undistort (pipeline/undistort/).
+# pipeline/undistort: vantage undistort.
 add_subdirectory(undistort)

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <set>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 #include "tools/bench/bench_runner.h"
 #include "tools/bench/bench_table.h"
 #include "tools/bench/child_process.h"

@@ -7,10 +7,11 @@
 
 #include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+
+#include "pipeline/base/stopwatch.h"
 
 namespace vantage::bench {
 namespace {
@@ -76,7 +77,7 @@ ChildResult RunChild(const std::vector<std::string>& argv,
     return result;
   }
 
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch wall_time;
   const pid_t pid = fork();
   if (pid == 0) {
     ExecChild(c_argv.data(), in_fd, out_fd, err_fd, report[1]);
@@ -103,9 +104,7 @@ ChildResult RunChild(const std::vector<std::string>& argv,
   do {
     waited = wait4(pid, &status, 0, &usage);
   } while (waited < 0 && errno == EINTR);
-  const auto end = std::chrono::steady_clock::now();
-
-  result.wall_seconds = std::chrono::duration<double>(end - start).count();
+  result.wall_seconds = wall_time.Seconds();
   result.peak_rss_bytes = static_cast<int64_t>(usage.ru_maxrss) * 1024;
   if (waited < 0) {
     result.error = std::string("wait4 failed: ") + std::strerror(errno);

@@ -9,7 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage::bench {
 namespace fs = std::filesystem;

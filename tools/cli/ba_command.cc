@@ -1,11 +1,11 @@
 // `vantage ba PROBLEM`: bundle-adjusts a BAL problem and prints the summary.
-#include <chrono>
 #include <iostream>
 
 #include "ba/bundle_adjustment.h"
-#include "io/bal_io.h"
-#include "io/ply_io.h"
-#include "pipeline/model/error.h"
+#include "io/models/bal_io.h"
+#include "io/ply/ply_io.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/stopwatch.h"
 #include "tools/cli/ba_report.h"
 #include "tools/cli/commands.h"
 
@@ -46,11 +46,9 @@ void RunBa(const BaArgs& args) {
     throw InputError(why);
   }
 
-  const auto load_start = std::chrono::steady_clock::now();
+  const Stopwatch load_time;
   Reconstruction reconstruction = ReadBal(args.problem);
-  const double load_seconds = std::chrono::duration<double>(
-                                  std::chrono::steady_clock::now() - load_start)
-                                  .count();
+  const double load_seconds = load_time.Seconds();
 
   const BundleAdjustmentSummary summary =
       AdjustBundle(BundleAdjustmentConfig{}, options, &reconstruction);

@@ -33,8 +33,14 @@ void RunBenchBaCommand(const bench::BenchBaOptions& parsed) {
   options.vantage_executable = (folder / "vantage").string();
   options.work_dir = folder.string();
   options.ceres_examples_dir = VANTAGE_CERES_EXAMPLES;
+  // Installed (cmake --install), the plot script sits in share/vantage
+  // beside bin/; in a build tree it is read from the sources.
+  const std::filesystem::path installed =
+      folder.parent_path() / "share/vantage/plot_cost_time.py";
   options.plot_script =
-      std::string(VANTAGE_SOURCE_DIR) + "/tools/plot_cost_time.py";
+      std::filesystem::exists(installed)
+          ? installed.string()
+          : std::string(VANTAGE_SOURCE_DIR) + "/tools/plot_cost_time.py";
   const bench::BenchBaOutcome outcome =
       bench::RunBenchBa(options, std::cout, std::cerr);
   if (outcome.our_failures > 0) {

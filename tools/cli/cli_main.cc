@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage::cli {
 

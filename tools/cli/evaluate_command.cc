@@ -1,6 +1,6 @@
 // `vantage evaluate MODEL_DIR --gt GT`: camera poses of a reconstruction
 // (COLMAP text model) against ground truth (datasets/ground_truth.h), after
-// a similarity alignment (pipeline/evaluation.h).
+// a similarity alignment (datasets/evaluation.h).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "datasets/evaluation.h"
 #include "datasets/ground_truth.h"
-#include "io/atomic_write.h"
-#include "io/colmap_model.h"
-#include "pipeline/evaluation.h"
-#include "pipeline/model/error.h"
+#include "io/files/atomic_write.h"
+#include "io/models/colmap_model.h"
+#include "pipeline/base/error.h"
 #include "tools/cli/commands.h"
 
 namespace vantage::cli {

@@ -5,11 +5,11 @@
 #include <iostream>
 #include <memory>
 
-#include "io/colmap_model.h"
-#include "io/colmap_model_folder.h"
 #include "io/export/scene_export.h"
-#include "io/ply_io.h"
-#include "pipeline/model/error.h"
+#include "io/models/colmap_model.h"
+#include "io/models/colmap_model_folder.h"
+#include "io/ply/ply_io.h"
+#include "pipeline/base/error.h"
 #include "tools/cli/commands.h"
 #include "tools/render/scene_frame.h"
 

@@ -1,13 +1,13 @@
 // `vantage features IMAGES_DIR -w WORKSPACE`: SIFT features of every image
-// into the resumable workspace (pipeline/feature_stage.h does the work).
+// into the resumable workspace (pipeline/stages/feature_stage.h does the work).
 #include <array>
 #include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
 
-#include "pipeline/feature_stage.h"
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
+#include "pipeline/stages/feature_stage.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
 

@@ -1,14 +1,14 @@
 // `vantage inspect PATH`: statistics of a point cloud (PLY) or of a
 // reconstruction folder, optionally compared with another, and pictures of
 // it (tools/render). The work is in tools/inspect and tools/render.
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/stopwatch.h"
 #include "tools/cli/commands.h"
 #include "tools/inspect/inspect_report.h"
 #include "tools/render/histogram_plot.h"
@@ -118,19 +118,17 @@ void RunInspect(const InspectArgs& args) {
   cloud_options.outlier_k = args.outlier_k;
   cloud_options.outlier_std_ratio = args.outlier_std;
 
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch start;
   const InspectInput input = LoadInspectInput(args.path);
   std::optional<InspectInput> other;
   if (!args.compare.empty()) other = LoadInspectInput(args.compare);
-  const auto loaded = std::chrono::steady_clock::now();
+  const double load_seconds = start.Seconds();
   InspectReport report = BuildInspectReport(
       input, other ? &*other : nullptr,
       other ? ChooseAlignment(args, input, *other) : CloudAlignment::kNone,
       cloud_options, ReconstructionStatisticsOptions());
-  report.load_seconds = std::chrono::duration<double>(loaded - start).count();
-  report.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-          .count();
+  report.load_seconds = load_seconds;
+  report.seconds = start.Seconds();
   if (args.json) {
     std::cout << InspectReportToJson(report).dump(2) << "\n";
   } else {

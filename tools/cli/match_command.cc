@@ -1,11 +1,11 @@
 // `vantage match -w WORKSPACE`: matches and verifies image pairs of a
-// workspace made by `vantage features` (pipeline/matching_stage.h).
+// workspace made by `vantage features` (pipeline/stages/matching_stage.h).
 #include <iostream>
 #include <memory>
 #include <string>
 
-#include "pipeline/matching_stage.h"
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
+#include "pipeline/stages/matching_stage.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
 #include "tools/cli/pair_selection_options.h"

@@ -3,8 +3,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "io/workspace_lock.h"
-#include "pipeline/model/error.h"
+#include "io/workspace/workspace_lock.h"
+#include "pipeline/base/error.h"
 
 namespace vantage::cli {
 

@@ -15,7 +15,8 @@ std::array<double, 4> ParseIntrinsics(const std::string& text);
 CameraModelId ParseImageCameraModel(const std::string& text);
 
 // --wait on a subcommand that opens a workspace: wait for another process
-// using it to finish instead of stopping at once (io/workspace_lock.h).
+// using it to finish instead of stopping at once
+// (io/workspace/workspace_lock.h).
 void AddWaitForWorkspaceFlag(CLI::App* command);
 
 }  // namespace vantage::cli

@@ -1,6 +1,6 @@
 #include "tools/cli/pair_selection_options.h"
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage::cli {
 

@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "pipeline/matching_stage.h"
+#include "pipeline/stages/matching_stage.h"
 
 namespace vantage::cli {
 

@@ -1,12 +1,12 @@
 // `vantage reconstruct IMAGES_DIR -o OUT_DIR`: photos in, poses and a
-// coloured sparse point cloud out (pipeline/reconstruct_stage.h).
+// coloured sparse point cloud out (pipeline/stages/reconstruct_stage.h).
 #include <iostream>
 #include <memory>
 
 #include "ba/bundle_adjustment.h"
-#include "io/ply_io.h"
-#include "pipeline/model/error.h"
-#include "pipeline/reconstruct_stage.h"
+#include "io/ply/ply_io.h"
+#include "pipeline/base/error.h"
+#include "pipeline/stages/reconstruct_stage.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
 #include "tools/cli/pair_selection_options.h"

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "datasets/synthetic_scene.h"
-#include "io/bal_io.h"
-#include "pipeline/model/error.h"
+#include "io/models/bal_io.h"
+#include "pipeline/base/error.h"
 #include "tools/cli/commands.h"
 
 namespace vantage::cli {

@@ -5,7 +5,7 @@
 #include <iostream>
 #include <memory>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 #include "pipeline/undistort/undistort_workspace.h"
 #include "tools/cli/commands.h"
 

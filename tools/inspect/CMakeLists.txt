@@ -13,11 +13,12 @@ add_library(vantage_inspect
   neighbour_search.cc
   reconstruction_statistics.cc)
 target_include_directories(vantage_inspect PUBLIC ${PROJECT_SOURCE_DIR})
-# vantage_mapper for EvaluatePoses (the camera alignment of --compare).
+# vantage_datasets for EvaluatePoses (the camera alignment of --compare).
 target_link_libraries(vantage_inspect
-  PUBLIC vantage_io vantage_model nlohmann_json::nlohmann_json
-  PRIVATE vantage_mapper nanoflann::nanoflann Threads::Threads)
+  PUBLIC vantage_io vantage_model vantage_base nlohmann_json::nlohmann_json
+  PRIVATE vantage_datasets vantage_render nanoflann::nanoflann)
 
 # tools/bench-inspect's input: a synthetic coloured cloud of N points.
 add_executable(vantage_synth_cloud synth_cloud.cc)
-target_link_libraries(vantage_synth_cloud PRIVATE vantage_io CLI11::CLI11)
+target_link_libraries(vantage_synth_cloud PRIVATE vantage_io vantage_base
+  CLI11::CLI11)

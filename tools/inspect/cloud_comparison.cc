@@ -3,9 +3,9 @@
 #include <Eigen/Geometry>
 #include <map>
 
-#include "pipeline/evaluation.h"
-#include "pipeline/median.h"
-#include "pipeline/model/error.h"
+#include "datasets/evaluation.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/median.h"
 #include "tools/inspect/histogram_builder.h"
 #include "tools/inspect/neighbour_search.h"
 

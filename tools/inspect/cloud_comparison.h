@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "io/ply_io.h"
+#include "io/ply/ply_io.h"
 #include "pipeline/model/reconstruction.h"
 
 namespace vantage {
@@ -15,7 +15,7 @@ namespace vantage {
 enum class CloudAlignment {
   kNone,     // compare the coordinates as they are
   kCameras,  // Umeyama similarity of the camera centres, matched by image
-             // name (pipeline/evaluation.h); both must be reconstructions
+             // name (datasets/evaluation.h); both must be reconstructions
 };
 
 // "none" | "cameras"; throws InputError naming the option otherwise.

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "pipeline/median.h"
+#include "pipeline/base/median.h"
 #include "tools/inspect/histogram_builder.h"
 #include "tools/inspect/neighbour_search.h"
 

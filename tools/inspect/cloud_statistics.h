@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <string>
 
-#include "io/ply_io.h"
+#include "io/ply/ply_io.h"
 #include "tools/render/histogram_plot.h"
 
 namespace vantage {

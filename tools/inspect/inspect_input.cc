@@ -4,8 +4,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/colmap_model.h"
-#include "pipeline/model/error.h"
+#include "io/models/colmap_model.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 namespace {

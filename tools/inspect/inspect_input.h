@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "io/ply_io.h"
+#include "io/ply/ply_io.h"
 #include "pipeline/model/reconstruction.h"
 
 namespace vantage {

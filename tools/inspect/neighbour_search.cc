@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <nanoflann.hpp>
-#include <thread>
+
+#include "pipeline/base/parallel_for.h"
 
 namespace vantage {
 namespace {
@@ -44,19 +45,6 @@ class CountingResultSet {
   size_t count_ = 0;
 };
 
-// Runs job(begin, end) on `threads` contiguous slices of [0, n).
-template <typename Job>
-void ForSlices(size_t n, int threads, const Job& job) {
-  const size_t parts =
-      std::max<size_t>(1, std::min<size_t>(std::max(1, threads), n));
-  std::vector<std::thread> workers;
-  for (size_t t = 1; t < parts; ++t) {
-    workers.emplace_back([&, t] { job(n * t / parts, n * (t + 1) / parts); });
-  }
-  job(0, n / parts);
-  for (std::thread& worker : workers) worker.join();
-}
-
 }  // namespace
 
 struct NeighbourIndex::Tree {
@@ -84,7 +72,7 @@ std::vector<float> NeighbourIndex::NeighbourDistances(int k,
   // Queries in the tree's own order: neighbouring queries visit the same
   // nodes, which keeps them in cache (about twice as fast as file order).
   const std::vector<uint32_t>& order = tree_->index.vAcc;
-  ForSlices(n, threads, [&](size_t begin, size_t end) {
+  ParallelForSlices(n, threads, [&](size_t begin, size_t end) {
     std::vector<uint32_t> indices(kk + 1);
     std::vector<float> dist_sq(kk + 1);
     for (size_t o = begin; o < end; ++o) {
@@ -113,7 +101,7 @@ std::vector<float> NeighbourIndex::NearestDistances(
     const std::vector<Eigen::Vector3f>& queries, int threads) const {
   std::vector<float> out(queries.size(), 0.0f);
   if (size() == 0) return out;
-  ForSlices(queries.size(), threads, [&](size_t begin, size_t end) {
+  ParallelForSlices(queries.size(), threads, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       uint32_t index;
       float dist_sq;
@@ -130,7 +118,7 @@ std::vector<uint32_t> NeighbourIndex::CountWithinRadius(float radius,
   std::vector<uint32_t> out(points.size(), 0);
   const float radius_sq = radius * radius;
   const std::vector<uint32_t>& order = tree_->index.vAcc;  // as above
-  ForSlices(points.size(), threads, [&](size_t begin, size_t end) {
+  ParallelForSlices(points.size(), threads, [&](size_t begin, size_t end) {
     for (size_t o = begin; o < end; ++o) {
       const size_t i = order[o];
       CountingResultSet counter(radius_sq);

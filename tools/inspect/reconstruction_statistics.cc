@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <map>
 
-#include "pipeline/median.h"
+#include "pipeline/base/median.h"
 #include "tools/inspect/histogram_builder.h"
 
 namespace vantage {
@@ -22,7 +22,7 @@ std::optional<double> NumberAt(const nlohmann::json& object, const char* key) {
   return it->get<double>();
 }
 
-// report.json (pipeline/reconstruct_stage.cc): models[0] is the model
+// report.json (pipeline/stages/reconstruct_stage.cc): models[0] is the model
 // written at the top of the output folder; its images carry the pose
 // standard deviations of the final bundle adjustment.
 std::map<std::string, Uncertainty> UncertaintyByName(

@@ -8,8 +8,8 @@
 #include <iostream>
 #include <random>
 
-#include "io/ply_io.h"
-#include "pipeline/model/error.h"
+#include "io/ply/ply_io.h"
+#include "pipeline/base/error.h"
 
 int main(int argc, char** argv) {
   size_t points = 1'000'000;

@@ -64,5 +64,5 @@ add_library(vantage_render
   ${assets_cc})
 target_include_directories(vantage_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_render
-  PUBLIC vantage_io vantage_model opencv_core
+  PUBLIC vantage_io vantage_model vantage_base opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 #include "tools/render/png_file.h"
 
 namespace vantage {

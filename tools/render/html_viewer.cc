@@ -5,9 +5,9 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "io/atomic_write.h"
-#include "io/camera_frusta.h"
-#include "pipeline/model/error.h"
+#include "io/files/atomic_write.h"
+#include "io/ply/camera_frusta.h"
+#include "pipeline/base/error.h"
 #include "tools/render/height_colour.h"
 #include "tools/render/render_view.h"
 #include "tools/render/scene_frame.h"

@@ -4,8 +4,8 @@
 #include <string_view>
 #include <vector>
 
-#include "io/atomic_write.h"
-#include "pipeline/model/error.h"
+#include "io/files/atomic_write.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 

@@ -1,4 +1,4 @@
-// PNG pictures written whole or not at all (io/atomic_write.h).
+// PNG pictures written whole or not at all (io/files/atomic_write.h).
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -18,7 +18,7 @@
 
 #include <Eigen/Core>
 
-#include "io/ply_io.h"
+#include "io/ply/ply_io.h"
 #include "pipeline/model/reconstruction.h"
 
 namespace vantage {

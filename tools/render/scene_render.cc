@@ -6,8 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "io/camera_frusta.h"
-#include "pipeline/model/error.h"
+#include "io/ply/camera_frusta.h"
+#include "pipeline/base/error.h"
 #include "tools/render/height_colour.h"
 #include "tools/render/png_file.h"
 #include "tools/render/render_view.h"

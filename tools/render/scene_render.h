@@ -6,7 +6,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "io/ply_io.h"
+#include "io/ply/ply_io.h"
 #include "pipeline/model/reconstruction.h"
 
 namespace vantage {

@@ -4,7 +4,7 @@
 vantage_add_test(undistort_tests
   SOURCES undistorted_camera_test.cc tent_resize_test.cc
           undistort_image_test.cc undistort_model_test.cc
-  LIBS vantage_undistort vantage_mapper vantage_datasets opencv_imgproc
+  LIBS vantage_undistort vantage_sfm vantage_io vantage_datasets opencv_imgproc
        ${CMAKE_DL_LIBS})
 
 # Runs the built `vantage undistort` (and COLMAP's image_undistorter, when
@@ -19,7 +19,7 @@ add_dependencies(undistort_cli_tests vantage)
 add_executable(undistort_sample_tests undistort_sample_test.cc
   colmap_runner.cc)
 target_link_libraries(undistort_sample_tests PRIVATE vantage_io
-  vantage_mapper opencv_imgcodecs GTest::gtest GTest::gtest_main)
+  vantage_sfm opencv_imgcodecs GTest::gtest GTest::gtest_main)
 target_compile_definitions(undistort_sample_tests PRIVATE
   VANTAGE_SAMPLE_MODEL="${VANTAGE_SAMPLE_MODEL}"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -11,9 +11,9 @@
 #include <random>
 
 #include "datasets/synthetic_scene.h"
-#include "io/colmap_model.h"
-#include "tests/mapper/vantage_cli.h"
+#include "io/models/colmap_model.h"
 #include "tests/pipeline/undistort/colmap_runner.h"
+#include "tests/support/vantage_cli.h"
 
 namespace vantage {
 namespace {
@@ -31,7 +31,7 @@ struct Workspace {
 
 Workspace MakeWorkspace(const std::string& name) {
   Workspace w;
-  w.dir = testing::TempDir(name);
+  w.dir = testing::MakeTempDir(name);
   w.model = w.dir / "model" / "sparse";
   w.images = w.dir / "images";
   fs::create_directories(w.images);

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "datasets/synthetic_scene.h"
-#include "pipeline/reconstruction_report.h"
+#include "pipeline/sfm/reconstruction_report.h"
 #include "pipeline/undistort/undistorted_camera.h"
 
 namespace vantage {

@@ -8,10 +8,10 @@
 #include <filesystem>
 #include <regex>
 
-#include "io/colmap_model.h"
-#include "pipeline/reconstruction_report.h"
-#include "tests/mapper/vantage_cli.h"
+#include "io/models/colmap_model.h"
+#include "pipeline/sfm/reconstruction_report.h"
 #include "tests/pipeline/undistort/colmap_runner.h"
+#include "tests/support/vantage_cli.h"
 
 namespace vantage {
 namespace {
@@ -30,7 +30,7 @@ class UndistortSample : public ::testing::Test {
                    << " is missing: run through ctest, whose fixture "
                       "sample_radial_model reconstructs the sample first";
     }
-    dir_ = testing::TempDir("undistort_sample");
+    dir_ = testing::MakeTempDir("undistort_sample");
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path model_, dir_;

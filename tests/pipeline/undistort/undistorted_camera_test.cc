@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "pipeline/model/error.h"
+#include "pipeline/base/error.h"
 
 namespace vantage {
 namespace {

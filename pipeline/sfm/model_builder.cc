@@ -1,0 +1,546 @@
+#include "pipeline/sfm/model_builder.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <cstdio>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace vantage::internal {
+
+namespace {
+
+// Occupancy of a coarse-to-fine grid over the image: well-spread
+// correspondences constrain a pose better than the same number in a clump.
+double VisibilityScore(const std::vector<Eigen::Vector2d>& pixels, int width,
+                       int height) {
+  double score = 0;
+  for (int level = 1; level <= 3; ++level) {
+    const int cells = 1 << (level + 1);
+    std::set<int> occupied;
+    for (const Eigen::Vector2d& p : pixels) {
+      const int cx =
+          std::clamp(static_cast<int>(p.x() / width * cells), 0, cells - 1);
+      const int cy =
+          std::clamp(static_cast<int>(p.y() / height * cells), 0, cells - 1);
+      occupied.insert(cy * cells + cx);
+    }
+    score += occupied.size() * static_cast<double>(1 << level);
+  }
+  return score;
+}
+
+// Standard deviation of the pixels along their narrowest direction: the
+// square root of the smaller eigenvalue of their 2x2 covariance.
+double NarrowestSpread(const std::vector<Eigen::Vector2d>& pixels) {
+  if (pixels.size() < 2) return 0;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : pixels) mean += p;
+  mean /= pixels.size();
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector2d& p : pixels) {
+    cov += (p - mean) * (p - mean).transpose();
+  }
+  cov /= pixels.size();
+  const double smallest =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()[0];
+  return std::sqrt(std::max(0.0, smallest));
+}
+
+double MeanFocal(const Camera& camera) {
+  return MeanFocalLength(camera.model, camera.params.data());
+}
+
+}  // namespace
+
+std::vector<InitialPairLevel> InitialPairLevels(const MapperOptions& o) {
+  std::vector<InitialPairLevel> levels;
+  int inliers = o.init_min_inliers;
+  double angle = o.init_min_angle_deg;
+  levels.push_back({inliers, angle, false});
+  for (int k = 0; k < o.init_relaxations; ++k) {
+    inliers = std::max(o.init_min_inliers_floor, inliers / 2);
+    angle = std::max(o.init_min_angle_floor_deg, angle / 2);
+    // The first relaxation admits the risky pairs at the strict values.
+    if (k == 0) {
+      levels.push_back({o.init_min_inliers, o.init_min_angle_deg, true});
+    }
+    levels.push_back({inliers, angle, true});
+  }
+  return levels;
+}
+
+ModelBuilder::ModelBuilder(const MapperInput& input, const TrackSet& tracks,
+                           const std::set<ImageId>& images,
+                           const MapperOptions& options,
+                           const std::map<CameraId, Camera>* cameras)
+    : input_(input),
+      tracks_(tracks),
+      options_(options),
+      allowed_(images),
+      track_point_(tracks.tracks.size(), kNoPoint3D) {
+  for (const auto& [id, camera] : cameras ? *cameras : input.cameras) {
+    rec_.AddCamera(camera);
+  }
+  for (const MapperImage& mi : input.images) {
+    if (!allowed_.count(mi.image_id)) continue;
+    input_image_[mi.image_id] = &mi;
+    Image image;
+    image.image_id = mi.image_id;
+    image.name = mi.name;
+    image.camera_id = mi.camera_id;
+    image.registered = false;
+    image.observations.reserve(mi.keypoints.size());
+    for (const Keypoint& k : mi.keypoints) {
+      image.observations.push_back({Eigen::Vector2d(k.x, k.y), kNoPoint3D});
+    }
+    rec_.AddImage(std::move(image));
+  }
+  for (const MapperPair& pair : input.pairs) {
+    if (!allowed_.count(pair.image_id1) || !allowed_.count(pair.image_id2)) {
+      continue;
+    }
+    const double w = PairWeight(pair);
+    links_[pair.image_id1].emplace_back(pair.image_id2, w);
+    links_[pair.image_id2].emplace_back(pair.image_id1, w);
+  }
+}
+
+double ModelBuilder::PairWeight(const MapperPair& pair) const {
+  double w = 1;
+  for (uint32_t risk : {kRiskUncertainPose, kRiskWideViewpoint}) {
+    if (pair.geometry.risks & risk) w *= options_.risky_pair_weight;
+  }
+  return w;
+}
+
+bool ModelBuilder::Initialize(const InitialPairLevel& level,
+                              std::string* why_not, std::string* how) {
+  std::vector<std::pair<double, const MapperPair*>> candidates;
+  for (const MapperPair& pair : input_.pairs) {
+    const auto type = pair.geometry.type;
+    if (!allowed_.count(pair.image_id1) || !allowed_.count(pair.image_id2)) {
+      continue;
+    }
+    if (type != TwoViewGeometryType::kCalibrated &&
+        type != TwoViewGeometryType::kUncalibrated) {
+      continue;  // planar, panoramic or degenerate: no stable baseline
+    }
+    const double weight = PairWeight(pair);
+    if (weight < 1 && !level.allow_risky) continue;
+    const int inliers = static_cast<int>(pair.geometry.inlier_matches.size());
+    if (inliers < level.min_inliers) continue;
+    candidates.emplace_back(inliers * weight, &pair);
+  }
+  // Best first; ties in pair order, so the choice is deterministic.
+  std::stable_sort(
+      candidates.begin(), candidates.end(),
+      [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (candidates.empty()) {
+    *why_not = "no verified pair with at least " +
+               std::to_string(level.min_inliers) +
+               " inliers and a non-planar geometry";
+    return false;
+  }
+  std::string last;
+  const int tries =
+      std::min<int>(candidates.size(), options_.init_max_pairs_tried);
+  for (int i = 0; i < tries; ++i) {
+    if (InitializeFromPair(*candidates[i].second, level.min_angle_deg, &last,
+                           how)) {
+      return true;
+    }
+  }
+  *why_not = "no initial pair worked (" + std::to_string(tries) +
+             " tried; last: " + last + ")";
+  return false;
+}
+
+void ModelBuilder::InitializeFromPoses(const std::map<ImageId, Pose>& poses) {
+  for (const auto& [id, pose] : poses) Register(id, pose);
+  Retriangulate();
+  AdjustGlobally(false);
+  FilterPoints(std::set<ImageId>(order_.begin(), order_.end()));
+  Retriangulate();
+}
+
+bool ModelBuilder::InitializeFromPair(const MapperPair& pair,
+                                      double min_angle_deg,
+                                      std::string* why_not, std::string* how) {
+  const Image& image1 = rec_.image(pair.image_id1);
+  const Image& image2 = rec_.image(pair.image_id2);
+  const Camera& camera1 = rec_.camera(image1.camera_id);
+  const Camera& camera2 = rec_.camera(image2.camera_id);
+  const auto& matches = pair.geometry.inlier_matches;
+  std::vector<cv::Point2d> p1, p2;
+  for (const FeatureMatch& m : matches) {
+    const Eigen::Vector2d a = PixelToNormalized(
+        camera1.model, camera1.params.data(), image1.observations[m.idx1].xy);
+    const Eigen::Vector2d b = PixelToNormalized(
+        camera2.model, camera2.params.data(), image2.observations[m.idx2].xy);
+    p1.emplace_back(a.x(), a.y());
+    p2.emplace_back(b.x(), b.y());
+  }
+  cv::UsacParams usac;
+  usac.threshold = options_.init_max_error_px /
+                   (0.5 * (MeanFocal(camera1) + MeanFocal(camera2)));
+  usac.confidence = 0.9999;
+  usac.maxIterations = 10000;
+  usac.randomGeneratorState = options_.seed;
+  usac.isParallel = false;
+  usac.sampler = cv::SAMPLING_UNIFORM;
+  usac.score = cv::SCORE_METHOD_MSAC;
+  usac.loMethod = cv::LOCAL_OPTIM_INNER_LO;
+  const cv::Mat k = cv::Mat::eye(3, 3, CV_64F);
+  cv::Mat mask;
+  cv::Mat e;
+  try {
+    e = cv::findEssentialMat(p1, p2, k, k, cv::noArray(), cv::noArray(), mask,
+                             usac);
+  } catch (const cv::Exception& ex) {
+    *why_not = std::string("essential matrix failed: ") + ex.err;
+    return false;
+  }
+  if (e.rows != 3 || e.cols != 3) {
+    *why_not = "no essential matrix";
+    return false;
+  }
+  cv::Mat r, t;
+  const int inliers = cv::recoverPose(e, p1, p2, k, r, t, mask);
+  if (inliers < options_.init_min_points) {
+    *why_not =
+        "only " + std::to_string(inliers) + " matches in front of both cameras";
+    return false;
+  }
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+  for (int i = 0; i < 3; ++i) {
+    translation[i] = t.at<double>(i);
+    for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
+  }
+  Register(pair.image_id1, Pose{});
+  Register(pair.image_id2,
+           Pose::FromRotationTranslation(rotation, translation));
+
+  std::vector<double> angles;
+  const Eigen::Vector3d c1 = rec_.image(pair.image_id1).pose.Center();
+  const Eigen::Vector3d c2 = rec_.image(pair.image_id2).pose.Center();
+  for (size_t i = 0; i < matches.size(); ++i) {
+    if (!mask.at<uchar>(static_cast<int>(i))) continue;
+    const TrackId* t1 = tracks_.Find(pair.image_id1, matches[i].idx1);
+    const TrackId* t2 = tracks_.Find(pair.image_id2, matches[i].idx2);
+    if (!t1 || !t2 || *t1 != *t2 || track_point_[*t1] != kNoPoint3D) continue;
+    if (TriangulateTrackInto(*t1)) {
+      angles.push_back(
+          TriangulationAngleDeg(c1, c2, rec_.point(track_point_[*t1]).xyz));
+    }
+  }
+  std::nth_element(angles.begin(), angles.begin() + angles.size() / 2,
+                   angles.end());
+  const double median_angle = angles.empty() ? 0 : angles[angles.size() / 2];
+  if (static_cast<int>(angles.size()) < options_.init_min_points ||
+      median_angle < min_angle_deg) {
+    *why_not = "pair " + image1.name + " / " + image2.name + " gave " +
+               std::to_string(angles.size()) + " points with median angle " +
+               std::to_string(median_angle) + " deg";
+    // Undo: back to an empty model.
+    for (const auto& [pid, tid] : point_track_) track_point_[tid] = kNoPoint3D;
+    point_track_.clear();
+    std::vector<Point3DId> ids;
+    for (const auto& [pid, p] : rec_.points()) ids.push_back(pid);
+    for (Point3DId pid : ids) rec_.DeletePoint(pid);
+    for (ImageId id : order_) rec_.mutable_images().at(id).registered = false;
+    order_.clear();
+    return false;
+  }
+  AdjustGlobally(false);
+  FilterPoints({pair.image_id1, pair.image_id2});
+  if (how != nullptr) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "%s / %s (%zu inliers, %zu points, median angle %.1f deg)",
+                  image1.name.c_str(), image2.name.c_str(), matches.size(),
+                  angles.size(), median_angle);
+    *how = text;
+  }
+  return true;
+}
+
+void ModelBuilder::Register(ImageId image_id, const Pose& pose) {
+  Image& image = rec_.mutable_images().at(image_id);
+  image.pose = pose;
+  image.registered = true;
+  order_.push_back(image_id);
+}
+
+std::vector<ImageId> ModelBuilder::NextImages(int min_visible) const {
+  std::vector<std::pair<double, ImageId>> ranked;
+  for (const auto& [id, image] : rec_.images()) {
+    if (image.registered) continue;
+    const std::vector<Eigen::Vector2d> seen = VisiblePoints(id);
+    if (static_cast<int>(seen.size()) < min_visible) continue;
+    // An image linked to the model only through risky pairs goes after
+    // those with a solid link.
+    double link = 0;
+    if (auto it = links_.find(id); it != links_.end()) {
+      for (const auto& [other, weight] : it->second) {
+        if (rec_.image(other).registered) link = std::max(link, weight);
+      }
+    }
+    const Camera& camera = rec_.camera(image.camera_id);
+    ranked.emplace_back(
+        link * VisibilityScore(seen, camera.width, camera.height), id);
+  }
+  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  std::vector<ImageId> out;
+  for (const auto& [score, id] : ranked) out.push_back(id);
+  return out;
+}
+
+std::vector<Eigen::Vector2d> ModelBuilder::VisiblePoints(
+    ImageId image_id) const {
+  const Image& image = rec_.image(image_id);
+  std::vector<Eigen::Vector2d> seen;
+  for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+    const TrackId* t = tracks_.Find(image_id, k);
+    if (t && track_point_[*t] != kNoPoint3D) {
+      seen.push_back(image.observations[k].xy);
+    }
+  }
+  return seen;
+}
+
+bool ModelBuilder::RegisterImage(ImageId image_id,
+                                 const AbsolutePoseOptions& pnp_options,
+                                 double min_spread, std::string* why_not) {
+  const Image& image = rec_.image(image_id);
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<std::pair<Point2DIdx, Point3DId>> links;
+  for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+    const TrackId* t = tracks_.Find(image_id, k);
+    if (!t || track_point_[*t] == kNoPoint3D) continue;
+    pixels.push_back(image.observations[k].xy);
+    xyz.push_back(rec_.point(track_point_[*t]).xyz);
+    links.emplace_back(k, track_point_[*t]);
+  }
+  AbsolutePoseOptions pnp = pnp_options;
+  pnp.seed = options_.seed + static_cast<int>(image_id);
+  const Camera& camera = rec_.camera(image.camera_id);
+  const AbsolutePoseResult result =
+      EstimateAbsolutePose(camera, pixels, xyz, pnp);
+  if (!result.success) {
+    *why_not = result.failure;
+    return false;
+  }
+  if (min_spread > 0) {
+    std::vector<Eigen::Vector2d> inlier_pixels;
+    for (size_t i : result.inliers) inlier_pixels.push_back(pixels[i]);
+    const double spread =
+        NarrowestSpread(inlier_pixels) / std::min(camera.width, camera.height);
+    if (spread < min_spread) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "PnP inliers clumped (spread %.2f of the image, "
+                    "relaxed registration needs %.2f)",
+                    spread, min_spread);
+      *why_not = text;
+      return false;
+    }
+  }
+  Register(image_id, result.pose);
+  std::set<Point3DId> linked;
+  for (size_t i : result.inliers) {
+    rec_.AddTrackElement(links[i].second, image_id, links[i].first);
+    linked.insert(links[i].second);
+  }
+  // Non-linear refinement of the pose alone, robust to the last outliers.
+  BundleAdjustmentConfig config;
+  config.images = {image_id};
+  config.constant_points = linked;
+  BundleAdjustmentOptions ba = BaOptions();
+  ba.refine_intrinsics = IntrinsicsRefinement::kNone;
+  AdjustBundle(config, ba, &rec_);
+  FilterPoints({image_id});
+  return true;
+}
+
+bool ModelBuilder::TriangulateTrackInto(TrackId track) {
+  std::vector<TrackElement> elements;
+  for (const TrackElement& el : tracks_.tracks[track]) {
+    auto it = rec_.images().find(el.image_id);
+    if (it != rec_.images().end() && it->second.registered) {
+      elements.push_back(el);
+    }
+  }
+  if (elements.size() < 2) return false;
+  const auto tri = TriangulateTrack(rec_, elements, options_.triangulation);
+  if (!tri) return false;
+  Point3D point;
+  point.xyz = tri->xyz;
+  Eigen::Vector3d color = Eigen::Vector3d::Zero();
+  for (size_t i : tri->accepted) {
+    const MapperImage* mi = input_image_.at(elements[i].image_id);
+    const auto& c = mi->keypoints[elements[i].point2d_idx].color;
+    color += Eigen::Vector3d(c[0], c[1], c[2]);
+  }
+  color /= tri->accepted.size();
+  for (int i = 0; i < 3; ++i) {
+    point.color[i] = static_cast<uint8_t>(std::lround(color[i]));
+  }
+  const Point3DId id = rec_.AddPoint(point);
+  for (size_t i : tri->accepted) {
+    rec_.AddTrackElement(id, elements[i].image_id, elements[i].point2d_idx);
+  }
+  track_point_[track] = id;
+  point_track_[id] = track;
+  return true;
+}
+
+size_t ModelBuilder::TriangulateImage(ImageId image_id) {
+  size_t created = 0;
+  const size_t n = rec_.image(image_id).observations.size();
+  for (Point2DIdx k = 0; k < n; ++k) {
+    const TrackId* t = tracks_.Find(image_id, k);
+    if (!t) continue;
+    if (track_point_[*t] == kNoPoint3D) {
+      created += TriangulateTrackInto(*t);
+      continue;
+    }
+    // Continue an existing point's track when the feature agrees with it.
+    const Observation& obs = rec_.image(image_id).observations[k];
+    if (obs.HasPoint3D()) continue;
+    Observation candidate = obs;
+    candidate.point3d_id = track_point_[*t];
+    const auto r = rec_.Residual(rec_.image(image_id), candidate);
+    if (r && r->norm() <= options_.filter_max_reprojection_px) {
+      rec_.AddTrackElement(track_point_[*t], image_id, k);
+    }
+  }
+  return created;
+}
+
+std::set<CameraId> ModelBuilder::HeldCameras() const {
+  std::set<CameraId> held;
+  if (options_.refine_known != IntrinsicsRefinement::kNone) return held;
+  for (const auto& [cid, known] : input_.prior_focal_known) {
+    if (known) held.insert(cid);
+  }
+  return held;
+}
+
+BundleAdjustmentOptions ModelBuilder::BaOptions() const {
+  BundleAdjustmentOptions ba;
+  ba.loss = LossType::kHuber;
+  ba.loss_scale = options_.loss_scale_px;
+  ba.num_threads = options_.ba_threads;
+  ba.max_iterations = 50;
+  ba.refine_intrinsics = options_.refine_unknown;
+  return ba;
+}
+
+void ModelBuilder::AdjustLocally(ImageId image_id) {
+  // Neighbours: registered images sharing the most points with the new one.
+  std::map<ImageId, int> shared;
+  std::set<Point3DId> local_points;
+  for (const Observation& obs : rec_.image(image_id).observations) {
+    if (!obs.HasPoint3D()) continue;
+    for (const TrackElement& el : rec_.point(obs.point3d_id).track) {
+      if (el.image_id != image_id) ++shared[el.image_id];
+    }
+  }
+  std::vector<std::pair<int, ImageId>> ranked;
+  for (const auto& [id, count] : shared) ranked.emplace_back(-count, id);
+  std::sort(ranked.begin(), ranked.end());
+  std::set<ImageId> local = {image_id};
+  for (const auto& [count, id] : ranked) {
+    if (static_cast<int>(local.size()) >= options_.local_ba_images) break;
+    local.insert(id);
+  }
+  for (ImageId id : local) {
+    for (const Observation& obs : rec_.image(id).observations) {
+      if (obs.HasPoint3D()) local_points.insert(obs.point3d_id);
+    }
+  }
+  BundleAdjustmentConfig config;
+  config.points = local_points;
+  config.gauge = GaugeFixing::kFirstImage;
+  for (Point3DId pid : local_points) {
+    for (const TrackElement& el : rec_.point(pid).track) {
+      config.images.insert(el.image_id);
+      if (!local.count(el.image_id)) config.constant_poses.insert(el.image_id);
+    }
+  }
+  config.constant_cameras = HeldCameras();
+  BundleAdjustmentOptions ba = BaOptions();
+  ba.max_iterations = 25;  // a local refinement; global BA follows anyway
+  AdjustBundle(config, ba, &rec_);
+  FilterPoints(local);
+}
+
+void ModelBuilder::AdjustGlobally(bool with_covariance) {
+  BundleAdjustmentConfig config;
+  // The scale is held only where the covariance needs a fixed gauge.
+  config.gauge = with_covariance ? GaugeFixing::kFirstImageAndScale
+                                 : GaugeFixing::kFirstImage;
+  config.constant_cameras = HeldCameras();
+  BundleAdjustmentOptions ba = BaOptions();
+  ba.compute_covariance = with_covariance;
+  last_ba_ = AdjustBundle(config, ba, &rec_);
+}
+
+void ModelBuilder::UnlinkObservation(ImageId image_id, Point2DIdx idx) {
+  const Point3DId pid = rec_.image(image_id).observations[idx].point3d_id;
+  if (rec_.DeleteTrackElement(image_id, idx)) {
+    track_point_[point_track_.at(pid)] = kNoPoint3D;
+    point_track_.erase(pid);
+  }
+}
+
+size_t ModelBuilder::FilterPoints(const std::set<ImageId>& images) {
+  size_t removed = 0;
+  std::set<Point3DId> touched;
+  for (ImageId id : images) {
+    const Image& image = rec_.image(id);
+    for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+      const Observation& obs = image.observations[k];
+      if (!obs.HasPoint3D()) continue;
+      const auto r = rec_.Residual(image, obs);
+      if (!r || r->norm() > options_.filter_max_reprojection_px) {
+        UnlinkObservation(id, k);
+        ++removed;
+      } else {
+        touched.insert(obs.point3d_id);
+      }
+    }
+  }
+  for (Point3DId pid : touched) {
+    auto it = rec_.points().find(pid);
+    if (it == rec_.points().end()) continue;
+    std::vector<Eigen::Vector3d> centers;
+    for (const TrackElement& el : it->second.track) {
+      centers.push_back(rec_.image(el.image_id).pose.Center());
+    }
+    if (MaxTriangulationAngleDeg(centers, it->second.xyz) <
+        options_.filter_min_angle_deg) {
+      track_point_[point_track_.at(pid)] = kNoPoint3D;
+      point_track_.erase(pid);
+      rec_.DeletePoint(pid);
+      ++removed;
+    }
+  }
+  return removed;
+}
+
+size_t ModelBuilder::Retriangulate() {
+  size_t created = 0;
+  for (ImageId id : order_) created += TriangulateImage(id);
+  return created;
+}
+
+}  // namespace vantage::internal

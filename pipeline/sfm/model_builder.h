@@ -1,0 +1,103 @@
+// One model of the incremental mapper: its reconstruction, which track
+// holds which 3D point, and the named steps that grow it. Internal to
+// pipeline/ (RunIncrementalMapper drives it).
+#pragma once
+
+#include <optional>
+#include <set>
+#include <unordered_map>
+
+#include "pipeline/sfm/incremental_mapper.h"
+#include "pipeline/sfm/track_builder.h"
+
+namespace vantage::internal {
+
+// The thresholds one round of initial-pair search asks for.
+struct InitialPairLevel {
+  int min_inliers = 100;
+  double min_angle_deg = 4.0;
+  bool allow_risky = false;  // pairs flagged PairRisk may be tried
+};
+
+// The strict level, then the relaxed ones, from the mapper options.
+std::vector<InitialPairLevel> InitialPairLevels(const MapperOptions& options);
+
+class ModelBuilder {
+ public:
+  // `images` are the images this model may use (those not in an earlier
+  // model). `cameras`, if given, replace the input's starting intrinsics
+  // (refined by an earlier model).
+  ModelBuilder(const MapperInput& input, const TrackSet& tracks,
+               const std::set<ImageId>& images, const MapperOptions& options,
+               const std::map<CameraId, Camera>* cameras = nullptr);
+
+  // Tries the best candidate pairs that meet `level`; true once one
+  // initialised the model. `how` (if given) says which pair and why.
+  bool Initialize(std::string* why_not) {
+    return Initialize(InitialPairLevel{options_.init_min_inliers,
+                                       options_.init_min_angle_deg, false},
+                      why_not);
+  }
+  bool Initialize(const InitialPairLevel& level, std::string* why_not,
+                  std::string* how = nullptr);
+  // Starts the model from known poses (a merge): registers the images,
+  // triangulates every track they see and adjusts.
+  void InitializeFromPoses(const std::map<ImageId, Pose>& poses);
+  // Unregistered images seeing at least `min_visible` points of the model,
+  // ranked by how well they see it (occupancy of the image) and by how
+  // trustworthy their links to registered images are.
+  std::vector<ImageId> NextImages(int min_visible) const;
+  std::vector<ImageId> NextImages() const {
+    return NextImages(options_.registration.min_inliers);
+  }
+  // Pixels of the image's features whose track has a 3D point: its 2D-3D
+  // correspondences.
+  std::vector<Eigen::Vector2d> VisiblePoints(ImageId image_id) const;
+  bool RegisterImage(ImageId image_id, std::string* why_not) {
+    return RegisterImage(image_id, options_.registration, 0, why_not);
+  }
+  // With other PnP thresholds, and (min_spread > 0) inliers spread over
+  // the image as MapperOptions::relaxed_min_spread describes.
+  bool RegisterImage(ImageId image_id, const AbsolutePoseOptions& pnp,
+                     double min_spread, std::string* why_not);
+  size_t TriangulateImage(ImageId image_id);
+  void AdjustLocally(ImageId image_id);
+  void AdjustGlobally(bool with_covariance);
+  size_t FilterPoints(const std::set<ImageId>& images);
+  size_t Retriangulate();
+
+  const Reconstruction& reconstruction() const { return rec_; }
+  Reconstruction& mutable_reconstruction() { return rec_; }
+  size_t num_registered() const { return order_.size(); }
+  const std::vector<ImageId>& order() const { return order_; }
+  const BundleAdjustmentSummary& last_global_ba() const { return last_ba_; }
+
+ private:
+  bool InitializeFromPair(const MapperPair& pair, double min_angle_deg,
+                          std::string* why_not, std::string* how);
+  // Product of risky_pair_weight over the pair's risk flags.
+  double PairWeight(const MapperPair& pair) const;
+  // Links the features of `track` in the given registered images to a new
+  // point if triangulation succeeds; returns whether it did.
+  bool TriangulateTrackInto(TrackId track);
+  void UnlinkObservation(ImageId image_id, Point2DIdx idx);
+  BundleAdjustmentOptions BaOptions() const;
+  // Cameras whose intrinsics stay fixed: trusted ones, unless refined.
+  std::set<CameraId> HeldCameras() const;
+  void Register(ImageId image_id, const Pose& pose);
+
+  const MapperInput& input_;
+  const TrackSet& tracks_;
+  const MapperOptions& options_;
+  std::set<ImageId> allowed_;
+  std::unordered_map<ImageId, const MapperImage*> input_image_;
+  Reconstruction rec_;
+  std::vector<Point3DId> track_point_;  // per track, kNoPoint3D if none
+  std::unordered_map<Point3DId, TrackId> point_track_;
+  std::vector<ImageId> order_;
+  BundleAdjustmentSummary last_ba_;
+  // Per image, its verified partners and the weight of each link.
+  std::unordered_map<ImageId, std::vector<std::pair<ImageId, double>>> links_;
+};
+
+}  // namespace vantage::internal

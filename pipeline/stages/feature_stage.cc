@@ -1,0 +1,327 @@
+#include "pipeline/stages/feature_stage.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "features/extraction/image_usability.h"
+#include "features/extraction/parallel_extraction.h"
+#include "io/images/image_reader.h"
+#include "io/workspace/workspace_report.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/process_memory.h"
+#include "pipeline/stages/option_text.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The file's size and modification time, to tell on a later run whether a
+// bad image was replaced; -1 / 0 if it cannot be read.
+FailedImage FailureOf(const std::string& path, const std::string& name,
+                      const std::string& reason) {
+  FailedImage failure{name, reason, -1, 0};
+  struct stat st;
+  if (stat(path.c_str(), &st) == 0) {
+    failure.file_size = st.st_size;
+    failure.file_mtime_ns =
+        static_cast<int64_t>(st.st_mtim.tv_sec) * 1000000000 +
+        st.st_mtim.tv_nsec;
+  }
+  return failure;
+}
+
+// ExtractionResult::error is "PATH: reason"; the workspace keeps the reason.
+std::string ReasonOf(const std::string& error, const std::string& path) {
+  if (error.rfind(path + ": ", 0) == 0) return error.substr(path.size() + 2);
+  return error;
+}
+
+// The workspace's cameras by grouping key; a key not seen yet gets a new
+// camera with the next id, stored with the first image that uses it.
+class CameraAssigner {
+ public:
+  CameraAssigner(const CameraOptions& options,
+                 std::vector<WorkspaceCamera> cameras)
+      : options_(options) {
+    for (WorkspaceCamera& c : cameras) Add(std::move(c));
+  }
+
+  const WorkspaceCamera* Find(const ImageInfo& info) const {
+    const auto it = by_key_.find(CameraGroupingKey(options_, info));
+    return it == by_key_.end() ? nullptr : &it->second;
+  }
+  WorkspaceCamera New(const ImageInfo& info) const {
+    return MakeCamera(options_, info, next_id_);
+  }
+  void Add(WorkspaceCamera camera) {  // once it is in the workspace
+    next_id_ = std::max(next_id_, camera.camera.camera_id + 1);
+    const std::string key = camera.grouping_key;
+    by_key_.emplace(key, std::move(camera));
+  }
+
+ private:
+  const CameraOptions& options_;
+  std::map<std::string, WorkspaceCamera> by_key_;
+  CameraId next_id_ = 1;
+};
+
+// Which images this run extracts: not those already in the workspace, nor
+// bad ones whose file did not change since they failed.
+struct ExtractionPlan {
+  std::vector<std::string> todo;  // paths, in name order
+  std::vector<FailedImage> not_retried;
+  int skipped = 0;
+};
+
+ExtractionPlan PlanExtraction(const std::string& image_dir,
+                              const std::vector<std::string>& paths,
+                              WorkspaceDatabase& db) {
+  std::set<std::string> done;
+  for (const WorkspaceImage& image : db.ReadImages()) done.insert(image.name);
+  std::map<std::string, FailedImage> failed_before;
+  for (FailedImage& f : db.ReadFailedImages()) {
+    const std::string name = f.name;
+    failed_before.emplace(name, std::move(f));
+  }
+  ExtractionPlan plan;
+  for (const std::string& path : paths) {
+    const std::string name = ImageNameInFolder(image_dir, path);
+    if (done.count(name)) {
+      ++plan.skipped;
+      continue;
+    }
+    const auto it = failed_before.find(name);
+    if (it != failed_before.end()) {
+      const FailedImage now = FailureOf(path, name, it->second.reason);
+      if (now.file_size == it->second.file_size &&
+          now.file_mtime_ns == it->second.file_mtime_ns) {
+        plan.not_retried.push_back(it->second);
+        continue;
+      }
+    }
+    plan.todo.push_back(path);
+  }
+  return plan;
+}
+
+// Whether images without camera EXIF get a camera each
+// (ExiflessImagesPerImage), decided from the whole folder's headers on
+// the first run and kept in the workspace, so that a resumed or grown
+// folder keeps its cameras.
+bool ExiflessGrouping(const std::vector<std::string>& paths,
+                      WorkspaceDatabase& db) {
+  constexpr const char* kKey = "exifless_cameras";
+  if (const std::optional<std::string> stored = db.ReadMeta(kKey)) {
+    return *stored == "per_image";
+  }
+  std::vector<ExifInfo> exif;
+  exif.reserve(paths.size());
+  for (const std::string& path : paths) exif.push_back(ReadExif(path));
+  const bool per_image = ExiflessImagesPerImage(exif);
+  db.WriteMeta(kKey, per_image ? "per_image" : "by_size");
+  return per_image;
+}
+
+// Writes each extraction result as it arrives (in name order): the image
+// with its camera, or the failure.
+class ImageCommitter {
+ public:
+  ImageCommitter(WorkspaceDatabase* db, const FeatureStageOptions& options,
+                 const CameraOptions& camera_options, Progress* progress,
+                 FeatureStageSummary* summary)
+      : db_(db),
+        image_dir_(options.image_dir),
+        cameras_(camera_options, db->ReadCameras()),
+        options_(options),
+        camera_options_(camera_options),
+        progress_(progress),
+        summary_(summary) {}
+
+  void Commit(const std::string& path, const ExtractionResult& result) {
+    // Named by its path in the folder, which per-image cameras key on.
+    ImageInfo info = result.info;
+    info.name = ImageNameInFolder(image_dir_, path);
+    if (!result.ok()) {
+      Fail(path, ReasonOf(result.error, path));
+    } else if (const std::string why = CannotShare(info); !why.empty()) {
+      Fail(path, why);
+    } else if (const std::string unusable = WhyUnusable(
+                   result.info.width, result.info.height, result.features,
+                   result.contrast, options_.sift, options_.min_keypoints);
+               !unusable.empty()) {
+      Fail(path, unusable);
+    } else {
+      const WorkspaceCamera* existing = cameras_.Find(info);
+      const WorkspaceCamera camera =
+          existing != nullptr ? *existing : cameras_.New(info);
+      WorkspaceImage image;
+      image.name = info.name;
+      image.camera_id = camera.camera.camera_id;
+      image.width = result.info.width;
+      image.height = result.info.height;
+      image.exif_json = ExifToJson(result.info.exif);
+      db_->AddImage(existing != nullptr ? nullptr : &camera, image,
+                    result.features);
+      if (existing == nullptr) cameras_.Add(camera);
+      ++summary_->images_extracted;
+    }
+    progress_->Advance();
+  }
+
+ private:
+  // Why the image cannot use the one camera all images share (given
+  // intrinsics, --single-camera); empty if it can or there is none yet.
+  std::string CannotShare(const ImageInfo& info) const {
+    const WorkspaceCamera* shared = cameras_.Find(info);
+    if (shared == nullptr || (shared->camera.width == info.width &&
+                              shared->camera.height == info.height)) {
+      return "";  // EXIF cameras include the size in their key
+    }
+    return std::to_string(info.width) + "x" + std::to_string(info.height) +
+           ", but the one camera (" +
+           (camera_options_.intrinsics ? "--intrinsics" : "--single-camera") +
+           ") is " + std::to_string(shared->camera.width) + "x" +
+           std::to_string(shared->camera.height) + ", from the first image";
+  }
+
+  void Fail(const std::string& path, const std::string& reason) {
+    const std::string name = ImageNameInFolder(image_dir_, path);
+    const FailedImage failure = FailureOf(path, name, reason);
+    db_->RecordFailedImage(failure);
+    summary_->failed.push_back(failure);
+    progress_->Note("features: bad image " + name + ": " + reason);
+  }
+
+  WorkspaceDatabase* db_;
+  const std::string image_dir_;
+  CameraAssigner cameras_;
+  const FeatureStageOptions& options_;
+  const CameraOptions& camera_options_;
+  Progress* progress_;
+  FeatureStageSummary* summary_;
+};
+
+void FillFeatureCounts(WorkspaceDatabase& db, FeatureStageSummary* summary) {
+  std::vector<int> counts;
+  for (const WorkspaceImage& image : db.ReadImages()) {
+    counts.push_back(image.num_keypoints);
+    summary->features_total += image.num_keypoints;
+  }
+  summary->images_in_workspace = static_cast<int>(counts.size());
+  summary->cameras_in_workspace = static_cast<int>(db.ReadCameras().size());
+  if (counts.empty()) return;
+  std::sort(counts.begin(), counts.end());
+  summary->features_min = counts.front();
+  summary->features_median = counts[counts.size() / 2];
+  summary->features_max = counts.back();
+}
+
+}  // namespace
+
+std::string FeatureStageOptions::Check() const {
+  if (image_dir.empty()) return "IMAGES_DIR is required";
+  if (workspace.empty()) return "-w WORKSPACE is required";
+  if (num_threads < 1) return "--threads must be >= 1";
+  if (min_keypoints < 0) return "min_keypoints must be >= 0";
+  if (const std::string why = sift.Check(); !why.empty()) return why;
+  return camera.Check();
+}
+
+OptionsFingerprint FeatureStageOptions::Fingerprint() const {
+  std::string intrinsics = "none";
+  if (camera.intrinsics) {
+    const auto& k = *camera.intrinsics;
+    intrinsics = OptionText(k[0]) + "," + OptionText(k[1]) + "," +
+                 OptionText(k[2]) + "," + OptionText(k[3]);
+  }
+  return {
+      {"max_features", std::to_string(sift.max_features)},
+      {"max_orientations", std::to_string(sift.max_orientations)},
+      {"max_image_size", std::to_string(sift.max_image_size)},
+      {"root_sift", sift.root_sift ? "true" : "false"},
+      {"octave_layers", std::to_string(sift.octave_layers)},
+      {"contrast_threshold", OptionText(sift.contrast_threshold)},
+      {"edge_threshold", OptionText(sift.edge_threshold)},
+      {"sigma", OptionText(sift.sigma)},
+      {"intrinsics", intrinsics},
+      {"camera_model",
+       ModelInfo(camera.intrinsics ? CameraModelId::kPinhole : camera.model)
+           .name},
+      {"single_camera",
+       camera.single_camera || camera.intrinsics ? "true" : "false"},
+  };
+}
+
+nlohmann::json FeatureStageSummary::ToJson() const {
+  nlohmann::json failures = nlohmann::json::array();
+  for (const FailedImage& f : failed) {
+    failures.push_back({{"name", f.name}, {"reason", f.reason}});
+  }
+  return {{"images_found", images_found},
+          {"images_skipped", images_skipped},
+          {"images_extracted", images_extracted},
+          {"images_failed", failures},
+          {"images_in_workspace", images_in_workspace},
+          {"cameras_in_workspace", cameras_in_workspace},
+          {"features_per_image",
+           {{"min", features_min},
+            {"median", features_median},
+            {"max", features_max}}},
+          {"features_total", features_total},
+          {"seconds", seconds},
+          {"peak_memory_mb", peak_memory_mb}};
+}
+
+FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
+                                    std::ostream& log) {
+  if (const std::string why = options.Check(); !why.empty()) {
+    throw InputError("features: " + why);
+  }
+  const std::vector<std::string> paths = ListImageFiles(options.image_dir);
+  WorkspaceDatabase db(options.workspace, WorkspaceDatabase::OpenMode::kCreate,
+                       options.overwrite);
+  db.CheckExtractionOptions(options.Fingerprint());
+  db.WriteMeta("image_dir", fs::absolute(options.image_dir).string());
+
+  const ExtractionPlan plan = PlanExtraction(options.image_dir, paths, db);
+  CameraOptions camera = options.camera;
+  camera.exifless_per_image = ExiflessGrouping(paths, db);
+  FeatureStageSummary summary;
+  summary.images_found = static_cast<int>(paths.size());
+  summary.images_skipped = plan.skipped;
+
+  Progress progress("features", "images", plan.todo.size(), log,
+                    options.progress);
+  progress.Info("features: " + std::to_string(paths.size()) + " images in " +
+                options.image_dir + "; skipped " +
+                std::to_string(plan.skipped) + " already extracted; " +
+                std::to_string(plan.todo.size()) + " to extract");
+  for (const FailedImage& f : plan.not_retried) {
+    progress.Note("features: bad image " + f.name + ": " + f.reason +
+                  " (failed before and unchanged; not retried)");
+    summary.failed.push_back(f);
+  }
+  ImageCommitter committer(&db, options, camera, &progress, &summary);
+  ExtractImagesInParallel(plan.todo, options.sift, options.num_threads,
+                          [&](size_t index, ExtractionResult result) {
+                            committer.Commit(plan.todo[index], result);
+                          });
+  progress.Finish();
+
+  FillFeatureCounts(db, &summary);
+  summary.seconds = progress.ElapsedSeconds();
+  summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
+  nlohmann::json report = summary.ToJson();
+  report["image_dir"] = options.image_dir;
+  report["threads"] = options.num_threads;
+  report["options"] = options.Fingerprint();
+  UpdateWorkspaceReport(options.workspace, "features", report);
+  return summary;
+}
+
+}  // namespace vantage

@@ -1,0 +1,398 @@
+#include "pipeline/stages/matching_stage.h"
+
+#include <algorithm>
+#include <memory>
+#include <set>
+#include <tuple>
+#include <unordered_map>
+
+#include "features/retrieval/pair_selection.h"
+#include "io/files/atomic_write.h"
+#include "io/workspace/workspace_report.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/parallel_for.h"
+#include "pipeline/base/process_memory.h"
+#include "pipeline/base/stopwatch.h"
+#include "pipeline/stages/camera_prior.h"
+#include "pipeline/stages/focal_check_stage.h"
+#include "pipeline/stages/image_diagnosis.h"
+#include "pipeline/stages/option_text.h"
+
+namespace vantage {
+namespace {
+
+// What one pair needs of an image.
+struct ImageData {
+  std::vector<Keypoint> keypoints;
+  std::unique_ptr<PreparedDescriptors> descriptors;
+  const Camera* camera = nullptr;  // null: focal unknown, verify with F
+  CalibrationTrust trust = CalibrationTrust::kPrior;
+};
+
+// The images of the current batch of pairs, loaded from the workspace and
+// prepared for matching once however many pairs of the batch use them;
+// images no pair of the batch needs are dropped, so memory stays bounded
+// by the batch size, not the number of images.
+class ImageCache {
+ public:
+  ImageCache(WorkspaceDatabase* db, const MatchOptions& match)
+      : db_(db), match_(match) {
+    for (WorkspaceCamera& c : ReadCalibratedCameras(*db_)) {
+      const CameraId id = c.camera.camera_id;
+      cameras_.emplace(id, std::move(c));
+    }
+  }
+
+  void LoadFor(const PairId* pairs, size_t count, int num_threads) {
+    std::set<ImageId> needed;
+    for (size_t k = 0; k < count; ++k) {
+      const auto [a, b] = ImageIdsFromPairId(pairs[k]);
+      needed.insert(a);
+      needed.insert(b);
+    }
+    for (auto it = images_.begin(); it != images_.end();) {
+      it = needed.count(it->first) ? std::next(it) : images_.erase(it);
+    }
+    std::vector<std::pair<ImageId, Descriptors>> to_prepare;
+    for (ImageId id : needed) {
+      if (images_.count(id)) continue;
+      ImageData& data = images_[id];
+      data.keypoints = db_->ReadKeypoints(id);
+      data.camera = CameraOf(id);
+      data.trust = TrustOf(id);
+      to_prepare.emplace_back(id, db_->ReadDescriptors(id));
+    }
+    ParallelFor(to_prepare.size(), num_threads, [&](size_t i) {
+      // Distinct entries, all inserted above: safe to fill concurrently.
+      images_.at(to_prepare[i].first).descriptors =
+          PrepareDescriptors(to_prepare[i].second, match_);
+    });
+  }
+
+  const ImageData& at(ImageId id) const { return images_.at(id); }
+
+ private:
+  const Camera* CameraOf(ImageId id) {
+    if (camera_of_.empty()) {
+      for (const WorkspaceImage& image : db_->ReadImages()) {
+        const WorkspaceCamera& c = cameras_.at(image.camera_id);
+        camera_of_[image.image_id] = c.prior_focal_length ? &c.camera : nullptr;
+        trust_of_[image.image_id] = c.grouping_key == kGivenIntrinsicsKey
+                                        ? CalibrationTrust::kGiven
+                                        : CalibrationTrust::kPrior;
+      }
+    }
+    return camera_of_.at(id);
+  }
+  CalibrationTrust TrustOf(ImageId id) const { return trust_of_.at(id); }
+
+  WorkspaceDatabase* db_;
+  const MatchOptions& match_;
+  std::unordered_map<CameraId, WorkspaceCamera> cameras_;
+  std::unordered_map<ImageId, const Camera*> camera_of_;
+  std::unordered_map<ImageId, CalibrationTrust> trust_of_;
+  std::unordered_map<ImageId, ImageData> images_;
+};
+
+PairResult MatchPair(PairId pair_id, const ImageCache& cache,
+                     const MatchOptions& match,
+                     VerificationOptions verification) {
+  PairResult r;
+  r.pair_id = pair_id;
+  const auto [a, b] = ImageIdsFromPairId(pair_id);
+  const ImageData& image1 = cache.at(a);
+  const ImageData& image2 = cache.at(b);
+  r.matches = MatchDescriptors(*image1.descriptors, *image2.descriptors, match);
+  verification.seed = PairSeed(verification.seed, pair_id);
+  // A pair is judged as given only when both calibrations are the user's.
+  const CalibrationTrust trust =
+      image1.trust == CalibrationTrust::kGiven &&
+              image2.trust == CalibrationTrust::kGiven
+          ? CalibrationTrust::kGiven
+          : CalibrationTrust::kPrior;
+  r.geometry = VerifyPair(image1.keypoints, image2.keypoints, r.matches,
+                          image1.camera, image2.camera, verification, trust);
+  return r;
+}
+
+const char* RobustMethodName(RobustMethod method) {
+  return method == RobustMethod::kMagsac ? "magsac" : "accurate";
+}
+
+// The pairs as pair ids, in the order given.
+std::vector<PairId> ToPairIds(const IndexPairs& indices,
+                              const std::vector<WorkspaceImage>& by_name) {
+  std::vector<PairId> pairs;
+  pairs.reserve(indices.size());
+  for (const auto& [i, j] : indices) {
+    pairs.push_back(
+        PairIdFromImageIds(by_name[i].image_id, by_name[j].image_id));
+  }
+  return pairs;
+}
+
+// The verified pairs among `selected` as (i, j, inliers) in name indices.
+std::vector<std::tuple<int, int, int>> VerifiedInliers(
+    const std::vector<PairSummary>& stored, const IndexPairs& selected,
+    const std::vector<WorkspaceImage>& by_name) {
+  std::unordered_map<PairId, const PairSummary*> by_id;
+  for (const PairSummary& pair : stored) by_id[pair.pair_id] = &pair;
+  std::vector<std::tuple<int, int, int>> verified;
+  for (const auto& [i, j] : selected) {
+    const auto it = by_id.find(
+        PairIdFromImageIds(by_name[i].image_id, by_name[j].image_id));
+    if (it != by_id.end() && IsVerified(it->second->type)) {
+      verified.emplace_back(i, j, it->second->num_inliers);
+    }
+  }
+  return verified;
+}
+
+void WritePairList(const std::string& path, const IndexPairs& pairs,
+                   const std::vector<WorkspaceImage>& by_name) {
+  std::string text;
+  for (const auto& [i, j] : pairs) {
+    text += by_name[i].name + " " + by_name[j].name + "\n";
+  }
+  WriteFileAtomically(path, text);
+}
+
+// Types, matches and inliers over the selected pairs, whichever run tried
+// them.
+void CountSelectedPairs(const std::vector<PairSummary>& stored,
+                        const std::vector<PairId>& selected,
+                        MatchingStageSummary* summary) {
+  const std::set<PairId> selected_set(selected.begin(), selected.end());
+  for (const PairSummary& pair : stored) {
+    if (selected_set.count(pair.pair_id) == 0) continue;
+    ++summary->pairs_by_type[ToString(pair.type)];
+    summary->total_matches += pair.num_matches;
+    if (IsVerified(pair.type)) {
+      ++summary->pairs_verified;
+      summary->total_inliers += pair.num_inliers;
+      for (uint32_t bit = 1; bit <= kRiskCalibrationMismatch; bit <<= 1) {
+        if (pair.risks & bit) ++summary->pairs_flagged_by_risk[RiskNames(bit)];
+      }
+    } else if (pair.type == TwoViewGeometryType::kDegenerate) {
+      ++summary->pairs_rejected_by_reason[ToString(pair.rejection)];
+    }
+  }
+}
+
+// Matches and verifies `todo` in batches (one transaction each); adds half
+// of each pair's time to each of its images in `image_seconds`.
+void MatchPairs(const std::vector<PairId>& todo,
+                const MatchingStageOptions& options, const MatchOptions& match,
+                ImageCache* cache, WorkspaceDatabase* db,
+                std::unordered_map<ImageId, double>* image_seconds,
+                std::ostream& log) {
+  Progress progress("match", "pairs", todo.size(), log, options.progress);
+  for (size_t begin = 0; begin < todo.size(); begin += options.batch_size) {
+    const size_t count =
+        std::min<size_t>(options.batch_size, todo.size() - begin);
+    cache->LoadFor(&todo[begin], count, options.num_threads);
+    std::vector<PairResult> results(count);
+    std::vector<double> pair_seconds(count);
+    ParallelFor(count, options.num_threads, [&](size_t i) {
+      const Stopwatch start;
+      results[i] =
+          MatchPair(todo[begin + i], *cache, match, options.verification);
+      pair_seconds[i] = start.Seconds();
+      progress.Advance();
+    });
+    db->WritePairResults(results);  // in pair order, whatever finished first
+    for (size_t i = 0; i < count; ++i) {
+      const auto [a, b] = ImageIdsFromPairId(todo[begin + i]);
+      (*image_seconds)[a] += pair_seconds[i] / 2;
+      (*image_seconds)[b] += pair_seconds[i] / 2;
+    }
+  }
+  progress.Finish();
+}
+
+}  // namespace
+
+uint64_t PairSeed(uint64_t seed, PairId pair_id) {
+  uint64_t z = seed ^ (pair_id + 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+std::string MatchingStageOptions::Check() const {
+  if (workspace.empty()) return "-w WORKSPACE is required";
+  if (selection == PairSelection::kSequential && overlap < 1) {
+    return "--overlap must be >= 1";
+  }
+  if (const std::string why = retrieval.Check(); !why.empty()) return why;
+  if (num_threads < 1) return "--threads must be >= 1";
+  if (batch_size < 1) return "batch size must be >= 1";
+  if (const std::string why = match.Check(); !why.empty()) return why;
+  return verification.Check();
+}
+
+OptionsFingerprint MatchingStageOptions::Fingerprint() const {
+  const VerificationOptions& v = verification;
+  return {
+      {"ratio", OptionText(match.ratio)},
+      {"mutual", match.mutual ? "true" : "false"},
+      {"backend",
+       match.backend == MatcherBackend::kFlann ? "flann" : "brute-force"},
+      {"flann_trees", std::to_string(match.flann_trees)},
+      {"flann_checks", std::to_string(match.flann_checks)},
+      {"min_inliers", std::to_string(v.min_inliers)},
+      {"max_error_px", OptionText(v.max_error_px)},
+      {"confidence", OptionText(v.confidence)},
+      {"max_iterations", std::to_string(v.max_iterations)},
+      {"planar_inlier_ratio", OptionText(v.planar_inlier_ratio)},
+      {"min_parallax_px", OptionText(v.min_parallax_px)},
+      {"max_rotation_std_px", OptionText(v.max_rotation_std_px)},
+      {"max_viewing_angle_deg", OptionText(v.max_viewing_angle_deg)},
+      {"min_e_f_inlier_ratio", OptionText(v.min_e_f_inlier_ratio)},
+      {"max_false_alarms", OptionText(v.max_false_alarms)},
+      {"seed", std::to_string(v.seed)},
+      {"method", RobustMethodName(v.method)},
+  };
+}
+
+nlohmann::json MatchingStageSummary::ToJson() const {
+  return {{"images", num_images},
+          {"selection", ToString(selection_used)},
+          {"pair_selection", selection},
+          {"pairs_selected", pairs_selected},
+          {"pairs_from_query_expansion", pairs_from_query_expansion},
+          {"pairs_skipped", pairs_skipped},
+          {"pairs_tried", pairs_tried},
+          {"pairs_verified", pairs_verified},
+          {"total_matches", total_matches},
+          {"total_inliers", total_inliers},
+          {"pairs_by_type", pairs_by_type},
+          {"pairs_rejected_by_reason", pairs_rejected_by_reason},
+          {"pairs_flagged_by_risk", pairs_flagged_by_risk},
+          {"focal_calibration", focal_calibration},
+          {"pairs_reverified", pairs_reverified},
+          {"options_changed", options_changed},
+          {"seconds", seconds},
+          {"seconds_by_step",
+           {{"selection", selection_seconds},
+            {"pair_matching", pair_matching_seconds},
+            {"focal_check", focal_check_seconds}}},
+          {"seconds_per_image", num_images > 0 ? seconds / num_images : 0.0},
+          {"image_seconds", image_seconds},
+          {"peak_memory_mb", peak_memory_mb}};
+}
+
+MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
+                                      std::ostream& log) {
+  if (const std::string why = options.Check(); !why.empty()) {
+    throw InputError("match: " + why);
+  }
+  WorkspaceDatabase db(options.workspace,
+                       WorkspaceDatabase::OpenMode::kExisting);
+  MatchingStageSummary summary;
+
+  std::vector<WorkspaceImage> by_name = db.ReadImages();
+  std::sort(by_name.begin(), by_name.end(),
+            [](const auto& a, const auto& b) { return a.name < b.name; });
+  summary.num_images = static_cast<int>(by_name.size());
+  // Lines of the selection and the stage's clock (no bar: total 0).
+  Progress selection_log("match", "pairs", 0, log, options.progress);
+  CandidatePairs candidates = SelectCandidatePairs(
+      db, by_name, options.selection, options.overlap, options.retrieval,
+      options.num_threads, selection_log);
+  summary.selection_seconds = selection_log.ElapsedSeconds();
+  summary.selection_used = candidates.used;
+  summary.selection = candidates.report;
+  if (!options.list_pairs_path.empty()) {
+    WritePairList(options.list_pairs_path, candidates.pairs, by_name);
+    summary.pairs_selected = static_cast<int>(candidates.pairs.size());
+    return summary;
+  }
+  summary.options_changed =
+      db.ResetMatchesIfOptionsChanged(options.Fingerprint());
+  std::vector<PairId> selected = ToPairIds(candidates.pairs, by_name);
+  const std::set<PairId> tried = db.ReadTriedPairIds();
+  std::vector<PairId> todo;
+  for (PairId id : selected) {
+    if (tried.count(id) == 0) todo.push_back(id);
+  }
+  summary.pairs_selected = static_cast<int>(selected.size());
+  summary.pairs_skipped = static_cast<int>(selected.size() - todo.size());
+
+  if (!summary.options_changed.empty()) {
+    selection_log.Note("match: matching options changed (" +
+                       summary.options_changed +
+                       "): cleared the stored matches of every pair");
+  }
+  selection_log.Info("match: " + std::to_string(by_name.size()) + " images, " +
+                     std::to_string(selected.size()) + " pairs selected (" +
+                     ToString(candidates.used) + "), skipped " +
+                     std::to_string(summary.pairs_skipped) +
+                     " already matched, " + std::to_string(todo.size()) +
+                     " to match");
+
+  MatchOptions match = options.match;
+  match.num_threads = 1;  // the parallelism is across pairs
+  ImageCache cache(&db, match);
+  const Stopwatch matching_start;
+  std::unordered_map<ImageId, double> image_seconds;
+  MatchPairs(todo, options, match, &cache, &db, &image_seconds, log);
+  summary.pairs_tried += static_cast<int>(todo.size());
+  if (!candidates.neighbours.empty()) {
+    // Query expansion: a second pass over the neighbours of solidly
+    // verified images.
+    const IndexPairs more = QueryExpansionPairs(
+        candidates.neighbours,
+        VerifiedInliers(db.ReadPairSummaries(), candidates.pairs, by_name),
+        candidates.pairs, options.retrieval);
+    if (!more.empty()) {
+      std::vector<PairId> expansion;
+      for (PairId id : ToPairIds(more, by_name)) {
+        selected.push_back(id);
+        if (tried.count(id) == 0) expansion.push_back(id);
+      }
+      selection_log.Info(
+          "match: query expansion: " + std::to_string(more.size()) +
+          " more pairs, " + std::to_string(expansion.size()) + " to match");
+      MatchPairs(expansion, options, match, &cache, &db, &image_seconds, log);
+      summary.pairs_tried += static_cast<int>(expansion.size());
+      summary.pairs_skipped += static_cast<int>(more.size() - expansion.size());
+      summary.pairs_selected += static_cast<int>(more.size());
+      summary.pairs_from_query_expansion = static_cast<int>(more.size());
+    }
+  }
+  summary.pair_matching_seconds = matching_start.Seconds();
+  const Stopwatch focal_start;
+  const FocalCheckSummary focal = CheckFocalLengths(
+      db, options.verification, options.num_threads, log, options.progress);
+  summary.focal_check_seconds = focal_start.Seconds();
+  for (const WorkspaceImage& image : by_name) {
+    const auto it = image_seconds.find(image.image_id);
+    summary.image_seconds[image.name] =
+        it == image_seconds.end() ? 0.0 : it->second;
+  }
+  summary.focal_calibration = focal.cameras;
+  summary.pairs_reverified = focal.pairs_reverified;
+
+  CountSelectedPairs(db.ReadPairSummaries(), selected, &summary);
+  summary.degenerate_images = DiagnoseDegenerateImages(db, selected);
+  for (const WorkspaceImage& image : by_name) {
+    const auto it = summary.degenerate_images.find(image.image_id);
+    if (it != summary.degenerate_images.end()) {
+      selection_log.Note("match: " + image.name + ": " + it->second);
+    }
+  }
+  summary.seconds = selection_log.ElapsedSeconds();
+  summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
+  nlohmann::json report = summary.ToJson();
+  report["selection_requested"] = ToString(options.selection);
+  if (summary.selection_used == PairSelection::kSequential) {
+    report["overlap"] = options.overlap;
+  }
+  report["threads"] = options.num_threads;
+  report["options"] = options.Fingerprint();
+  UpdateWorkspaceReport(options.workspace, "match", report);
+  return summary;
+}
+
+}  // namespace vantage

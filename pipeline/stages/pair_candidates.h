@@ -1,0 +1,97 @@
+// Which image pairs the matching stage compares: exhaustive, sequential,
+// retrieval (each image with its k nearest by global descriptor, a bag of
+// words with tf-idf or VLAD, features/retrieval/global_descriptor.h, plus GPS
+// and sequence neighbours) or auto (exhaustive for small folders, retrieval
+// above). The vocabulary and the global descriptors are kept in the workspace
+// and reused on a resumed or slightly grown folder.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "features/retrieval/global_descriptor.h"
+#include "features/retrieval/image_retrieval.h"
+#include "features/retrieval/metadata_neighbours.h"
+#include "features/retrieval/visual_vocabulary.h"
+#include "io/workspace/workspace_database.h"
+#include "pipeline/base/progress.h"
+
+namespace vantage {
+
+enum class PairSelection { kExhaustive, kSequential, kRetrieval, kAuto };
+
+const char* ToString(PairSelection selection);
+// "exhaustive", "sequential", "retrieval", "auto"; nullopt otherwise.
+std::optional<PairSelection> PairSelectionFromName(const std::string& name);
+
+struct RetrievalOptions {
+  // Nearest images each image is matched with (--retrieval-k); chosen by
+  // tools/bench-scale (README): on its 79 images of six scenes, VLAD finds
+  // 95.8% of the pairs exhaustive matching verifies with 50 inliers or
+  // more at k = 8 and 97.3% at 10; 10 keeps a margin for folders less
+  // distinctive than those, for 18% more pairs.
+  int k = 10;
+  // VLAD by default: on the same folder it found more of those pairs than
+  // the bag of words (97.3% against 95.0% at k = 10) from fewer candidates
+  // (485 against 577), and its 64 words train in a tenth of the time; as
+  // Jegou et al. found, a small VLAD vocabulary matches a far larger bag
+  // of words.
+  GlobalDescriptorKind descriptor = GlobalDescriptorKind::kVlad;
+  // The descriptor's own (DefaultVocabularyOptions): set both together.
+  VocabularyOptions vocabulary =
+      DefaultVocabularyOptions(GlobalDescriptorKind::kVlad);
+  // A stored vocabulary is retrained once the folder holds more than this
+  // many times the images it was trained on: a sample of half the folder
+  // still represents its appearance, a sample of less may miss whole
+  // scenes.
+  double retrain_growth = 2;
+  // GPS and sequence neighbours added to retrieval (and auto's retrieval).
+  bool metadata_neighbours = true;
+  int gps_neighbours = 5;    // nearest positions per image
+  int sequence_overlap = 3;  // next images of a numbered or timed sequence
+  // Query expansion: after the first matching pass, an image verified with
+  // another by at least this many inliers is also matched with that
+  // image's retrieved neighbours (0: off). 100 inliers is the mapper's
+  // strict initial-pair evidence: pairs that solid see the same surfaces.
+  int expansion_min_inliers = 0;
+  int expansion_max_per_image = 5;  // expansion pairs added per image
+
+  std::string Check() const;  // empty if valid
+};
+
+// `auto` uses exhaustive matching while n - 1 <= 2 k: retrieval selects up
+// to n k pairs (each image's k, less the pairs found from both ends), so
+// below that size it cannot save more than half of exhaustive's
+// n (n - 1) / 2 pairs and would risk missing some.
+bool AutoChoosesExhaustive(int num_images, int retrieval_k);
+
+struct CandidatePairs {
+  PairSelection used = PairSelection::kExhaustive;  // auto resolved
+  IndexPairs pairs;  // (i, j) indices into the name-sorted images, sorted
+  // Retrieval's neighbours of each image (empty unless retrieval ran).
+  std::vector<std::vector<RetrievedImage>> neighbours;
+  nlohmann::json report;  // what was selected and why (report.json)
+};
+
+// `by_name`: the workspace's images sorted by name. Trains or reuses the
+// vocabulary and computes missing global descriptors when retrieval runs.
+CandidatePairs SelectCandidatePairs(WorkspaceDatabase& db,
+                                    const std::vector<WorkspaceImage>& by_name,
+                                    PairSelection selection, int overlap,
+                                    const RetrievalOptions& retrieval,
+                                    int num_threads, Progress& log);
+
+// Query expansion (RetrievalOptions::expansion_min_inliers): pairs (a, c)
+// not in `selected` where c is a retrieved neighbour of an image b that a
+// is verified with by enough inliers; per image, the candidates named by
+// the most such b first, then the most similar. `inliers` holds the
+// verified pairs' inlier counts as (i, j, count), i < j.
+IndexPairs QueryExpansionPairs(
+    const std::vector<std::vector<RetrievedImage>>& neighbours,
+    const std::vector<std::tuple<int, int, int>>& inliers,
+    const IndexPairs& selected, const RetrievalOptions& options);
+
+}  // namespace vantage

@@ -1,0 +1,245 @@
+#include "pipeline/stages/reconstruct_stage.h"
+
+#include <cstdio>
+
+#include "io/files/atomic_write.h"
+#include "io/files/staged_output_folder.h"
+#include "io/images/image_reader.h"
+#include "io/workspace/workspace_lock.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/process_memory.h"
+#include "pipeline/base/stopwatch.h"
+#include "pipeline/sfm/reconstruction_report.h"
+#include "pipeline/stages/mapper_input_loader.h"
+#include "pipeline/stages/model_export.h"
+
+namespace vantage {
+
+namespace {
+
+nlohmann::json OptionsToJson(const ReconstructOptions& o) {
+  nlohmann::json j;
+  j["image_dir"] = o.image_dir;
+  j["output_dir"] = o.output_dir;
+  j["workspace"] = o.workspace;
+  j["features"] = o.features.Fingerprint();
+  j["matching"] = o.matching.Fingerprint();
+  const MapperOptions& m = o.mapper;
+  j["mapper"] = {{"init_min_inliers", m.init_min_inliers},
+                 {"init_min_angle_deg", m.init_min_angle_deg},
+                 {"triangulation_min_angle_deg", m.triangulation.min_angle_deg},
+                 {"triangulation_max_reprojection_px",
+                  m.triangulation.max_reprojection_px},
+                 {"registration_max_error_px", m.registration.max_error_px},
+                 {"registration_min_inliers", m.registration.min_inliers},
+                 {"filter_max_reprojection_px", m.filter_max_reprojection_px},
+                 {"filter_min_angle_deg", m.filter_min_angle_deg},
+                 {"local_ba_images", m.local_ba_images},
+                 {"global_ba_growth", m.global_ba_growth},
+                 {"refine_unknown_intrinsics", ToString(m.refine_unknown)},
+                 {"refine_known_intrinsics", ToString(m.refine_known)},
+                 {"loss", "huber"},
+                 {"loss_scale_px", m.loss_scale_px},
+                 {"ba_threads", m.ba_threads},
+                 {"seed", m.seed}};
+  return j;
+}
+
+// " (NAME: reason; and N more)" for the images the feature stage could not
+// use, so that the one line says why (blank, too small, not an image).
+std::string WhyImagesFailed(const FeatureStageSummary& features) {
+  if (features.failed.empty()) return "";
+  const FailedImage& first = features.failed.front();
+  const size_t more = features.failed.size() - 1;
+  return " (" + first.name + ": " + first.reason +
+         (more > 0 ? "; and " + std::to_string(more) + " more, listed above"
+                   : "") +
+         ")";
+}
+
+// The matching stage's diagnosis of an image (a copy, a panorama) says more
+// than the mapper's reason when it has one.
+const std::string& ReasonNotRegistered(const MatchingStageSummary& matching,
+                                       ImageId id,
+                                       const std::string& mapper_reason) {
+  const auto it = matching.degenerate_images.find(id);
+  return it != matching.degenerate_images.end() ? it->second : mapper_reason;
+}
+
+}  // namespace
+
+std::string ReconstructOptions::Check() const {
+  if (image_dir.empty()) return "no image folder given";
+  if (output_dir.empty()) return "no output folder given (-o)";
+  if (std::string why = mapper.Check(); !why.empty()) return why;
+  return "";
+}
+
+ReconstructSummary RunReconstruction(const ReconstructOptions& given,
+                                     std::ostream& log) {
+  if (std::string why = given.Check(); !why.empty()) throw InputError(why);
+  ReconstructOptions options = given;
+  if (options.workspace.empty()) {
+    std::string out = options.output_dir;
+    while (out.size() > 1 && out.back() == '/') out.pop_back();
+    options.workspace = out + ".workspace";
+  }
+  if (!options.features.camera.intrinsics) {
+    // Intrinsics from EXIF are priors to refine; only intrinsics the user
+    // gave are held fixed by default.
+    options.mapper.refine_known = options.mapper.refine_unknown;
+  }
+  const Stopwatch start;
+  const std::vector<std::string> files = ListImageFiles(options.image_dir);
+  if (files.empty()) {
+    throw InputError(options.image_dir +
+                     ": no images (.jpg, .jpeg, .png, .tif, .tiff) found");
+  }
+  if (files.size() == 1) {
+    throw InputError(options.image_dir + ": only one image (" + files[0] +
+                     "); a reconstruction needs at least two");
+  }
+  // One process at a time on the workspace, for the whole run (the stages
+  // below open it one after another).
+  const auto workspace_lock = WorkspaceLock::Acquire(options.workspace);
+  StagedOutputFolder output(options.output_dir, options.overwrite);
+
+  nlohmann::json report;
+  report["vantage_version"] = "0.1.0";
+  report["options"] = OptionsToJson(options);
+
+  // Features and matching, resumable in the workspace.
+  options.features.image_dir = options.image_dir;
+  options.features.workspace = options.workspace;
+  options.features.progress = options.progress;
+  // --overwrite replaces the output folder only: the workspace is a cache
+  // that a re-run reuses (one made with other options is refused).
+  options.features.overwrite = false;
+  const FeatureStageSummary features = RunFeatureStage(options.features, log);
+  report["stages"]["features"] = features.ToJson();
+  if (features.images_in_workspace < 2) {
+    throw InputError(options.image_dir + ": only " +
+                     std::to_string(features.images_in_workspace) +
+                     " readable image(s); a reconstruction needs two" +
+                     WhyImagesFailed(features));
+  }
+  options.matching.workspace = options.workspace;
+  options.matching.progress = options.progress;
+  const MatchingStageSummary matching = RunMatchingStage(options.matching, log);
+  report["stages"]["matching"] = matching.ToJson();
+
+  // Mapping.
+  const Stopwatch mapping_start;
+  MapperInput input;
+  {
+    WorkspaceDatabase db(options.workspace,
+                         WorkspaceDatabase::OpenMode::kExisting);
+    input = LoadMapperInput(db);
+  }
+  Progress progress("mapper", "images registered", input.images.size(), log,
+                    options.progress);
+  MapperCallbacks callbacks;
+  // Per registered image, the mapper's time since the previous one (its
+  // registration, triangulation and the adjustments it triggered) and the
+  // model's size then: how the cost per image grows with the model.
+  nlohmann::json image_times = nlohmann::json::array();
+  Stopwatch since_last_registration;
+  callbacks.on_registered = [&](size_t registered, size_t,
+                                const std::string& name) {
+    progress.Update(registered);
+    image_times.push_back({{"name", name},
+                           {"model_images", registered},
+                           {"seconds", since_last_registration.Lap()}});
+  };
+  callbacks.on_note = [&](const std::string& text) { progress.Info(text); };
+  const std::string checkpoint_dir = options.workspace + "/checkpoint";
+  callbacks.on_global_ba = [&](const Reconstruction& rec, size_t model) {
+    // A crash or a collapse later in the run keeps the model built so far.
+    ExportModel(rec, checkpoint_dir + "/model-" + std::to_string(model), false);
+  };
+  const MapperResult result =
+      RunIncrementalMapper(input, options.mapper, callbacks);
+  progress.Finish();
+  const double mapping_seconds = mapping_start.Seconds();
+
+  nlohmann::json unregistered = nlohmann::json::array();
+  for (const auto& [id, mapper_why] : result.unregistered) {
+    const std::string& why = ReasonNotRegistered(matching, id, mapper_why);
+    std::string name;
+    for (const MapperImage& image : input.images) {
+      if (image.image_id == id) name = image.name;
+    }
+    unregistered.push_back({{"name", name}, {"reason", why}});
+    progress.Note("not registered: " + name + ": " + why);
+  }
+  for (const FailedImage& f : features.failed) {
+    unregistered.push_back({{"name", f.name}, {"reason", f.reason}});
+  }
+  if (result.models.empty()) {
+    std::string why =
+        result.unregistered.empty()
+            ? "no verified image pairs"
+            : ReasonNotRegistered(matching, result.unregistered.begin()->first,
+                                  result.unregistered.begin()->second);
+    throw ReconstructionFailure("no model could be built from " +
+                                options.image_dir + ": " + why);
+  }
+
+  // Output: the largest model at the top, every model under models/N.
+  const Stopwatch export_start;
+  nlohmann::json models = nlohmann::json::array();
+  for (size_t i = 0; i < result.models.size(); ++i) {
+    const MapperModel& model = result.models[i];
+    ExportModel(model.reconstruction,
+                output.path() + "/models/" + std::to_string(i),
+                options.ply_with_cameras);
+    nlohmann::json m = ModelToJson(model, input);
+    m["folder"] = "models/" + std::to_string(i);
+    models.push_back(m);
+  }
+  ExportModel(result.models[0].reconstruction, output.path(),
+              options.ply_with_cameras);
+  if (options.write_extra_outputs) {
+    options.write_extra_outputs(result.models[0].reconstruction, output.path());
+  }
+
+  const ModelStatistics stats =
+      ComputeModelStatistics(result.models[0].reconstruction);
+  report["images_total"] = input.images.size() + features.failed.size();
+  report["images_registered"] = stats.registered_images;
+  report["images_not_registered"] = unregistered;
+  report["points"] = stats.points;
+  report["observations"] = stats.observations;
+  report["mean_track_length"] = stats.mean_track_length;
+  report["mean_reprojection_error_px"] = stats.mean_reprojection_px;
+  report["median_reprojection_error_px"] = stats.median_reprojection_px;
+  report["tracks"] = result.num_tracks;
+  report["models"] = models;
+  const size_t registered_all = image_times.size();
+  report["stages"]["mapping"] = {
+      {"seconds", mapping_seconds},
+      {"seconds_per_registered_image",
+       registered_all > 0 ? mapping_seconds / registered_all : 0.0},
+      {"images", image_times}};
+  report["stages"]["features"]["seconds_per_image"] =
+      features.images_extracted > 0
+          ? features.seconds / features.images_extracted
+          : 0.0;
+  report["stages"]["export"] = {{"seconds", export_start.Seconds()}};
+  report["total_seconds"] = start.Seconds();
+  report["peak_memory_mb"] = PeakMemoryBytes() / 1e6;
+  WriteFileAtomically(output.path() + "/report.json", report.dump(2) + "\n");
+  output.Commit();
+
+  ReconstructSummary summary;
+  summary.num_models = result.models.size();
+  summary.registered = stats.registered_images;
+  summary.total_images = input.images.size() + features.failed.size();
+  summary.points = stats.points;
+  summary.mean_reprojection_px = stats.mean_reprojection_px;
+  summary.output_dir = output.final_path();
+  summary.points_ply = output.final_path() + "/points.ply";
+  return summary;
+}
+
+}  // namespace vantage

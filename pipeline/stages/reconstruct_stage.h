@@ -1,0 +1,52 @@
+// `vantage reconstruct`: features, matching and mapping chained, reusing a
+// workspace, and the output folder written all at once: points.ply,
+// cameras.ply, sparse/ (COLMAP text), models/N/ for every model and
+// report.json.
+#pragma once
+
+#include <functional>
+#include <ostream>
+#include <string>
+
+#include "pipeline/sfm/incremental_mapper.h"
+#include "pipeline/stages/feature_stage.h"
+#include "pipeline/stages/matching_stage.h"
+
+namespace vantage {
+
+struct ReconstructOptions {
+  std::string image_dir;
+  std::string output_dir;
+  std::string workspace;  // empty: OUTPUT_DIR.workspace beside the output
+  FeatureStageOptions features;  // image_dir/workspace filled in here
+  MatchingStageOptions matching;
+  MapperOptions mapper;
+  bool overwrite = false;         // replace the output folder
+  bool ply_with_cameras = false;  // also scene.ply: points and frusta
+  ProgressMode progress = ProgressMode::kAuto;
+  // Called with the largest model and the staging folder before it is
+  // committed, for outputs made outside pipeline/ (the CLI's preview.png);
+  // they appear all at once with the rest. May be empty.
+  std::function<void(const Reconstruction&, const std::string& dir)>
+      write_extra_outputs;
+
+  std::string Check() const;
+};
+
+struct ReconstructSummary {
+  size_t num_models = 0;
+  size_t registered = 0;  // in the largest model
+  size_t total_images = 0;
+  size_t points = 0;
+  double mean_reprojection_px = 0;
+  std::string output_dir;
+  std::string points_ply;
+};
+
+// Throws InputError (bad folder, fewer than two images, refused output or
+// workspace) or ReconstructionFailure (no model could be built); neither
+// leaves an output folder behind.
+ReconstructSummary RunReconstruction(const ReconstructOptions& options,
+                                     std::ostream& log);
+
+}  // namespace vantage

@@ -1,1 +1,0 @@
-vantage_add_test(model_tests SOURCES reconstruction_test.cc LIBS vantage_model)

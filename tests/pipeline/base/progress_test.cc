@@ -1,0 +1,63 @@
+#include "pipeline/base/progress.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <sstream>
+
+namespace vantage {
+namespace {
+
+TEST(Progress, LinesModePrintsOneLinePerUpdateWithEta) {
+  std::ostringstream out;
+  Progress progress("features", "images", 4, out, ProgressMode::kAuto);
+  EXPECT_EQ(progress.mode(), ProgressMode::kLines);  // not a terminal
+  progress.Advance();
+  progress.Advance();
+  progress.Note("features: bad image x.jpg: corrupt");
+  progress.Update(4);
+  progress.Finish();
+  const std::string text = out.str();
+  EXPECT_NE(text.find("features: 1 / 4 images, "), std::string::npos) << text;
+  EXPECT_NE(text.find("ETA"), std::string::npos) << text;
+  EXPECT_NE(text.find("features: 4 / 4 images"), std::string::npos) << text;
+  EXPECT_NE(text.find("bad image x.jpg"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4) << text;
+  EXPECT_EQ(text.find('\r'), std::string::npos) << text;
+  // The last line has no ETA: nothing is left.
+  EXPECT_EQ(text.substr(text.rfind("4 / 4")).find("ETA"), std::string::npos);
+}
+
+TEST(Progress, BarModeRedrawsInPlaceAndEndsTheLine) {
+  std::ostringstream out;
+  {
+    Progress progress("match", "pairs", 2, out, ProgressMode::kBar);
+    progress.Advance();
+    progress.Advance();
+  }  // the destructor ends the line
+  const std::string text = out.str();
+  EXPECT_NE(text.find("\r\033[Kmatch ["), std::string::npos) << text;
+  EXPECT_NE(text.find("] 2 / 2 pairs"), std::string::npos) << text;
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+}
+
+TEST(Progress, QuietModeKeepsOnlyNotes) {
+  std::ostringstream out;
+  Progress progress("features", "images", 3, out, ProgressMode::kQuiet);
+  progress.Advance(3);
+  progress.Info("features: 3 images");
+  progress.Note("features: bad image y.png: not an image");
+  progress.Finish();
+  EXPECT_EQ(out.str(), "features: bad image y.png: not an image\n");
+}
+
+TEST(Progress, DurationsReadNaturally) {
+  EXPECT_EQ(FormatDuration(0.42), "0.4 s");
+  EXPECT_EQ(FormatDuration(12.4), "12 s");
+  EXPECT_EQ(FormatDuration(245), "4 min 05 s");
+  EXPECT_EQ(FormatDuration(3720), "1 h 02 min");
+}
+
+}  // namespace
+}  // namespace vantage

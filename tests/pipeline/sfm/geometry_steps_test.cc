@@ -1,0 +1,169 @@
+// The mapper's geometric steps on synthetic truth: track building,
+// triangulation and absolute pose.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "pipeline/sfm/absolute_pose.h"
+#include "pipeline/sfm/track_builder.h"
+#include "pipeline/sfm/triangulation.h"
+
+namespace vantage {
+namespace {
+
+Camera TestCamera() {
+  Camera c;
+  c.camera_id = 1;
+  c.model = CameraModelId::kPinhole;
+  c.width = 1000;
+  c.height = 800;
+  c.params = {900, 900, 500, 400};
+  return c;
+}
+
+Pose RandomPose(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Pose p;
+  for (int i = 0; i < 3; ++i) p.params[i] = 0.2 * u(rng);
+  for (int i = 3; i < 6; ++i) p.params[i] = u(rng);
+  return p;
+}
+
+TEST(TrackBuilder, ChainsMatchesAndSplitsInconsistentComponents) {
+  MapperInput input;
+  for (ImageId id = 1; id <= 3; ++id) {
+    MapperImage image;
+    image.image_id = id;
+    image.keypoints.resize(10);
+    for (int k = 0; k < 10; ++k) image.keypoints[k].x = 10.0f * k;
+    input.images.push_back(image);
+  }
+  auto pair = [&](ImageId a, ImageId b, std::vector<FeatureMatch> m) {
+    MapperPair p;
+    p.image_id1 = a;
+    p.image_id2 = b;
+    p.geometry.inlier_matches = std::move(m);
+    input.pairs.push_back(p);
+  };
+  // Track A: 1:0 - 2:0 - 3:0. Track B: 1:1 - 2:1, but also 2:1 - 3:1 and
+  // 3:1 - 1:2, which would put keypoints 1 and 2 of image 1 in one track.
+  pair(1, 2, {{0, 0}, {1, 1}});
+  pair(2, 3, {{0, 0}, {1, 1}});
+  pair(1, 3, {{2, 1}});
+  const TrackSet tracks = BuildTracks(input);
+  ASSERT_EQ(tracks.tracks.size(), 2u);
+  EXPECT_EQ(tracks.tracks[0].size(), 3u);
+  EXPECT_EQ(tracks.num_inconsistent_split, 1u);
+  EXPECT_EQ(tracks.num_dropped_elements, 1u);
+  // No track holds two keypoints of one image.
+  for (const auto& track : tracks.tracks) {
+    for (size_t i = 1; i < track.size(); ++i) {
+      EXPECT_LT(track[i - 1].image_id, track[i].image_id);
+    }
+  }
+  ASSERT_NE(tracks.Find(3, 0), nullptr);
+  EXPECT_EQ(*tracks.Find(3, 0), *tracks.Find(1, 0));
+}
+
+// Two orientations of one location in each image, matched twin to twin,
+// make one track (not two points on top of each other), and the twins do
+// not count as an inconsistency.
+TEST(TrackBuilder, OrientationTwinsAreOneTrack) {
+  MapperInput input;
+  for (ImageId id = 1; id <= 2; ++id) {
+    MapperImage image;
+    image.image_id = id;
+    image.keypoints.resize(4);
+    for (int k = 0; k < 4; ++k) image.keypoints[k].x = 10.0f * k;
+    image.keypoints[3] = image.keypoints[1];  // twin of 1
+    image.keypoints[3].orientation = 2.0f;
+    input.images.push_back(image);
+  }
+  MapperPair p;
+  p.image_id1 = 1;
+  p.image_id2 = 2;
+  p.geometry.inlier_matches = {{0, 0}, {1, 1}, {3, 3}};
+  input.pairs.push_back(p);
+  const TrackSet tracks = BuildTracks(input);
+  ASSERT_EQ(tracks.tracks.size(), 2u);
+  EXPECT_EQ(tracks.num_inconsistent_split, 0u);
+  ASSERT_NE(tracks.Find(1, 1), nullptr);
+  EXPECT_EQ(*tracks.Find(1, 1), *tracks.Find(2, 1));
+  EXPECT_EQ(tracks.Find(1, 3), nullptr);  // the twin stands behind keypoint 1
+}
+
+TEST(Triangulation, DltIsExactWithoutNoiseAndChecksRejectBadPoints) {
+  std::mt19937 rng(3);
+  Reconstruction rec;
+  rec.AddCamera(TestCamera());
+  const Eigen::Vector3d point(0.3, -0.2, 6);
+  std::vector<TrackElement> elements;
+  for (int i = 0; i < 4; ++i) {
+    Image image;
+    image.camera_id = 1;
+    image.pose.params = {0, 0.05 * i, 0, -0.5 * i, 0, 0};
+    const ImageId id = rec.AddImage(image);
+    const auto pixel = rec.Project(rec.image(id), point);
+    ASSERT_TRUE(pixel.has_value());
+    rec.AddObservation(id, *pixel, kNoPoint3D);
+    elements.push_back({id, 0});
+  }
+  TriangulationOptions options;
+  const auto tri = TriangulateTrack(rec, elements, options);
+  ASSERT_TRUE(tri.has_value());
+  EXPECT_LT((tri->xyz - point).norm(), 1e-9);
+  EXPECT_EQ(tri->accepted.size(), 4u);
+  // A wrong observation in one view is left out of the accepted views.
+  rec.mutable_images().at(elements[3].image_id).observations[0].xy +=
+      Eigen::Vector2d(40, 0);
+  const auto with_outlier = TriangulateTrack(rec, elements, options);
+  ASSERT_TRUE(with_outlier.has_value());
+  EXPECT_EQ(with_outlier->accepted.size(), 3u);
+  // Two views from almost the same place: too small an angle.
+  options.min_angle_deg = 30;
+  EXPECT_FALSE(TriangulateTrack(rec, elements, options).has_value());
+}
+
+TEST(AbsolutePose, RecoversThePoseDespiteOutliers) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Camera camera = TestCamera();
+  const Pose truth = RandomPose(rng);
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> points;
+  Reconstruction rec;
+  rec.AddCamera(camera);
+  Image image;
+  image.camera_id = 1;
+  image.pose = truth;
+  const ImageId id = rec.AddImage(image);
+  while (points.size() < 300) {
+    const Eigen::Vector3d cam(2 * u(rng), 1.5 * u(rng), 5 + 2 * u(rng));
+    const Eigen::Vector3d world =
+        truth.Rotation().transpose() * (cam - truth.Translation());
+    auto pixel = rec.Project(rec.image(id), world);
+    if (!pixel) continue;
+    if (points.size() % 10 < 3) *pixel += Eigen::Vector2d(60 * u(rng), 90);
+    pixels.push_back(*pixel);
+    points.push_back(world);
+  }
+  const AbsolutePoseResult r =
+      EstimateAbsolutePose(camera, pixels, points, AbsolutePoseOptions());
+  ASSERT_TRUE(r.success) << r.failure;
+  EXPECT_NEAR(r.inliers.size(), 210u, 5u);
+  const Eigen::AngleAxisd diff(r.pose.Rotation() *
+                               truth.Rotation().transpose());
+  EXPECT_LT(diff.angle() * 180 / M_PI, 1e-3);
+  EXPECT_LT((r.pose.Center() - truth.Center()).norm(), 1e-4);
+  // Too few correspondences: a clear reason.
+  pixels.resize(10);
+  points.resize(10);
+  const AbsolutePoseResult few =
+      EstimateAbsolutePose(camera, pixels, points, AbsolutePoseOptions());
+  EXPECT_FALSE(few.success);
+  EXPECT_NE(few.failure.find("correspondences"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vantage

@@ -1,0 +1,100 @@
+// The incremental mapper on synthetic scenes with known truth.
+#include "pipeline/sfm/incremental_mapper.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/pipeline/sfm/synthetic_input.h"
+
+namespace vantage {
+namespace {
+
+SyntheticSceneOptions SceneOptions() {
+  SyntheticSceneOptions o;
+  o.num_cameras = 14;
+  o.num_points = 4000;
+  o.model = CameraModelId::kPinhole;
+  o.noise_px = 0.5;
+  o.mean_track_length = 5;
+  o.seed = 9;
+  return o;
+}
+
+std::map<std::string, Pose> EstimatedPoses(const Reconstruction& rec) {
+  std::map<std::string, Pose> poses;
+  for (const auto& [id, image] : rec.images()) poses[image.name] = image.pose;
+  return poses;
+}
+
+TEST(IncrementalMapper, RegistersEveryImageOfASyntheticScene) {
+  auto data = testing::MakeSyntheticMapperInput(SceneOptions(), 0.01);
+  MapperOptions options;
+  const MapperResult result = RunIncrementalMapper(data.input, options);
+  for (const auto& [id, why] : result.unregistered) {
+    std::cout << "unregistered " << id << ": " << why << "\n";
+  }
+  ASSERT_EQ(result.models.size(), 1u);
+  const Reconstruction& rec = result.models[0].reconstruction;
+  EXPECT_EQ(rec.NumRegisteredImages(), data.input.images.size());
+  EXPECT_TRUE(result.unregistered.empty());
+  EXPECT_GT(rec.points().size(), 3000u);
+  EXPECT_LT(rec.RmsReprojectionError(), 1.0);
+
+  const auto eval = EvaluatePoses(EstimatedPoses(rec), data.truth);
+  ASSERT_TRUE(eval.has_value());
+  std::cout << "median rotation error " << eval->median_rotation_deg
+            << " deg, median position error " << eval->median_position
+            << " (extent " << eval->scene_extent << ")\n";
+  EXPECT_LT(eval->max_rotation_deg, 0.1);
+  EXPECT_LT(eval->max_position, 0.005 * eval->scene_extent);
+  // Pose uncertainty comes with the final bundle adjustment.
+  EXPECT_EQ(result.models[0].final_ba.uncertainty.size(),
+            data.input.images.size());
+}
+
+TEST(IncrementalMapper, IsDeterministic) {
+  auto data = testing::MakeSyntheticMapperInput(SceneOptions(), 0.01);
+  const MapperResult a = RunIncrementalMapper(data.input, MapperOptions());
+  const MapperResult b = RunIncrementalMapper(data.input, MapperOptions());
+  ASSERT_EQ(a.models.size(), b.models.size());
+  const auto& ra = a.models[0].reconstruction;
+  const auto& rb = b.models[0].reconstruction;
+  ASSERT_EQ(ra.points().size(), rb.points().size());
+  for (const auto& [id, image] : ra.images()) {
+    EXPECT_EQ(image.pose.params, rb.image(id).pose.params);
+  }
+}
+
+TEST(IncrementalMapper, DisconnectedScenesGiveTwoModels) {
+  auto first = testing::MakeSyntheticMapperInput(SceneOptions(), 0.0);
+  SyntheticSceneOptions other = SceneOptions();
+  other.num_cameras = 8;
+  other.seed = 21;
+  auto second = testing::MakeSyntheticMapperInput(other, 0.0);
+  // Append the second scene with shifted ids: no pair links the two.
+  MapperInput input = first.input;
+  const ImageId offset = static_cast<ImageId>(input.images.size());
+  for (const auto& [id, camera] : second.input.cameras) {
+    Camera c = camera;
+    c.camera_id += offset;
+    input.cameras[c.camera_id] = c;
+    input.prior_focal_known[c.camera_id] = true;
+  }
+  for (MapperImage mi : second.input.images) {
+    mi.image_id += offset;
+    mi.camera_id += offset;
+    mi.name = "other_" + mi.name;
+    input.images.push_back(mi);
+  }
+  for (MapperPair pair : second.input.pairs) {
+    pair.image_id1 += offset;
+    pair.image_id2 += offset;
+    input.pairs.push_back(pair);
+  }
+  const MapperResult result = RunIncrementalMapper(input, MapperOptions());
+  ASSERT_EQ(result.models.size(), 2u);
+  EXPECT_EQ(result.models[0].reconstruction.NumRegisteredImages(), 14u);
+  EXPECT_EQ(result.models[1].reconstruction.NumRegisteredImages(), 8u);
+}
+
+}  // namespace
+}  // namespace vantage

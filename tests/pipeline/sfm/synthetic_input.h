@@ -1,0 +1,79 @@
+// A MapperInput made from a synthetic scene with known truth: every
+// observation becomes a keypoint, pairs of images that share points get
+// their true correspondences as verified inliers, plus a few wrong ones.
+#pragma once
+
+#include <random>
+
+#include "datasets/evaluation.h"
+#include "datasets/synthetic_scene.h"
+#include "pipeline/sfm/mapper_input.h"
+
+namespace vantage::testing {
+
+struct SyntheticMapperData {
+  SyntheticScene scene;
+  MapperInput input;
+  std::map<std::string, GroundTruthPose> truth;  // by image name
+};
+
+inline SyntheticMapperData MakeSyntheticMapperInput(
+    const SyntheticSceneOptions& options, double wrong_match_fraction,
+    uint32_t seed = 5) {
+  SyntheticMapperData d;
+  d.scene = SynthesizeScene(options);
+  const Reconstruction& noisy = d.scene.initial;
+  std::mt19937 rng(seed);
+  for (const auto& [id, camera] : noisy.cameras()) {
+    d.input.cameras[id] = camera;
+    d.input.prior_focal_known[id] = true;
+  }
+  std::map<Point3DId, std::vector<std::pair<ImageId, uint32_t>>> seen_by;
+  for (const auto& [id, image] : noisy.images()) {
+    MapperImage mi;
+    mi.image_id = id;
+    mi.name = "synthetic_" + std::to_string(id) + ".png";
+    mi.camera_id = image.camera_id;
+    for (uint32_t k = 0; k < image.observations.size(); ++k) {
+      const Observation& obs = image.observations[k];
+      Keypoint kp;
+      kp.x = static_cast<float>(obs.xy.x());
+      kp.y = static_cast<float>(obs.xy.y());
+      kp.color = {200, 100, 50};
+      mi.keypoints.push_back(kp);
+      seen_by[obs.point3d_id].emplace_back(id, k);
+    }
+    d.input.images.push_back(mi);
+    const Image& truth_image = d.scene.truth.image(id);
+    d.truth[mi.name] = {truth_image.pose.Rotation(), truth_image.pose.Center()};
+  }
+  std::map<std::pair<ImageId, ImageId>, std::vector<FeatureMatch>> pairs;
+  for (const auto& [pid, views] : seen_by) {
+    for (size_t a = 0; a < views.size(); ++a) {
+      for (size_t b = a + 1; b < views.size(); ++b) {
+        pairs[{views[a].first, views[b].first}].push_back(
+            {views[a].second, views[b].second});
+      }
+    }
+  }
+  for (auto& [ids, matches] : pairs) {
+    if (matches.size() < 30) continue;
+    const size_t n1 = d.input.images[ids.first - 1].keypoints.size();
+    const size_t n2 = d.input.images[ids.second - 1].keypoints.size();
+    const size_t wrong =
+        static_cast<size_t>(wrong_match_fraction * matches.size());
+    for (size_t i = 0; i < wrong; ++i) {
+      matches.push_back({static_cast<uint32_t>(rng() % n1),
+                         static_cast<uint32_t>(rng() % n2)});
+    }
+    MapperPair pair;
+    pair.image_id1 = ids.first;
+    pair.image_id2 = ids.second;
+    pair.geometry.type = TwoViewGeometryType::kCalibrated;
+    pair.geometry.inlier_matches = matches;
+    d.input.pairs.push_back(pair);
+  }
+  return d;
+}
+
+}  // namespace vantage::testing

@@ -1,0 +1,237 @@
+// The matching stage on real (downscaled) fountain images: identical
+// results for a repeated run and for any thread count, resuming, options.
+#include "pipeline/stages/matching_stage.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "pipeline/stages/feature_stage.h"
+#include "tests/pipeline/stages/pipeline_test_util.h"
+
+namespace vantage::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kSide = 800;
+constexpr int kImages = 5;
+
+// One workspace with features of five small fountain images and known
+// intrinsics, extracted once for all tests of this file; each test matches
+// in its own copy.
+class MatchingStageTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    if (!WriteSmallFountain(dir_->Sub("images"), kImages, kSide)) return;
+    FeatureStageOptions options;
+    options.image_dir = dir_->Sub("images");
+    options.workspace = dir_->Sub("features");
+    std::array<double, 4> k{};
+    std::istringstream in(SmallFountainIntrinsics(kSide));
+    char comma;
+    in >> k[0] >> comma >> k[1] >> comma >> k[2] >> comma >> k[3];
+    options.camera.intrinsics = k;
+    options.camera.model = CameraModelId::kPinhole;
+    options.progress = ProgressMode::kQuiet;
+    std::ostringstream log;
+    RunFeatureStage(options, log);
+    ready_ = true;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  void SetUp() override {
+    if (!ready_) {
+      GTEST_SKIP() << "fountain-P11 not found under " << VANTAGE_SHARED_DATASETS
+                   << "/strecha; skipping";
+    }
+  }
+
+  // A fresh copy of the extracted workspace.
+  std::string CopyWorkspace(const std::string& name) {
+    const std::string copy = dir_->Sub(name);
+    fs::remove_all(copy);
+    fs::copy(dir_->Sub("features"), copy);
+    return copy;
+  }
+
+  static MatchingStageOptions Options(const std::string& ws, int threads) {
+    MatchingStageOptions options;
+    options.workspace = ws;
+    options.num_threads = threads;
+    options.batch_size = 4;  // several batches even for 10 pairs
+    options.progress = ProgressMode::kQuiet;
+    return options;
+  }
+
+  static TempDir* dir_;
+  static bool ready_;
+};
+
+TempDir* MatchingStageTest::dir_ = nullptr;
+bool MatchingStageTest::ready_ = false;
+
+TEST_F(MatchingStageTest, VerifiesRealPairsWithTheEssentialMatrix) {
+  const std::string ws = CopyWorkspace("real");
+  std::ostringstream log;
+  const MatchingStageSummary s = RunMatchingStage(Options(ws, 2), log);
+  EXPECT_EQ(s.pairs_selected, kImages * (kImages - 1) / 2);
+  EXPECT_EQ(s.pairs_tried, s.pairs_selected);
+  // Neighbouring fountain views overlap heavily: at least the four
+  // consecutive pairs must verify, with known intrinsics as calibrated.
+  EXPECT_GE(s.pairs_verified, kImages - 1);
+  EXPECT_GE(s.pairs_by_type.count("calibrated")
+                ? s.pairs_by_type.at("calibrated")
+                : 0,
+            kImages - 1);
+  EXPECT_GT(s.total_inliers, 100 * (kImages - 1));
+  EXPECT_LE(s.total_inliers, s.total_matches);
+  WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kExisting);
+  const std::optional<TwoViewGeometry> g =
+      db.ReadTwoViewGeometry(PairIdFromImageIds(1, 2));
+  ASSERT_TRUE(g.has_value());
+  EXPECT_TRUE(g->has_relative_pose);
+  EXPECT_NEAR(g->t.norm(), 1.0, 1e-9);
+}
+
+TEST_F(MatchingStageTest, ResultsAreIdenticalForRepeatsAndThreadCounts) {
+  const std::string one = CopyWorkspace("threads1");
+  const std::string two = CopyWorkspace("threads2");
+  const std::string again = CopyWorkspace("threads2_again");
+  std::ostringstream log;
+  RunMatchingStage(Options(one, 1), log);
+  RunMatchingStage(Options(two, 2), log);
+  RunMatchingStage(Options(again, 2), log);
+  const std::string dump = DumpWorkspace(one);
+  EXPECT_NE(dump.find("geometry 2"), std::string::npos);  // not all empty
+  EXPECT_EQ(FirstDifference(dump, DumpWorkspace(two)), "");
+  EXPECT_EQ(FirstDifference(dump, DumpWorkspace(again)), "");
+}
+
+TEST_F(MatchingStageTest, SecondRunSkipsEveryPairAndChangesNothing) {
+  const std::string ws = CopyWorkspace("resume");
+  std::ostringstream log;
+  const MatchingStageSummary first = RunMatchingStage(Options(ws, 2), log);
+  const std::string dump = DumpWorkspace(ws);
+  std::ostringstream second_log;
+  const MatchingStageSummary second =
+      RunMatchingStage(Options(ws, 2), second_log);
+  EXPECT_EQ(second.pairs_tried, 0);
+  EXPECT_EQ(second.pairs_skipped, first.pairs_selected);
+  EXPECT_EQ(second.pairs_verified, first.pairs_verified);
+  EXPECT_EQ(second.total_inliers, first.total_inliers);
+  EXPECT_EQ(FirstDifference(dump, DumpWorkspace(ws)), "");
+}
+
+TEST_F(MatchingStageTest, SequentialThenExhaustiveAddsOnlyTheMissingPairs) {
+  const std::string ws = CopyWorkspace("sequential");
+  std::ostringstream log;
+  MatchingStageOptions sequential = Options(ws, 2);
+  sequential.selection = PairSelection::kSequential;
+  sequential.overlap = 1;
+  const MatchingStageSummary s = RunMatchingStage(sequential, log);
+  EXPECT_EQ(s.pairs_selected, kImages - 1);
+  const MatchingStageSummary e = RunMatchingStage(Options(ws, 2), log);
+  EXPECT_EQ(e.pairs_skipped, kImages - 1);
+  EXPECT_EQ(e.pairs_tried, kImages * (kImages - 1) / 2 - (kImages - 1));
+  // Adding pairs later gives the same workspace as matching them at once.
+  const std::string at_once = CopyWorkspace("at_once");
+  RunMatchingStage(Options(at_once, 1), log);
+  EXPECT_EQ(FirstDifference(DumpWorkspace(ws), DumpWorkspace(at_once)), "");
+}
+
+TEST_F(MatchingStageTest, ChangedMatchingOptionsRedoEveryPair) {
+  const std::string ws = CopyWorkspace("changed");
+  std::ostringstream log;
+  const MatchingStageSummary first = RunMatchingStage(Options(ws, 2), log);
+  MatchingStageOptions stricter = Options(ws, 2);
+  stricter.match.ratio = 0.6;
+  std::ostringstream changed_log;
+  const MatchingStageSummary second = RunMatchingStage(stricter, changed_log);
+  EXPECT_EQ(second.options_changed, "ratio 0.8 -> 0.6");
+  EXPECT_NE(changed_log.str().find("cleared the stored matches"),
+            std::string::npos)
+      << changed_log.str();
+  EXPECT_EQ(second.pairs_tried, first.pairs_selected);
+  EXPECT_LT(second.total_matches, first.total_matches);  // a stricter test
+}
+
+// Not on the fountain: a workspace written directly, with a featureless
+// image (a blank wall, a lens cap) among two that have features.
+TEST(MatchingStage, ImagesWithoutFeaturesGiveUnverifiedPairs) {
+  TempDir dir;
+  const std::string ws = dir.Sub("ws");
+  {
+    WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kCreate);
+    WorkspaceCamera camera;
+    camera.camera.camera_id = 1;
+    camera.camera.model = CameraModelId::kSimpleRadial;
+    camera.camera.width = 640;
+    camera.camera.height = 480;
+    camera.camera.params = {768, 320, 240, 0};
+    ImageFeatures some;
+    for (int i = 0; i < 40; ++i) {
+      Keypoint k;
+      k.x = 10.0f + 15 * i;
+      k.y = 20.0f + 11 * i;
+      some.keypoints.push_back(k);
+    }
+    some.descriptors.setConstant(40, 128, 0);
+    for (int i = 0; i < 40; ++i) some.descriptors(i, i % 128) = 200;
+    for (const char* name : {"a.jpg", "b.jpg", "blank.jpg"}) {
+      WorkspaceImage image;
+      image.name = name;
+      image.camera_id = 1;
+      image.width = 640;
+      image.height = 480;
+      image.exif_json = "{}";
+      const bool blank = std::string(name) == "blank.jpg";
+      db.AddImage(image.name == "a.jpg" ? &camera : nullptr, image,
+                  blank ? ImageFeatures() : some);
+    }
+  }
+  MatchingStageOptions options;
+  options.workspace = ws;
+  options.progress = ProgressMode::kQuiet;
+  std::ostringstream log;
+  const MatchingStageSummary s = RunMatchingStage(options, log);
+  EXPECT_EQ(s.pairs_tried, 3);
+  WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kExisting);
+  for (ImageId other : {1u, 2u}) {
+    const PairId pair = PairIdFromImageIds(other, 3);
+    EXPECT_TRUE(db.ReadMatches(pair).empty());
+    const std::optional<TwoViewGeometry> g = db.ReadTwoViewGeometry(pair);
+    ASSERT_TRUE(g.has_value());
+    EXPECT_TRUE(g->inlier_matches.empty());
+    EXPECT_NE(g->type, TwoViewGeometryType::kCalibrated);
+    EXPECT_NE(g->type, TwoViewGeometryType::kUncalibrated);
+  }
+}
+
+TEST_F(MatchingStageTest, MatchCommandRefusesAMissingWorkspace) {
+  const ChildResult run = RunVantage({"match", "-w", dir_->Sub("nothing")});
+  EXPECT_EQ(run.exit_code, 2) << run.out;
+  EXPECT_NE(run.out.find("vantage features"), std::string::npos) << run.out;
+}
+
+TEST_F(MatchingStageTest, MatchCommandPrintsTheSummaryAndWritesTheReport) {
+  const std::string ws = CopyWorkspace("command");
+  const ChildResult run = RunVantage(
+      {"match", "-w", ws, "--matcher", "sequential", "--overlap", "2"});
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("7 pairs of 5 images (sequential), 7 matched"),
+            std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("match: 7 / 7 pairs"), std::string::npos) << run.out;
+  const std::string report = ReadFile(ws + "/report.json");
+  EXPECT_NE(report.find("\"selection\": \"sequential\""), std::string::npos)
+      << report;
+  EXPECT_NE(report.find("\"pairs_tried\": 7"), std::string::npos) << report;
+}
+
+}  // namespace
+}  // namespace vantage::testing
