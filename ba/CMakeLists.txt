@@ -1,18 +1,22 @@
-# Bundle adjustment: analytic reprojection costs, the problem layout, the
-# native Levenberg-Marquardt with explicit Schur elimination (native/), the
-# Ceres reference backend, the solver choice, covariance, diagnosis.
+# Bundle adjustment, in rooms that include only downwards:
+#   problem/  what is adjusted: options, summary, the layout, the
+#             reprojection costs and rotation Jacobian, the covariance both
+#             backends share (includes nothing else of ba/);
+#   native/   our Levenberg-Marquardt with explicit Schur elimination and
+#             its reduced camera solvers (includes problem/);
+#   ceres/    the Ceres reference backend, its residual cache and its pose
+#             covariance (includes problem/);
+#   ba/       the API (bundle_adjustment.h), the dispatch between the
+#             backends and the diagnosis (includes all three).
 find_library(VANTAGE_CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(VANTAGE_CHOLMOD_INCLUDE cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 add_library(vantage_ba
   bundle_adjustment.cc
-  bundle_adjustment_options.cc
-  reprojection_cost.cc
-  pose_covariance.cc
-  ba_layout.cc
-  ba_problem.cc
   ba_diagnosis.cc
-  reprojection_cache.cc
-  lm_solver_options.cc
+  problem/bundle_adjustment_options.cc
+  problem/ba_layout.cc
+  problem/reprojection_cost.cc
+  problem/pose_covariance.cc
   native/thread_pool.cc
   native/robust_loss.cc
   native/native_problem.cc
@@ -24,7 +28,12 @@ add_library(vantage_ba
   native/iterative_reduced_solver.cc
   native/lm_minimizer.cc
   native/native_covariance.cc
-  native/native_bundle_adjustment.cc)
+  native/native_bundle_adjustment.cc
+  ceres/ceres_problem.cc
+  ceres/reprojection_cache.cc
+  ceres/lm_solver_options.cc
+  ceres/ceres_pose_covariance.cc
+  ceres/ceres_bundle_adjustment.cc)
 target_include_directories(vantage_ba PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(vantage_ba PRIVATE ${VANTAGE_CHOLMOD_INCLUDE})
 target_link_libraries(vantage_ba PUBLIC vantage_model Ceres::ceres

@@ -1,6 +1,6 @@
 #include "ba/ba_diagnosis.h"
 
-#include "ba/rotation_jacobian.h"
+#include "ba/problem/rotation_jacobian.h"
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -313,6 +313,20 @@ BaSymptom SlowSolve(const SchurSystem& system, const DiagnosisInput& in) {
 
 }  // namespace
 
+DiagnosisInput MakeDiagnosisInput(const BundleAdjustmentOptions& options,
+                                  LinearSolver solver,
+                                  const BundleAdjustmentSummary& summary,
+                                  bool hit_min_radius) {
+  DiagnosisInput in;
+  in.steps = summary.steps;
+  in.hit_min_radius = hit_min_radius;
+  in.solver = solver;
+  in.loss = options.loss;
+  in.loss_scale = options.loss_scale;
+  in.uncertainty = &summary.uncertainty;
+  return in;
+}
+
 std::vector<BaSymptom> DiagnoseBundle(const BaLayout& layout,
                                       NativeProblem& problem,
                                       SchurSystem& system, ThreadPool& pool,
@@ -327,6 +341,24 @@ std::vector<BaSymptom> DiagnoseBundle(const BaLayout& layout,
   }
   out.push_back(SlowSolve(system, input));
   return out;
+}
+
+std::vector<BaSymptom> DiagnoseSolution(const BundleAdjustmentOptions& options,
+                                        LinearSolver solver,
+                                        const BundleAdjustmentSummary& summary,
+                                        bool hit_min_radius, BaLayout* layout) {
+  ThreadPool pool(options.num_threads);
+  NativeProblem problem(layout, options.loss, options.loss_scale);
+  SchurSystem system(&problem);
+  double cost = 0;
+  if (!problem.Evaluate(problem.cameras(), problem.points(), true, pool,
+                        &cost)) {
+    return {};
+  }
+  system.ComputeGradient(pool);
+  return DiagnoseBundle(
+      *layout, problem, system, pool,
+      MakeDiagnosisInput(options, solver, summary, hit_min_radius));
 }
 
 }  // namespace vantage::internal

@@ -2,16 +2,10 @@
 
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <numeric>
 
-#include "ba/ba_diagnosis.h"
 #include "ba/native/lm_minimizer.h"
 #include "ba/native/native_covariance.h"
-#include "ba/native/native_problem.h"
-#include "ba/native/reduced_solver.h"
-#include "ba/native/schur_system.h"
-#include "ba/native/thread_pool.h"
 
 namespace vantage::internal {
 
@@ -75,40 +69,33 @@ std::vector<BaStep> StepsOf(const LmResult& r) {
   return steps;
 }
 
-DiagnosisInput MakeDiagnosisInput(const BundleAdjustmentOptions& options,
-                                  LinearSolver solver,
-                                  const BundleAdjustmentSummary& summary,
-                                  bool hit_min_radius) {
-  DiagnosisInput in;
-  in.steps = summary.steps;
-  in.hit_min_radius = hit_min_radius;
-  in.solver = solver;
-  in.loss = options.loss;
-  in.loss_scale = options.loss_scale;
-  in.uncertainty = &summary.uncertainty;
-  return in;
-}
-
 }  // namespace
 
-void AdjustBundleNative(const BundleAdjustmentOptions& options,
-                        LinearSolver solver, BaLayout* layout,
-                        BundleAdjustmentSummary* summary) {
+NativeBundleAdjustment::NativeBundleAdjustment(
+    const BundleAdjustmentOptions& options, LinearSolver solver,
+    BaLayout* layout)
+    : options_(options), solver_(solver), layout_(layout) {}
+
+NativeBundleAdjustment::~NativeBundleAdjustment() = default;
+
+void NativeBundleAdjustment::Solve(BundleAdjustmentSummary* summary) {
   const auto setup_start = std::chrono::steady_clock::now();
-  ThreadPool pool(options.num_threads);
-  NativeProblem problem(layout, options.loss, options.loss_scale);
-  SchurSystem system(&problem);
-  std::unique_ptr<ReducedSolver> reduced = MakeSolver(solver, system, problem);
-  summary->initial_rms_px = Rms(problem.SquaredErrors(pool));
+  pool_ = std::make_unique<ThreadPool>(options_.num_threads);
+  problem_ = std::make_unique<NativeProblem>(layout_, options_.loss,
+                                             options_.loss_scale);
+  system_ = std::make_unique<SchurSystem>(problem_.get());
+  reduced_ = MakeSolver(solver_, *system_, *problem_);
+  summary->initial_rms_px = Rms(problem_->SquaredErrors(*pool_));
   summary->setup_seconds += Since(setup_start);
 
   LmOptions lm;
-  lm.max_iterations = options.max_iterations;
-  lm.function_tolerance = options.function_tolerance;
-  lm.gradient_tolerance = options.gradient_tolerance;
-  lm.parameter_tolerance = options.parameter_tolerance;
-  lm.print_progress = options.print_progress;
-  const LmResult r = MinimizeLm(problem, system, *reduced, pool, lm);
+  lm.max_iterations = options_.max_iterations;
+  lm.function_tolerance = options_.function_tolerance;
+  lm.gradient_tolerance = options_.gradient_tolerance;
+  lm.parameter_tolerance = options_.parameter_tolerance;
+  lm.print_progress = options_.print_progress;
+  const LmResult r = MinimizeLm(*problem_, *system_, *reduced_, *pool_, lm);
+  hit_min_radius_ = r.message == "minimum trust region radius reached";
 
   summary->iterations = r.iterations;
   summary->successful_iterations = r.successful_iterations;
@@ -125,45 +112,18 @@ void AdjustBundleNative(const BundleAdjustmentOptions& options,
   }
   summary->steps = StepsOf(r);
   if (!r.usable) return;
-  summary->final_rms_px = Rms(problem.SquaredErrors(pool));
+  summary->final_rms_px = Rms(problem_->SquaredErrors(*pool_));
 
   // The problem holds the Jacobians at the solution: the last evaluation
   // with Jacobians was of the last accepted state.
-  if (options.compute_covariance) {
+  if (options_.compute_covariance) {
     const auto start = std::chrono::steady_clock::now();
     PoseCovarianceResult cov =
-        EstimateNativePoseCovariance(*layout, problem, r.final_cost);
+        EstimateNativePoseCovariance(*layout_, *problem_, r.final_cost);
     summary->sigma2 = cov.sigma2;
     summary->uncertainty = std::move(cov.per_image);
     summary->covariance_seconds = Since(start);
   }
-  if (options.diagnose) {
-    const auto start = std::chrono::steady_clock::now();
-    system.ComputeGradient(pool);
-    summary->diagnosis = DiagnoseBundle(
-        *layout, problem, system, pool,
-        MakeDiagnosisInput(options, solver, *summary,
-                           r.message == "minimum trust region radius reached"));
-    summary->diagnosis_seconds = Since(start);
-  }
-}
-
-std::vector<BaSymptom> DiagnoseSolution(const BundleAdjustmentOptions& options,
-                                        LinearSolver solver,
-                                        const BundleAdjustmentSummary& summary,
-                                        bool hit_min_radius, BaLayout* layout) {
-  ThreadPool pool(options.num_threads);
-  NativeProblem problem(layout, options.loss, options.loss_scale);
-  SchurSystem system(&problem);
-  double cost = 0;
-  if (!problem.Evaluate(problem.cameras(), problem.points(), true, pool,
-                        &cost)) {
-    return {};
-  }
-  system.ComputeGradient(pool);
-  return DiagnoseBundle(
-      *layout, problem, system, pool,
-      MakeDiagnosisInput(options, solver, summary, hit_min_radius));
 }
 
 }  // namespace vantage::internal

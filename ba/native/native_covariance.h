@@ -5,7 +5,7 @@
 #pragma once
 
 #include "ba/native/native_problem.h"
-#include "ba/pose_covariance.h"
+#include "ba/problem/pose_covariance.h"
 
 namespace vantage::internal {
 

@@ -18,9 +18,9 @@
 #include <functional>
 #include <vector>
 
-#include "ba/ba_layout.h"
 #include "ba/native/robust_loss.h"
 #include "ba/native/thread_pool.h"
+#include "ba/problem/ba_layout.h"
 
 namespace vantage::internal {
 

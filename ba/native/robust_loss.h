@@ -11,7 +11,7 @@
 // sqrt(rho').
 #pragma once
 
-#include "ba/bundle_adjustment.h"
+#include "ba/problem/bundle_adjustment_options.h"
 
 namespace vantage::internal {
 

@@ -1,6 +1,8 @@
+# The suites mirror ba/'s rooms: problem/, native/, ceres/, and the front
+# (the API, the dispatch, the diagnosis) here.
 vantage_add_test(ba_tests
-  SOURCES reprojection_cost_test.cc trilateration_test.cc
-          bundle_adjustment_test.cc pose_covariance_test.cc
-          native_solver_test.cc ba_diagnosis_test.cc
-          dense_cholesky_test.cc
+  SOURCES problem/reprojection_cost_test.cc problem/pose_covariance_test.cc
+          native/native_solver_test.cc native/dense_cholesky_test.cc
+          ceres/trilateration_test.cc
+          bundle_adjustment_test.cc ba_diagnosis_test.cc
   LIBS vantage_ba vantage_datasets)

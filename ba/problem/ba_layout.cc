@@ -1,4 +1,4 @@
-#include "ba/ba_layout.h"
+#include "ba/problem/ba_layout.h"
 
 #include <algorithm>
 #include <cmath>

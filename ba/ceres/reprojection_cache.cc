@@ -1,4 +1,4 @@
-#include "ba/reprojection_cache.h"
+#include "ba/ceres/reprojection_cache.h"
 
 #include <algorithm>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "ba/reprojection_cost.h"
+#include "ba/problem/reprojection_cost.h"
 
 #include <ceres/sized_cost_function.h>
 
@@ -6,7 +6,7 @@
 #include <cstring>
 #include <type_traits>
 
-#include "ba/rotation_jacobian.h"
+#include "ba/problem/rotation_jacobian.h"
 
 namespace vantage {
 

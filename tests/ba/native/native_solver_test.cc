@@ -6,13 +6,13 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
-#include "ba/ba_layout.h"
 #include "ba/bundle_adjustment.h"
 #include "ba/native/native_problem.h"
 #include "ba/native/reduced_solver.h"
 #include "ba/native/schur_system.h"
 #include "ba/native/thread_pool.h"
 #include "ba/native/trust_region.h"
+#include "ba/problem/ba_layout.h"
 #include "datasets/synthetic_scene.h"
 
 namespace vantage::internal {

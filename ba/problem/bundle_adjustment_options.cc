@@ -1,7 +1,7 @@
 // Names, parsing and validation of the bundle adjustment options.
 #include <sstream>
 
-#include "ba/bundle_adjustment.h"
+#include "ba/problem/bundle_adjustment_options.h"
 #include "pipeline/model/error.h"
 
 namespace vantage {

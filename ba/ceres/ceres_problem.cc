@@ -1,9 +1,9 @@
-#include "ba/ba_problem.h"
+#include "ba/ceres/ceres_problem.h"
 
 #include <ceres/manifold.h>
 #include <ceres/ordered_groups.h>
 
-#include "ba/reprojection_cache.h"
+#include "ba/ceres/reprojection_cache.h"
 
 namespace vantage::internal {
 
@@ -34,7 +34,8 @@ void HoldCoordinates(ceres::Problem* problem, double* data, int size,
 
 }  // namespace
 
-BaProblem::BaProblem(const BundleAdjustmentOptions& options, BaLayout* layout)
+CeresProblem::CeresProblem(const BundleAdjustmentOptions& options,
+                           BaLayout* layout)
     : layout_(layout),
       loss_(MakeLoss(options.loss, options.loss_scale)),
       cache_(std::make_unique<ReprojectionCache>(options.num_threads)) {
@@ -74,9 +75,9 @@ BaProblem::BaProblem(const BundleAdjustmentOptions& options, BaLayout* layout)
   }
 }
 
-BaProblem::~BaProblem() = default;
+CeresProblem::~CeresProblem() = default;
 
-std::shared_ptr<ceres::ParameterBlockOrdering> BaProblem::SchurOrdering()
+std::shared_ptr<ceres::ParameterBlockOrdering> CeresProblem::SchurOrdering()
     const {
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (double* p : layout_->point_blocks()) ordering->AddElementToGroup(p, 0);

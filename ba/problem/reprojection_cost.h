@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "ba/rotation_jacobian.h"
+#include "ba/problem/rotation_jacobian.h"
 #include "pipeline/model/camera_model.h"
 
 namespace vantage {

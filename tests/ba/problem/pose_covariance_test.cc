@@ -7,7 +7,7 @@
 #include <random>
 
 #include "ba/bundle_adjustment.h"
-#include "ba/reprojection_cost.h"
+#include "ba/problem/reprojection_cost.h"
 
 namespace vantage {
 namespace {

@@ -12,8 +12,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "ba/bundle_adjustment.h"
-#include "ba/reprojection_cost.h"
+#include "ba/problem/bundle_adjustment_options.h"
+#include "ba/problem/reprojection_cost.h"
 
 namespace vantage::internal {
 

@@ -6,7 +6,7 @@
 
 #include <random>
 
-#include "ba/reprojection_cost.h"
+#include "ba/problem/reprojection_cost.h"
 
 namespace vantage {
 namespace {

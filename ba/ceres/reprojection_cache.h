@@ -1,6 +1,6 @@
-// Internal to ba/: every reprojection residual of a problem evaluated in one
-// pass on our own threads, just before Ceres asks for them, so that Ceres
-// itself can run single-threaded.
+// Internal to ba/ceres: every reprojection residual of a problem evaluated
+// in one pass on our own threads, just before Ceres asks for them, so that
+// Ceres itself can run single-threaded.
 //
 // Why: Ceres 2.1 shares its threads between the evaluator and the Schur
 // eliminator, and the eliminator locks a mutex per cell of the reduced
@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "ba/reprojection_cost.h"
+#include "ba/problem/reprojection_cost.h"
 #include "pipeline/model/camera_model.h"
 
 namespace vantage::internal {

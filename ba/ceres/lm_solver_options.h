@@ -5,7 +5,7 @@
 
 #include <ceres/solver.h>
 
-#include "ba/bundle_adjustment.h"
+#include "ba/problem/bundle_adjustment_options.h"
 
 namespace vantage {
 

@@ -2,18 +2,19 @@
 // to the pose blocks, computed through the Schur complement of the points:
 //   S = H_cc - sum_points H_cp H_pp^-1 H_pc,   Cov(cameras) = sigma^2 S^-1,
 // so only the (small) camera system is ever inverted. Both backends build S
-// over the same columns (CovarianceColumns) and share the rest.
+// over the same columns (CovarianceColumns) and share the rest, which is
+// here; each builds its S from its own Jacobians (ba/native/
+// native_covariance.h, ba/ceres/ceres_pose_covariance.h).
 #pragma once
 
 #include <Eigen/Core>
 #include <map>
 #include <vector>
 
-#include "ba/ba_layout.h"
+#include "ba/problem/ba_layout.h"
+#include "ba/problem/bundle_adjustment_summary.h"
 
 namespace vantage::internal {
-
-class BaProblem;
 
 // Columns of S: the free (tangent) coordinates of the variable pose blocks
 // in layout order, then those of the variable intrinsics blocks.
@@ -39,8 +40,5 @@ PoseCovarianceResult PoseCovarianceFromSchur(const BaLayout& layout,
                                              const Eigen::MatrixXd& s,
                                              double cost, int num_residuals,
                                              int num_variable_points);
-
-// The Ceres backend's: S from Ceres' (robust) Jacobian at the solution.
-PoseCovarianceResult EstimatePoseCovariance(BaProblem& ba);
 
 }  // namespace vantage::internal

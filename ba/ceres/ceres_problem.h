@@ -1,6 +1,7 @@
-// Internal to ba/: the Ceres problem of a BaLayout (the reference backend):
-// one residual block per observation, evaluated by a ReprojectionCache,
-// held coordinates as constant blocks or subset manifolds.
+// Internal to ba/ceres: the Ceres problem of a BaLayout (the reference
+// backend): one residual block per observation, evaluated by a
+// ReprojectionCache, held coordinates as constant blocks or subset
+// manifolds.
 #pragma once
 
 #include <ceres/loss_function.h>
@@ -10,16 +11,16 @@
 #include <memory>
 #include <vector>
 
-#include "ba/ba_layout.h"
+#include "ba/problem/ba_layout.h"
 
 namespace vantage::internal {
 
 class ReprojectionCache;
 
-class BaProblem {
+class CeresProblem {
  public:
-  BaProblem(const BundleAdjustmentOptions& options, BaLayout* layout);
-  ~BaProblem();
+  CeresProblem(const BundleAdjustmentOptions& options, BaLayout* layout);
+  ~CeresProblem();
 
   ceres::Problem& problem() { return *problem_; }
   const BaLayout& layout() const { return *layout_; }

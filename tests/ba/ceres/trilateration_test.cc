@@ -7,7 +7,7 @@
 
 #include <Eigen/Dense>
 
-#include "ba/lm_solver_options.h"
+#include "ba/ceres/lm_solver_options.h"
 
 namespace vantage {
 namespace {

@@ -1,6 +1,6 @@
-#include "ba/lm_solver_options.h"
+#include "ba/ceres/lm_solver_options.h"
 
-#include "ba/reprojection_cache.h"
+#include "ba/ceres/reprojection_cache.h"
 
 namespace vantage {
 
