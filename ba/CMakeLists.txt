@@ -20,7 +20,11 @@ add_library(vantage_ba
   native/thread_pool.cc
   native/robust_loss.cc
   native/native_problem.cc
+  native/schur_pattern.cc
+  native/schur_schedule.cc
+  native/schur_former.cc
   native/schur_system.cc
+  native/schur_product.cc
   native/schur_kernels.cc
   native/dense_cholesky.cc
   native/dense_reduced_solver.cc

@@ -288,9 +288,9 @@ BaSymptom LargeUncertainty(const BaLayout& layout,
 }
 
 BaSymptom SlowSolve(const SchurSystem& system, const DiagnosisInput& in) {
-  const double nb = system.num_blocks();
+  const double nb = system.pattern().num_blocks();
   const double fill =
-      nb > 0 ? system.num_s_blocks() / (nb * (nb + 1) / 2) : 1.0;
+      nb > 0 ? system.pattern().num_s_blocks() / (nb * (nb + 1) / 2) : 1.0;
   BaSymptom out;
   out.name = "slow-solve";
   out.value = fill;

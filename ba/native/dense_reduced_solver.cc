@@ -46,15 +46,16 @@ class DenseReducedSolver : public ReducedSolver {
   void CopyLowerTriangle(const SchurSystem& system) {
     a_.triangularView<Eigen::Lower>().setZero();
     const auto& blocks = system.problem().blocks();
-    for (int j = 0; j < system.num_blocks(); ++j) {
+    const SchurPattern& pattern = system.pattern();
+    for (int j = 0; j < pattern.num_blocks(); ++j) {
       const double* strip = system.strip(j);
-      const int width = system.row_width(j);
+      const int width = pattern.row_width(j);
       const int oj = blocks[j].offset;
-      const auto& cols = system.row_cols(j);
+      const auto& cols = pattern.row_cols(j);
       for (size_t n = 0; n < cols.size(); ++n) {
         const int k = cols[n];
         const int ok = blocks[k].offset;
-        const double* blk = strip + system.col_offset(j, n);
+        const double* blk = strip + pattern.col_offset(j, static_cast<int>(n));
         for (int r = 0; r < blocks[j].size; ++r) {
           for (int c = 0; c < blocks[k].size; ++c) {
             a_(ok + c, oj + r) = blk[static_cast<int64_t>(r) * width + c];

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ba/native/reduced_solver.h"
+#include "ba/native/schur_product.h"
 
 namespace vantage::internal {
 
@@ -20,7 +21,7 @@ constexpr int kMaxIterations = 500;
 class IterativeReducedSolver : public ReducedSolver {
  public:
   IterativeReducedSolver(const SchurSystem& system, bool explicit_s)
-      : explicit_s_(explicit_s) {
+      : explicit_s_(explicit_s), implicit_(system.problem()) {
     const int n = system.problem().reduced_size();
     r_.resize(n), z_.resize(n), p_.resize(n), q_.resize(n);
     // Reserved, so the vector never moves an LLT: Eigen's LLT(size) leaves
@@ -52,9 +53,9 @@ class IterativeReducedSolver : public ReducedSolver {
     }
     auto multiply = [&](const Eigen::VectorXd& in, Eigen::VectorXd* out) {
       if (explicit_s_) {
-        system.MultiplyExplicit(in.data(), out->data());
+        MultiplyExplicit(system, in.data(), out->data());
       } else {
-        system.MultiplyImplicit(in.data(), out->data(), pool);
+        implicit_.Multiply(system, in.data(), out->data(), pool);
       }
     };
     auto precondition = [&](const Eigen::VectorXd& in, Eigen::VectorXd* out) {
@@ -100,6 +101,7 @@ class IterativeReducedSolver : public ReducedSolver {
 
  private:
   bool explicit_s_;
+  ImplicitSchurProduct implicit_;  // its scratch, used when !explicit_s_
   Eigen::VectorXd r_, z_, p_, q_;
   std::vector<Eigen::LLT<Eigen::MatrixXd>> preconditioner_;
   std::vector<Eigen::MatrixXd> scratch_;

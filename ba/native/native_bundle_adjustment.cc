@@ -6,6 +6,7 @@
 
 #include "ba/native/lm_minimizer.h"
 #include "ba/native/native_covariance.h"
+#include "ba/native/schur_product.h"
 
 namespace vantage::internal {
 
@@ -27,11 +28,12 @@ double Since(std::chrono::steady_clock::time_point start) {
 // implicit products for thousands of cameras with a dense camera graph.
 bool UseExplicitS(const SchurSystem& system, const NativeProblem& problem) {
   const double explicit_product = 4.0 * system.s_bytes() / 8;
-  const double saved = kTypicalCgIterations *
-                       (system.implicit_product_flops() - explicit_product);
+  const double saved =
+      kTypicalCgIterations * (ImplicitProductFlops(problem) - explicit_product);
   const int64_t jacobian_bytes =
       8 * static_cast<int64_t>(problem.num_observations()) * 26;
-  return system.form_flops() <= saved && system.s_bytes() <= jacobian_bytes;
+  return system.pattern().form_flops() <= saved &&
+         system.s_bytes() <= jacobian_bytes;
 }
 
 std::unique_ptr<ReducedSolver> MakeSolver(LinearSolver solver,

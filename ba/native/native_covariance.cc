@@ -3,13 +3,9 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "ba/native/observation_jacobian.h"
+
 namespace vantage::internal {
-
-namespace {
-
-using Mat23 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
-
-}  // namespace
 
 PoseCovarianceResult EstimateNativePoseCovariance(const BaLayout& layout,
                                                   const NativeProblem& problem,
@@ -37,8 +33,8 @@ PoseCovarianceResult EstimateNativePoseCovariance(const BaLayout& layout,
   const int n = columns.size;
   Eigen::MatrixXd s = Eigen::MatrixXd::Zero(n, n);
   const auto& obs = problem.observations();
-  // An observation's Jacobian as (column, 2-vector) pairs.
-  std::vector<std::pair<int, Eigen::Vector2d>> cam;
+  // Per observation of a point: its camera Jacobian as (column, 2-vector)
+  // pairs.
   std::vector<std::vector<std::pair<int, Eigen::Vector2d>>> per_obs;
   int num_points = 0;
   for (int i = 0; i < problem.num_points(); ++i) {
@@ -51,21 +47,18 @@ PoseCovarianceResult EstimateNativePoseCovariance(const BaLayout& layout,
       const NativeObservation& o = obs[x];
       const double* val = problem.values(o);
       auto& list = per_obs[x - begin];
-      const double* next = val + 2;
       for (int slot = 0; slot < 2; ++slot) {
-        if (o.block[slot] >= 0) {
-          const ReducedBlock& b = problem.blocks()[o.block[slot]];
-          for (int c = 0; c < b.size; ++c) {
-            const int col = column_of[b.offset + c];
-            if (col >= 0) {
-              list.emplace_back(col,
-                                Eigen::Vector2d(next[c], next[b.size + c]));
-            }
+        if (o.block[slot] < 0) continue;
+        const ReducedBlock& b = problem.blocks()[o.block[slot]];
+        const double* jac = SlotJacobian(val, o, slot);
+        for (int c = 0; c < b.size; ++c) {
+          const int col = column_of[b.offset + c];
+          if (col >= 0) {
+            list.emplace_back(col, Eigen::Vector2d(jac[c], jac[b.size + c]));
           }
         }
-        next += 2 * o.size[slot];
       }
-      jp[x - begin] = Eigen::Map<const Mat23>(next);
+      jp[x - begin] = Eigen::Map<const Mat23>(PointJacobian(val, o));
       if (o.point_variable) v += jp[x - begin].transpose() * jp[x - begin];
       for (const auto& [ci, vi] : list) {
         for (const auto& [cj, vj] : list) s(ci, cj) += vi.dot(vj);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "ba/native/observation_jacobian.h"
+
 namespace vantage::internal {
 
 namespace {
@@ -175,7 +177,7 @@ bool NativeProblem::EvaluateChunk(int chunk, const double* cameras,
       if (o.block[s] < 0) continue;
       const ReducedBlock& b = blocks_[o.block[s]];
       if (b.held.empty()) continue;
-      double* js = out + 2 + (s == 1 ? 2 * o.size[0] : 0);
+      double* js = out + SlotJacobianOffset(o, s);
       for (int c : b.held) js[c] = js[b.size + c] = 0.0;
     }
     sum += loss_.Correct(out, j, sizes, count);

@@ -30,9 +30,10 @@ class SparseReducedSolver : public ReducedSolver {
     const int64_t n = system.problem().reduced_size();
     col_ptr_.reserve(n + 1);
     col_ptr_.push_back(0);
-    for (int j = 0; j < system.num_blocks(); ++j) {
+    const SchurPattern& pattern = system.pattern();
+    for (int j = 0; j < pattern.num_blocks(); ++j) {
       std::vector<SuiteSparse_long> rows;
-      for (int k : system.row_cols(j)) {
+      for (int k : pattern.row_cols(j)) {
         for (int c = 0; c < blocks[k].size; ++c) {
           rows.push_back(blocks[k].offset + c);
         }

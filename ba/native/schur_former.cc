@@ -1,0 +1,381 @@
+#include "ba/native/schur_former.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+
+#include "ba/native/observation_jacobian.h"
+#include "ba/native/schur_kernels.h"
+
+namespace vantage::internal {
+
+namespace {
+
+using Eigen::Dynamic;
+using Eigen::Map;
+using Eigen::OuterStride;
+using Eigen::RowMajor;
+
+template <int kC>
+using JacMap = Map<
+    const Eigen::Matrix<double, 2, kC, RowMajor, 2, kC == Dynamic ? 11 : kC>>;
+// Largest reduced block: a pose with a RADIAL camera merged (6 + 5).
+constexpr int kMaxBlock = 11;
+// Row entries ahead whose data FormRowRange prefetches: about the memory
+// latency (~100 ns) over the work of one entry (~20-40 ns).
+constexpr int64_t kPrefetchAhead = 4;
+
+}  // namespace
+
+SchurFormer::SchurFormer(const NativeProblem& problem,
+                         const SchurPattern& pattern,
+                         const SchurSchedule& schedule)
+    : problem_(problem), pattern_(pattern), schedule_(schedule) {}
+
+void SchurFormer::Form(const double* p, bool form_s, bool with_gradient,
+                       const Output& out, ThreadPool& pool) {
+  const Pass pass{p, form_s, with_gradient, out};
+  // Kernels compiled for the block size when every block has it (6: poses,
+  // 9: BAL cameras, 10: a pose and a pinhole camera merged).
+  const bool by_points = schedule_.by_points();
+  switch (problem_.uniform_block_size()) {
+    case 6:
+      by_points ? FormByPoints<6>(pass, pool) : FormRows<6>(pass, pool);
+      break;
+    case 9:
+      by_points ? FormByPoints<9>(pass, pool) : FormRows<9>(pass, pool);
+      break;
+    case 10:
+      by_points ? FormByPoints<10>(pass, pool) : FormRows<10>(pass, pool);
+      break;
+    default:
+      by_points ? FormByPoints<Dynamic>(pass, pool)
+                : FormRows<Dynamic>(pass, pool);
+      break;
+  }
+}
+
+// S_jk += J_a^T N J_b for the row entries [begin, end) of block row j, and
+// the row's right-hand side; `pos` maps block k to its offset in the strip
+// row (-1: not formed).
+template <int kC>
+void SchurFormer::FormRowRange(const Pass& pass, int j, int64_t begin,
+                               int64_t end, double* out, int width,
+                               const int32_t* pos) {
+  const NativeProblem& p = problem_;
+  const auto& obs = p.observations();
+  const double* pq = pass.p;
+  // Fixed-size kernels have one slot (no observation uses slot 1).
+  constexpr int kSlots = kC == Dynamic ? 2 : 1;
+  const int sj = kC == Dynamic ? p.blocks()[j].size : kC;
+  using Vec =
+      Eigen::Matrix<double, kC, 1, 0, kC == Dynamic ? kMaxBlock : kC, 1>;
+  using TMat =
+      Eigen::Matrix<double, kC, 2, 0, kC == Dynamic ? kMaxBlock : kC, 2>;
+  using BlockMap = Map<
+      Eigen::Matrix<double, kC, kC, RowMajor, kC == Dynamic ? kMaxBlock : kC,
+                    kC == Dynamic ? kMaxBlock : kC>,
+      0, OuterStride<>>;
+  Map<Vec> rhs(pass.out.rhs + p.blocks()[j].offset, sj);
+  Map<Vec> gc(pass.out.gradient + p.blocks()[j].offset, sj);
+  Map<Vec> diag_u(pass.out.diag_u + p.blocks()[j].offset, sj);
+
+  for (int64_t e = begin; e < end; ++e) {
+    // A row's entries jump through the observations: fetch those of a few
+    // entries ahead (their point's observations, and P) while this one is
+    // worked on.
+    if (e + kPrefetchAhead < end) {
+      const int64_t ahead =
+          static_cast<int64_t>(p.row_entry(e + kPrefetchAhead) >> 1);
+      const NativeObservation& oa = obs[ahead];
+      const char* first =
+          reinterpret_cast<const char*>(p.values(obs[p.point_begin(oa.point)]));
+      const char* last = reinterpret_cast<const char*>(
+          p.values(obs[p.point_begin(oa.point + 1) - 1]) + 26);
+      for (const char* c = first; c < last; c += 64) __builtin_prefetch(c);
+      __builtin_prefetch(&pq[8 * ahead]);
+      __builtin_prefetch(&obs[p.point_begin(oa.point)]);
+    }
+    const uint64_t entry = p.row_entry(e);
+    const int64_t x = static_cast<int64_t>(entry >> 1);
+    const NativeObservation& ox = obs[x];
+    const double* vx = p.values(ox);
+    const JacMap<kC> ja(SlotJacobian(vx, ox, entry & 1), 2, sj);
+    const Map<const Eigen::Vector2d> r(vx);
+    if (pass.with_gradient) {
+      gc.noalias() += ja.transpose() * r;
+      diag_u += ja.colwise().squaredNorm().transpose();
+    }
+    if (!ox.point_variable) {
+      rhs.noalias() -= ja.transpose() * r;
+      for (int s = 0; s < kSlots; ++s) {
+        const int k = ox.block[s];
+        if (k < j || pos[k] < 0) continue;
+        const int sk = kC == Dynamic ? ox.size[s] : kC;
+        const JacMap<kC> jb(SlotJacobian(vx, ox, s), 2, sk);
+        BlockMap blk(out + pos[k], sj, sk, OuterStride<>(width));
+        blk.noalias() += ja.transpose().lazyProduct(jb);
+      }
+      continue;
+    }
+    const double* px = &pq[8 * x];
+    rhs.noalias() += ja.transpose() * (Map<const Eigen::Vector2d>(px + 6) - r);
+    const int64_t y_begin = p.point_begin(ox.point);
+    const int64_t y_end = p.point_begin(ox.point + 1);
+    for (int64_t y = y_begin; y < y_end; ++y) {
+      const NativeObservation& oy = obs[y];
+      const double* vy = p.values(oy);
+      const double* q = PointJacobian(vy, oy);
+      // N = [y == x] I - P_x J_py^T (2x2).
+      const double n00 =
+          (y == x) - (px[0] * q[0] + px[1] * q[1] + px[2] * q[2]);
+      const double n01 = -(px[0] * q[3] + px[1] * q[4] + px[2] * q[5]);
+      const double n10 = -(px[3] * q[0] + px[4] * q[1] + px[5] * q[2]);
+      const double n11 =
+          (y == x) - (px[3] * q[3] + px[4] * q[4] + px[5] * q[5]);
+      if constexpr (kC == 9) {
+        const int k = oy.block[0];
+        if (k < j || pos[k] < 0) continue;
+        const double n[4] = {n00, n01, n10, n11};
+        AddJtNJ9(out + pos[k], width, SlotJacobian(vx, ox, 0), n,
+                 SlotJacobian(vy, oy, 0));
+        continue;
+      }
+      TMat t(sj, 2);
+      t.col(0) = ja.row(0).transpose() * n00 + ja.row(1).transpose() * n10;
+      t.col(1) = ja.row(0).transpose() * n01 + ja.row(1).transpose() * n11;
+      for (int s = 0; s < kSlots; ++s) {
+        const int k = oy.block[s];
+        if (k < j || pos[k] < 0) continue;
+        const int sk = kC == Dynamic ? oy.size[s] : kC;
+        const JacMap<kC> jb(SlotJacobian(vy, oy, s), 2, sk);
+        BlockMap blk(out + pos[k], sj, sk, OuterStride<>(width));
+        blk.noalias() += t.lazyProduct(jb);
+      }
+    }
+  }
+}
+
+// Rows are formed in groups (tasks), each group walking the points tile by
+// tile so that the observations of a tile, read by every row of the group
+// that sees them, stay in cache. A row's terms are still summed in
+// observation order, whatever the grouping or the thread.
+template <typename Setup, typename Body, typename Finish>
+void SchurFormer::WalkRowsByTiles(ThreadPool& pool, const Setup& setup,
+                                  const Body& body,
+                                  const Finish& finish) const {
+  const NativeProblem& p = problem_;
+  const std::vector<std::vector<int>>& groups = schedule_.groups();
+  const std::vector<uint64_t>& tile_obs = schedule_.tile_begin();
+  pool.ParallelFor(static_cast<int64_t>(groups.size()), [&](int64_t g) {
+    const std::vector<int>& rows = groups[g];
+    thread_local std::vector<int64_t> cursor;
+    cursor.resize(rows.size());
+    for (size_t r = 0; r < rows.size(); ++r) {
+      cursor[r] = p.row_begin(rows[r]);
+      setup(r, rows[r]);
+    }
+    for (size_t t = 0; t + 1 < tile_obs.size(); ++t) {
+      const uint64_t tile_end = tile_obs[t + 1];
+      for (size_t r = 0; r < rows.size(); ++r) {
+        const int j = rows[r];
+        int64_t end = cursor[r];
+        while (end < p.row_begin(j + 1) && (p.row_entry(end) >> 1) < tile_end) {
+          ++end;
+        }
+        if (end == cursor[r]) continue;
+        body(r, j, cursor[r], end);
+        cursor[r] = end;
+      }
+    }
+    for (size_t r = 0; r < rows.size(); ++r) finish(r, rows[r]);
+  });
+}
+
+template <int kC>
+void SchurFormer::FormRows(const Pass& pass, ThreadPool& pool) {
+  const NativeProblem& p = problem_;
+  const SchurPattern& s = pattern_;
+  const int nb = static_cast<int>(p.blocks().size());
+  const int64_t n_red = p.reduced_size();
+  std::fill(pass.out.rhs, pass.out.rhs + n_red, 0.0);
+  if (pass.with_gradient) {
+    std::fill(pass.out.gradient, pass.out.gradient + n_red, 0.0);
+    std::fill(pass.out.diag_u, pass.out.diag_u + n_red, 0.0);
+  }
+  // Per thread, one block-to-offset map per row of a group.
+  thread_local std::vector<int32_t> pos;
+  const size_t need =
+      static_cast<size_t>(2 * SchurSchedule::kRowsPerGroup) * nb;
+  auto setup = [&](size_t r, int j) {
+    if (pos.size() < need) pos.assign(need, -1);
+    int32_t* row_pos = pos.data() + r * nb;
+    const int sj = p.blocks()[j].size;
+    if (pass.form_s) {
+      for (size_t n = 0; n < s.row_cols(j).size(); ++n) {
+        row_pos[s.row_cols(j)[n]] = s.col_offset(j, static_cast<int>(n));
+      }
+      std::fill(pass.out.s + s.row_base(j),
+                pass.out.s + s.row_base(j) +
+                    static_cast<int64_t>(sj) * s.row_width(j),
+                0.0);
+    } else {
+      row_pos[j] = 0;
+      std::fill(pass.out.s + s.diagonal_base(j),
+                pass.out.s + s.diagonal_base(j) + sj * sj, 0.0);
+    }
+  };
+  auto body = [&](size_t r, int j, int64_t begin, int64_t end) {
+    if (pass.form_s) {
+      FormRowRange<kC>(pass, j, begin, end, pass.out.s + s.row_base(j),
+                       s.row_width(j), pos.data() + r * nb);
+    } else {
+      FormRowRange<kC>(pass, j, begin, end, pass.out.s + s.diagonal_base(j),
+                       p.blocks()[j].size, pos.data() + r * nb);
+    }
+  };
+  auto finish = [&](size_t r, int j) {
+    int32_t* row_pos = pos.data() + r * nb;
+    if (pass.form_s) {
+      for (int k : s.row_cols(j)) row_pos[k] = -1;
+    } else {
+      row_pos[j] = -1;
+    }
+  };
+  WalkRowsByTiles(pool, setup, body, finish);
+}
+
+// Forms S point by point: partition q of the points sums into its own copy
+// of the strips (and right-hand side, gradient, diagonal), reading each
+// observation's values once, in storage order; the copies are then added
+// in partition order. The partitions are fixed (not one per thread), so
+// the sums are the same for any thread count.
+template <int kC>
+void SchurFormer::FormByPoints(const Pass& pass, ThreadPool& pool) {
+  constexpr int kPartitions = SchurSchedule::kPartitions;
+  const NativeProblem& p = problem_;
+  const SchurPattern& pattern = pattern_;
+  const auto& obs = p.observations();
+  const double* pq = pass.p;
+  const bool form_s = pass.form_s;
+  const bool with_gradient = pass.with_gradient;
+  constexpr int kSlots = kC == Dynamic ? 2 : 1;
+  const int64_t s_size =
+      form_s ? pattern.num_values() : pattern.num_diagonal_values();
+  const int64_t n_red = p.reduced_size();
+  // Per partition: S copy, rhs, gc, diag(U).
+  const int64_t stride = s_size + 3 * n_red;
+  partition_values_.resize(kPartitions * stride);
+  pool.ParallelFor(kPartitions, [&](int64_t part) {
+    double* base = partition_values_.data() + part * stride;
+    std::fill(base, base + stride, 0.0);
+    double* s_copy = base;
+    double* rhs = base + s_size;
+    double* gc = rhs + n_red;
+    double* du = gc + n_red;
+    for (int i = schedule_.partition_begin(static_cast<int>(part));
+         i < schedule_.partition_begin(static_cast<int>(part) + 1); ++i) {
+      const bool variable = p.point_variable(i);
+      const int64_t y_begin = p.point_begin(i);
+      const int64_t y_end = p.point_begin(i + 1);
+      for (int64_t x = y_begin; x < y_end; ++x) {
+        const NativeObservation& ox = obs[x];
+        const double* vx = p.values(ox);
+        const double* px = &pq[8 * x];
+        for (int a = 0; a < kSlots; ++a) {
+          const int j = ox.block[a];
+          if (j < 0) continue;
+          const int sj = kC == Dynamic ? ox.size[a] : kC;
+          const int oj = p.blocks()[j].offset;
+          const double* ja = SlotJacobian(vx, ox, a);
+          // Right-hand side -g + J^T q, gradient and diagonal.
+          const double q0 = variable ? px[6] - vx[0] : -vx[0];
+          const double q1 = variable ? px[7] - vx[1] : -vx[1];
+          for (int c = 0; c < sj; ++c) {
+            rhs[oj + c] += ja[c] * q0 + ja[sj + c] * q1;
+          }
+          if (with_gradient) {
+            for (int c = 0; c < sj; ++c) {
+              gc[oj + c] += ja[c] * vx[0] + ja[sj + c] * vx[1];
+              du[oj + c] += ja[c] * ja[c] + ja[sj + c] * ja[sj + c];
+            }
+          }
+          const int64_t y0 = variable ? y_begin : x;
+          const int64_t y1 = variable ? y_end : x + 1;
+          for (int64_t y = y0; y < y1; ++y) {
+            const NativeObservation& oy = obs[y];
+            // Only blocks k >= j are stored (and only k == j without S).
+            bool wanted = false;
+            for (int b = 0; b < kSlots; ++b) {
+              const int k = oy.block[b];
+              wanted = wanted || (k >= j && (form_s || k == j));
+            }
+            if (!wanted) continue;
+            const double* vy = p.values(oy);
+            double n[4] = {1.0 * (y == x), 0.0, 0.0, 1.0 * (y == x)};
+            if (variable) {
+              const double* q = PointJacobian(vy, oy);
+              n[0] -= px[0] * q[0] + px[1] * q[1] + px[2] * q[2];
+              n[1] -= px[0] * q[3] + px[1] * q[4] + px[2] * q[5];
+              n[2] -= px[3] * q[0] + px[4] * q[1] + px[5] * q[2];
+              n[3] -= px[3] * q[3] + px[4] * q[4] + px[5] * q[5];
+            }
+            for (int b = 0; b < kSlots; ++b) {
+              const int k = oy.block[b];
+              if (k < j || (!form_s && k != j)) continue;
+              double* blk;
+              int width;
+              if (form_s) {
+                blk =
+                    s_copy + pattern.row_base(j) + schedule_.block_offset(j, k);
+                width = pattern.row_width(j);
+              } else {
+                blk = s_copy + pattern.diagonal_base(j);
+                width = sj;
+              }
+              const double* jb = SlotJacobian(vy, oy, b);
+              if constexpr (kC == 9) {
+                AddJtNJ9(blk, width, ja, n, jb);
+              } else {
+                const int sk = kC == Dynamic ? oy.size[b] : kC;
+                for (int r = 0; r < sj; ++r) {
+                  const double t0 = ja[r] * n[0] + ja[sj + r] * n[2];
+                  const double t1 = ja[r] * n[1] + ja[sj + r] * n[3];
+                  double* row = blk + static_cast<int64_t>(r) * width;
+                  for (int c = 0; c < sk; ++c) {
+                    row[c] += t0 * jb[c] + t1 * jb[sk + c];
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
+    }
+  });
+  // Sum the copies in partition order.
+  double* s_out = pass.out.s;
+  const int64_t total = stride;
+  const int64_t chunk = 1 << 14;
+  const int64_t tasks = (total + chunk - 1) / chunk;
+  pool.ParallelFor(tasks, [&](int64_t t) {
+    const int64_t begin = t * chunk;
+    const int64_t end = std::min(total, begin + chunk);
+    for (int64_t v = begin; v < end; ++v) {
+      double sum = 0;
+      for (int part = 0; part < kPartitions; ++part) {
+        sum += partition_values_[part * stride + v];
+      }
+      if (v < s_size) {
+        s_out[v] = sum;
+      } else if (v < s_size + n_red) {
+        pass.out.rhs[v - s_size] = sum;
+      } else if (v < s_size + 2 * n_red) {
+        if (with_gradient) pass.out.gradient[v - s_size - n_red] = sum;
+      } else if (with_gradient) {
+        pass.out.diag_u[v - s_size - 2 * n_red] = sum;
+      }
+    }
+  });
+}
+
+}  // namespace vantage::internal
