@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
+#include <optional>
 
 namespace vantage::internal {
 
@@ -23,6 +25,13 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
+
+// Why the loop ended, in Ceres' words.
+struct Stop {
+  const char* termination;  // CONVERGENCE, NO_CONVERGENCE or FAILURE
+  const char* message;
+  bool usable = true;  // the kept state is a solution
+};
 
 class Minimizer {
  public:
@@ -46,15 +55,39 @@ class Minimizer {
   LmResult Run();
 
  private:
-  // Also V, gp per point and the largest |gp| (the cameras' part of the
-  // gradient follows in Eliminate).
-  bool EvaluateWithJacobians(double* cost, double* gradient_max);
-  double Damping(double h, double s) const;  // D / radius, unscaled
+  // The steps of an iteration, in the order Run takes them.
+  // Cost, Jacobians, V and gp per point and the largest |gp| at the kept
+  // state (the cameras' part of the gradient follows in Eliminate).
+  bool EvaluateJacobians();
+  void StartAtIterationZero();
   // Damps and eliminates the points; false if a point block fails.
   bool Eliminate();
-  // Solves for the step after Eliminate; false if the linear algebra failed.
-  bool Solve(int* linear_iterations);
-  double StepNormAndCandidate();
+  // Once per evaluation, after its first elimination: the cameras' part of
+  // the gradient.
+  void CompleteGradient();
+  LmIteration NewIteration() const;
+  // The step and its model decrease, if the linear algebra gave a usable
+  // one (a positive, finite decrease).
+  std::optional<double> SolveStep(int* linear_iterations);
+  // Writes x + step into the candidate buffers; returns |step|.
+  double MakeCandidate();
+  double EvaluateCandidate();
+  // Makes the candidate the kept state and evaluates the Jacobians there;
+  // false if that evaluation failed.
+  bool TakeCandidate();
+  // The one place an iteration enters the trace (and is printed).
+  void Record(LmIteration it);
+  LmResult Finish(const Stop& stop);
+
+  // The stopping rules, Ceres' own, in the order Run checks them.
+  std::optional<Stop> MinRadiusReached() const;
+  std::optional<Stop> MaxIterationsReached() const;
+  std::optional<Stop> GradientToleranceReached() const;
+  std::optional<Stop> TooManyInvalidSteps() const;
+  std::optional<Stop> ParameterToleranceReached(double step_norm) const;
+  std::optional<Stop> FunctionToleranceReached(double cost_change) const;
+
+  double Damping(double h, double s) const;  // D / radius, unscaled
   double VariableNorm() const;
   void Print(const LmIteration& it) const;
 
@@ -72,21 +105,105 @@ class Minimizer {
   TrustRegion region_;
   LmResult result_;
   Clock::time_point start_;
+
+  // The kept state.
+  double cost_ = 0;
+  double gradient_max_ = 0;         // max |g|; the points' part until
+  bool gradient_complete_ = false;  // CompleteGradient adds the cameras'
+  // |x|, known after the first accepted step (Ceres' rule: the parameter
+  // tolerance cannot stop the first iteration).
+  std::optional<double> x_norm_;
+  bool last_accepted_ = true;  // iteration 0 counts as an accepted step
+  int invalid_steps_ = 0;      // consecutive
 };
 
-bool Minimizer::EvaluateWithJacobians(double* cost, double* gradient_max) {
+// Ceres' trust-region loop (trust_region_minimizer.cc), one check or step
+// per line: an iteration eliminates the points, solves for the step,
+// evaluates the candidate and accepts or rejects it.
+LmResult Minimizer::Run() {
+  start_ = Clock::now();
+  if (!EvaluateJacobians()) {
+    return Finish({"FAILURE",
+                   "residual and Jacobian evaluation failed at the start",
+                   /*usable=*/false});
+  }
+  StartAtIterationZero();
+  for (;;) {
+    if (auto stop = MinRadiusReached()) return Finish(*stop);
+    if (auto stop = MaxIterationsReached()) return Finish(*stop);
+    const bool eliminated = Eliminate();
+    if (eliminated && !gradient_complete_) {
+      CompleteGradient();
+      if (auto stop = GradientToleranceReached()) return Finish(*stop);
+    }
+    LmIteration it = NewIteration();
+    const std::optional<double> model_change =
+        eliminated ? SolveStep(&it.linear_iterations) : std::nullopt;
+    if (!model_change) {
+      // Ceres: an invalid step shrinks the region like a rejected one.
+      it.valid = false;
+      ++invalid_steps_;
+      if (auto stop = TooManyInvalidSteps()) {
+        Record(it);
+        return Finish(*stop);
+      }
+      region_.Reject();
+      last_accepted_ = false;
+      Record(it);
+      continue;
+    }
+    invalid_steps_ = 0;
+
+    it.step_norm = MakeCandidate();
+    const double candidate_cost = EvaluateCandidate();
+    // Converged: as Ceres, the candidate is not taken and the iteration is
+    // neither counted nor recorded.
+    if (auto stop = ParameterToleranceReached(it.step_norm)) {
+      return Finish(*stop);
+    }
+    it.cost_change = cost_ - candidate_cost;
+    if (auto stop = FunctionToleranceReached(it.cost_change)) {
+      return Finish(*stop);
+    }
+    it.relative_decrease = it.cost_change / *model_change;
+    it.accepted = it.relative_decrease > kMinRelativeDecrease;
+    if (it.accepted) {
+      if (!TakeCandidate()) {
+        // Counted, but not recorded: no evaluated state to record.
+        result_.iterations = it.iteration;
+        return Finish({"FAILURE", "residual and Jacobian evaluation failed",
+                       /*usable=*/false});
+      }
+      region_.Accept(it.relative_decrease);
+      ++result_.successful_iterations;
+    } else {
+      region_.Reject();
+    }
+    last_accepted_ = it.accepted;
+    Record(it);
+  }
+}
+
+bool Minimizer::EvaluateJacobians() {
   const auto t = Clock::now();
   const bool ok = problem_.Evaluate(
-      problem_.cameras(), problem_.points(), /*jacobians=*/true, pool_, cost,
+      problem_.cameras(), problem_.points(), /*jacobians=*/true, pool_, &cost_,
       [this](int chunk) { system_.ComputePointGradient(chunk); });
-  *gradient_max = system_.PointGradientMax();
+  gradient_max_ = system_.PointGradientMax();
+  gradient_complete_ = false;
   result_.jacobian_seconds += Since(t);
   return ok;
 }
 
-double Minimizer::Damping(double h, double s) const {
-  const double scaled = std::clamp(s * s * h, kMinDiagonal, kMaxDiagonal);
-  return scaled / (s * s * region_.radius());
+void Minimizer::StartAtIterationZero() {
+  result_.initial_cost = cost_;
+  for (size_t i = 0; i < scale_p_.size(); ++i) {
+    scale_p_[i] = 1.0 / (1.0 + std::sqrt(system_.point_diagonal()[i]));
+  }
+  LmIteration it0;
+  it0.gradient_max_norm = gradient_max_;
+  it0.accepted = true;
+  Record(it0);
 }
 
 bool Minimizer::Eliminate() {
@@ -113,7 +230,22 @@ bool Minimizer::Eliminate() {
   return ok;
 }
 
-bool Minimizer::Solve(int* linear_iterations) {
+void Minimizer::CompleteGradient() {
+  gradient_max_ = std::max(gradient_max_, system_.camera_gradient_max());
+  gradient_complete_ = true;
+  // The record of the iteration that evaluated this state gets the whole
+  // gradient (its printed line showed the points' part).
+  result_.trace.back().gradient_max_norm = gradient_max_;
+}
+
+LmIteration Minimizer::NewIteration() const {
+  LmIteration it;
+  it.iteration = result_.iterations + 1;
+  it.gradient_max_norm = gradient_max_;
+  return it;
+}
+
+std::optional<double> Minimizer::SolveStep(int* linear_iterations) {
   const auto t = Clock::now();
   const bool ok =
       solver_.Solve(system_, pool_, step_c_.data(), linear_iterations);
@@ -122,11 +254,13 @@ bool Minimizer::Solve(int* linear_iterations) {
         system_.BackSubstitute(step_c_.data(), step_p_.data(), pool_);
   }
   result_.linear_solver_seconds += Since(t);
-  return ok;
+  if (!ok || !(model_change_ > 0.0) || !std::isfinite(model_change_)) {
+    return std::nullopt;
+  }
+  return model_change_;
 }
 
-// Writes x + step into the candidate buffers; returns |step|.
-double Minimizer::StepNormAndCandidate() {
+double Minimizer::MakeCandidate() {
   double norm2 = 0;
   const double* x = problem_.cameras();
   for (const ReducedBlock& b : problem_.blocks()) {
@@ -146,6 +280,93 @@ double Minimizer::StepNormAndCandidate() {
     }
   }
   return std::sqrt(norm2);
+}
+
+double Minimizer::EvaluateCandidate() {
+  double cost = 0;
+  const auto t = Clock::now();
+  if (!problem_.Evaluate(candidate_cameras_.data(), candidate_points_.data(),
+                         /*jacobians=*/false, pool_, &cost)) {
+    cost = std::numeric_limits<double>::max();  // rejected below
+  }
+  result_.residual_seconds += Since(t);
+  return cost;
+}
+
+bool Minimizer::TakeCandidate() {
+  std::memcpy(problem_.cameras(), candidate_cameras_.data(),
+              candidate_cameras_.size() * sizeof(double));
+  std::memcpy(problem_.points(), candidate_points_.data(),
+              candidate_points_.size() * sizeof(double));
+  x_norm_ = VariableNorm();
+  return EvaluateJacobians();
+}
+
+void Minimizer::Record(LmIteration it) {
+  it.cost = cost_;
+  it.radius = region_.radius();
+  it.seconds = Since(start_);
+  result_.iterations = it.iteration;
+  result_.trace.push_back(it);
+  Print(it);
+}
+
+LmResult Minimizer::Finish(const Stop& stop) {
+  result_.termination = stop.termination;
+  result_.message = stop.message;
+  result_.usable = stop.usable;
+  result_.hit_min_radius = region_.at_ceiling();
+  result_.final_cost = cost_;
+  result_.total_seconds = Since(start_);
+  return result_;
+}
+
+std::optional<Stop> Minimizer::MinRadiusReached() const {
+  if (!region_.at_ceiling()) return std::nullopt;
+  return Stop{"CONVERGENCE", "minimum trust region radius reached"};
+}
+
+std::optional<Stop> Minimizer::MaxIterationsReached() const {
+  if (result_.iterations < options_.max_iterations) return std::nullopt;
+  return Stop{"NO_CONVERGENCE", "maximum number of iterations reached"};
+}
+
+// Ceres checks the gradient after every accepted step (and at 0).
+std::optional<Stop> Minimizer::GradientToleranceReached() const {
+  if (!(last_accepted_ && gradient_max_ <= options_.gradient_tolerance)) {
+    return std::nullopt;
+  }
+  return Stop{"CONVERGENCE", "gradient tolerance reached"};
+}
+
+std::optional<Stop> Minimizer::TooManyInvalidSteps() const {
+  if (invalid_steps_ < kMaxInvalidSteps) return std::nullopt;
+  return Stop{"FAILURE", "too many consecutive invalid steps"};
+}
+
+// |step| <= tol (|x| + tol). Before the first accepted step Ceres has no
+// |x| and puts -1 in its place, so the bound tol (tol - 1) stops no step
+// for any tolerance below 1; so does this.
+std::optional<Stop> Minimizer::ParameterToleranceReached(
+    double step_norm) const {
+  const double tol = options_.parameter_tolerance;
+  if (!(step_norm <= tol * (x_norm_.value_or(-1.0) + tol))) {
+    return std::nullopt;
+  }
+  return Stop{"CONVERGENCE", "parameter tolerance reached"};
+}
+
+std::optional<Stop> Minimizer::FunctionToleranceReached(
+    double cost_change) const {
+  if (!(std::abs(cost_change) <= options_.function_tolerance * cost_)) {
+    return std::nullopt;
+  }
+  return Stop{"CONVERGENCE", "function tolerance reached"};
+}
+
+double Minimizer::Damping(double h, double s) const {
+  const double scaled = std::clamp(s * s * h, kMinDiagonal, kMaxDiagonal);
+  return scaled / (s * s * region_.radius());
 }
 
 double Minimizer::VariableNorm() const {
@@ -173,147 +394,6 @@ void Minimizer::Print(const LmIteration& it) const {
       it.relative_decrease, it.radius, it.linear_iterations,
       it.accepted ? "accepted" : (it.valid ? "rejected" : "invalid"),
       it.seconds);
-}
-
-LmResult Minimizer::Run() {
-  start_ = Clock::now();
-  double cost = 0;
-  double gradient_max = 0;  // points' part until Eliminate adds the cameras'
-  if (!EvaluateWithJacobians(&cost, &gradient_max)) {
-    result_.message = "residual and Jacobian evaluation failed at the start";
-    result_.total_seconds = Since(start_);
-    return result_;
-  }
-  result_.initial_cost = result_.final_cost = cost;
-  result_.usable = true;
-  bool gradient_complete = false;  // the cameras' part follows Eliminate
-  for (size_t i = 0; i < scale_p_.size(); ++i) {
-    scale_p_[i] = 1.0 / (1.0 + std::sqrt(system_.point_diagonal()[i]));
-  }
-  LmIteration it0;
-  it0.cost = cost;
-  it0.gradient_max_norm = gradient_max;
-  it0.radius = region_.radius();
-  it0.accepted = true;
-  it0.seconds = Since(start_);
-  result_.trace.push_back(it0);
-  Print(it0);
-
-  // Ceres sets |x| only after the first accepted step (so the parameter
-  // tolerance cannot stop the first iteration).
-  double x_norm = -1;
-  int invalid_steps = 0;
-  bool last_accepted = true;
-  for (;;) {
-    if (region_.at_ceiling()) {
-      result_.termination = "CONVERGENCE";
-      result_.message = "minimum trust region radius reached";
-      break;
-    }
-    if (result_.iterations >= options_.max_iterations) {
-      result_.termination = "NO_CONVERGENCE";
-      result_.message = "maximum number of iterations reached";
-      break;
-    }
-    bool valid = Eliminate();
-    if (valid && !gradient_complete) {
-      gradient_max = std::max(gradient_max, system_.camera_gradient_max());
-      gradient_complete = true;
-      result_.trace.back().gradient_max_norm = gradient_max;
-      // Ceres checks the gradient after every accepted step (and at 0).
-      if (last_accepted && gradient_max <= options_.gradient_tolerance) {
-        result_.termination = "CONVERGENCE";
-        result_.message = "gradient tolerance reached";
-        break;
-      }
-    }
-    ++result_.iterations;
-    LmIteration it;
-    it.iteration = result_.iterations;
-    it.gradient_max_norm = gradient_max;
-    valid = valid && Solve(&it.linear_iterations);
-    const double model_change = valid ? model_change_ : 0.0;
-    valid = valid && model_change > 0.0 && std::isfinite(model_change);
-    if (!valid) {
-      // Ceres: an invalid step shrinks the region like a rejected one.
-      it.valid = false;
-      if (++invalid_steps >= kMaxInvalidSteps) {
-        result_.termination = "FAILURE";
-        result_.message = "too many consecutive invalid steps";
-        it.cost = cost;
-        it.radius = region_.radius();
-        it.seconds = Since(start_);
-        result_.trace.push_back(it);
-        Print(it);
-        break;
-      }
-      region_.Reject();
-      it.cost = cost;
-      it.radius = region_.radius();
-      it.seconds = Since(start_);
-      result_.trace.push_back(it);
-      Print(it);
-      last_accepted = false;
-      continue;
-    }
-    invalid_steps = 0;
-
-    it.step_norm = StepNormAndCandidate();
-    double candidate_cost = 0;
-    const auto t = Clock::now();
-    if (!problem_.Evaluate(candidate_cameras_.data(), candidate_points_.data(),
-                           /*jacobians=*/false, pool_, &candidate_cost)) {
-      candidate_cost = std::numeric_limits<double>::max();
-    }
-    result_.residual_seconds += Since(t);
-
-    // Converged: as Ceres, the candidate is not taken and the iteration
-    // is not counted.
-    if (it.step_norm <= options_.parameter_tolerance *
-                            (x_norm + options_.parameter_tolerance)) {
-      result_.termination = "CONVERGENCE";
-      result_.message = "parameter tolerance reached";
-      --result_.iterations;
-      break;
-    }
-    it.cost_change = cost - candidate_cost;
-    if (std::abs(it.cost_change) <= options_.function_tolerance * cost) {
-      result_.termination = "CONVERGENCE";
-      result_.message = "function tolerance reached";
-      --result_.iterations;
-      break;
-    }
-    it.relative_decrease = it.cost_change / model_change;
-    if (it.relative_decrease > kMinRelativeDecrease) {
-      std::memcpy(problem_.cameras(), candidate_cameras_.data(),
-                  candidate_cameras_.size() * sizeof(double));
-      std::memcpy(problem_.points(), candidate_points_.data(),
-                  candidate_points_.size() * sizeof(double));
-      x_norm = VariableNorm();
-      if (!EvaluateWithJacobians(&cost, &gradient_max)) {
-        result_.termination = "FAILURE";
-        result_.message = "residual and Jacobian evaluation failed";
-        result_.usable = false;
-        break;
-      }
-      gradient_complete = false;
-      region_.Accept(it.relative_decrease);
-      ++result_.successful_iterations;
-      it.accepted = true;
-      last_accepted = true;
-    } else {
-      region_.Reject();
-      last_accepted = false;
-    }
-    it.cost = cost;
-    it.radius = region_.radius();
-    it.seconds = Since(start_);
-    result_.trace.push_back(it);
-    Print(it);
-  }
-  result_.final_cost = cost;
-  result_.total_seconds = Since(start_);
-  return result_;
 }
 
 }  // namespace

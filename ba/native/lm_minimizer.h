@@ -4,11 +4,11 @@
 // system is (H + D / radius) d = -g with D = diag(H) in Jacobi-scaled
 // coordinates (scale 1 / (1 + |column|) fixed at iteration 0), clamped to
 // [1e-6, 1e32]. A step is accepted when the gain ratio (actual over model
-// decrease) exceeds 1e-3. Stops as Ceres does:
-// function tolerance (|cost change| <= tol * cost), gradient tolerance
-// (max |g| after an accepted step), parameter tolerance (|d| <= tol *
-// (|x| + tol)), radius below 1e-32, 5 consecutive invalid steps, or the
-// iteration limit.
+// decrease) exceeds 1e-3. Stops as Ceres does, checked in this order: the
+// radius at or below 1e-32 (lambda at its ceiling), the iteration limit,
+// the gradient tolerance (max |g| <= tol, after an accepted step), 5
+// consecutive invalid steps, the parameter tolerance (|d| <= tol (|x| +
+// tol)) and the function tolerance (|cost change| <= tol cost).
 #pragma once
 
 #include <string>
@@ -48,6 +48,7 @@ struct LmResult {
   std::string termination = "FAILURE";
   std::string message;
   bool usable = false;
+  bool hit_min_radius = false;  // stopped with lambda at its ceiling
   double initial_cost = 0;
   double final_cost = 0;
   int iterations = 0;  // after iteration 0

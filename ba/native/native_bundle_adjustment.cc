@@ -97,7 +97,7 @@ void NativeBundleAdjustment::Solve(BundleAdjustmentSummary* summary) {
   lm.parameter_tolerance = options_.parameter_tolerance;
   lm.print_progress = options_.print_progress;
   const LmResult r = MinimizeLm(*problem_, *system_, *reduced_, *pool_, lm);
-  hit_min_radius_ = r.message == "minimum trust region radius reached";
+  hit_min_radius_ = r.hit_min_radius;
 
   summary->iterations = r.iterations;
   summary->successful_iterations = r.successful_iterations;
