@@ -32,6 +32,7 @@ add_library(vantage_ba
   native/iterative_reduced_solver.cc
   native/lm_minimizer.cc
   native/native_covariance.cc
+  native/reference_step.cc
   native/native_bundle_adjustment.cc
   ceres/ceres_problem.cc
   ceres/reprojection_cache.cc

@@ -1,14 +1,16 @@
 // The native Levenberg-Marquardt: the Schur solve against the full sparse
-// Cholesky solve of the same damped system, the trust-region branches, the
-// robust cost and the covariance against the Ceres backend.
+// Cholesky solve of the same damped system (ReferenceStep), the
+// trust-region branches, the robust cost and the covariance against the
+// Ceres backend.
 #include <gtest/gtest.h>
 
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
+#include <Eigen/Core>
+#include <optional>
 
 #include "ba/bundle_adjustment.h"
 #include "ba/native/native_problem.h"
 #include "ba/native/reduced_solver.h"
+#include "ba/native/reference_step.h"
 #include "ba/native/schur_system.h"
 #include "ba/native/thread_pool.h"
 #include "ba/native/trust_region.h"
@@ -102,57 +104,6 @@ Reconstruction ScrambledLine() {
   return ScrambleImageOrder(SynthesizeScene(o).initial);
 }
 
-// The whole damped system (H + D) d = -g assembled from the problem's
-// Jacobians over (reduced coordinates, then 3 per point), solved by sparse
-// Cholesky; returns d.
-Eigen::VectorXd FullSparseCholeskyStep(const NativeProblem& p,
-                                       const std::vector<double>& dc,
-                                       const std::vector<double>& dp) {
-  const int nc = p.reduced_size();
-  const int n = nc + 3 * p.num_points();
-  std::vector<Eigen::Triplet<double>> jt;  // J as triplets, row-major rows
-  Eigen::VectorXd r(2 * p.num_observations());
-  int64_t row = 0;
-  for (const NativeObservation& o : p.observations()) {
-    const double* v = p.values(o);
-    r[row] = v[0], r[row + 1] = v[1];
-    const double* next = v + 2;
-    for (int s = 0; s < 2; ++s) {
-      if (o.block[s] >= 0) {
-        const ReducedBlock& b = p.blocks()[o.block[s]];
-        for (int k = 0; k < 2; ++k) {
-          for (int c = 0; c < b.size; ++c) {
-            jt.emplace_back(row + k, b.offset + c, next[k * b.size + c]);
-          }
-        }
-      }
-      next += 2 * o.size[s];
-    }
-    if (o.point_variable) {
-      for (int k = 0; k < 2; ++k) {
-        for (int c = 0; c < 3; ++c) {
-          jt.emplace_back(row + k, nc + 3 * o.point + c, next[k * 3 + c]);
-        }
-      }
-    }
-    row += 2;
-  }
-  Eigen::SparseMatrix<double> j(row, n);
-  j.setFromTriplets(jt.begin(), jt.end());
-  Eigen::SparseMatrix<double> h = j.transpose() * j;
-  for (int i = 0; i < nc; ++i) h.coeffRef(i, i) += dc[i];
-  for (int i = 0; i < 3 * p.num_points(); ++i)
-    h.coeffRef(nc + i, nc + i) += dp[i];
-  // Held coordinates: a unit pivot, as the Schur system gives them.
-  for (const ReducedBlock& b : p.blocks()) {
-    for (int c : b.held) h.coeffRef(b.offset + c, b.offset + c) = 1.0;
-  }
-  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(h);
-  EXPECT_EQ(llt.info(), Eigen::Success);
-  const Eigen::VectorXd g = j.transpose() * r;
-  return llt.solve(-g);
-}
-
 void ExpectSchurEqualsFullCholesky(Reconstruction* rec,
                                    const BundleAdjustmentConfig& config,
                                    const BundleAdjustmentOptions& options,
@@ -191,7 +142,11 @@ void ExpectSchurEqualsFullCholesky(Reconstruction* rec,
   EXPECT_EQ(again, step_c) << ToString(solver);
   system.BackSubstitute(step_c.data(), step_p.data(), pool);
 
-  const Eigen::VectorXd full = FullSparseCholeskyStep(problem, dc, dp);
+  // The whole damped system, solved by sparse Cholesky without Schur.
+  const std::optional<Eigen::VectorXd> reference =
+      ReferenceStep(problem, dc, dp);
+  ASSERT_TRUE(reference.has_value());
+  const Eigen::VectorXd& full = *reference;
   Eigen::VectorXd schur(full.size());
   for (int i = 0; i < problem.reduced_size(); ++i) schur[i] = step_c[i];
   for (size_t i = 0; i < step_p.size(); ++i) {
