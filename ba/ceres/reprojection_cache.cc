@@ -2,14 +2,15 @@
 
 #include <algorithm>
 #include <cstring>
-#include <thread>
+
+#include "pipeline/parallel_for.h"
 
 namespace vantage::internal {
 
 namespace {
 
-// Below this many observations, starting threads costs more than it saves
-// (the mapper's pose-only and local adjustments).
+// Below this many observations per thread, starting threads costs more
+// than it saves (the mapper's pose-only and local adjustments).
 constexpr size_t kMinObservationsPerThread = 2048;
 
 // Sizes of the cost function's parameter blocks; returns how many.
@@ -142,17 +143,14 @@ void ReprojectionCache::PrepareForEvaluation(bool evaluate_jacobians,
   const Entry& last = entries_.back();
   values_.resize(last.offset + 2 + JacobianSize(last.model));
 
+  // One contiguous chunk per thread (each entry's values are its own, so
+  // the chunking changes no result).
   const size_t n = entries_.size();
   const size_t threads = std::clamp<size_t>(n / kMinObservationsPerThread, 1,
                                             static_cast<size_t>(num_threads_));
-  std::vector<std::thread> workers;
-  for (size_t t = 1; t < threads; ++t) {
-    workers.emplace_back([this, t, n, threads, evaluate_jacobians] {
-      EvaluateRange(n * t / threads, n * (t + 1) / threads, evaluate_jacobians);
-    });
-  }
-  EvaluateRange(0, n / threads, evaluate_jacobians);
-  for (std::thread& w : workers) w.join();
+  ParallelFor(threads, static_cast<int>(threads), [&](size_t t) {
+    EvaluateRange(n * t / threads, n * (t + 1) / threads, evaluate_jacobians);
+  });
   have_residuals_ = true;
   have_jacobians_ = evaluate_jacobians;
 }

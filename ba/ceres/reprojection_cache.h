@@ -8,8 +8,9 @@
 // (2 vCPUs), that made its linear solver no faster than with 1 thread, and
 // 2x slower whenever the host placed the vCPUs far apart (Dubrovnik-16,
 // sparse Schur: 1.5 s with 1 thread, 2.7-3.8 s with 2). The evaluation, the
-// part that does scale, runs here on `num_threads` threads instead, in
-// contiguous chunks (no two threads write neighbouring entries).
+// part that does scale, runs here on `num_threads` threads instead (the
+// project's ParallelFor, pipeline/parallel_for.h), in contiguous chunks
+// (no two threads write neighbouring entries).
 #pragma once
 
 #include <ceres/cost_function.h>

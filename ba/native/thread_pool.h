@@ -4,6 +4,14 @@
 // threads. Tasks are handed out in index order from a shared counter; each
 // task writes only its own outputs, so results never depend on which thread
 // ran a task, nor on how many threads there are.
+//
+// Why not the project's ParallelFor (pipeline/parallel_for.h): that one
+// starts and joins its threads on every call, which is right for loops of
+// long jobs (pairs, images, the Ceres backend's one evaluation pass per
+// Ceres request), but a native iteration runs about ten loops, many of
+// well under a millisecond (Ladybug-49: about 10 ms per iteration in all),
+// where starting and joining threads on each would be a real share of the
+// work. This pool keeps its threads for the whole solve.
 #pragma once
 
 #include <condition_variable>
