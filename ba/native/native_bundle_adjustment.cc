@@ -6,6 +6,7 @@
 
 #include "ba/native/lm_minimizer.h"
 #include "ba/native/native_covariance.h"
+#include "ba/native/observation_jacobian.h"
 #include "ba/native/schur_product.h"
 
 namespace vantage::internal {
@@ -27,11 +28,15 @@ double Since(std::chrono::steady_clock::time_point start) {
 // Jacobians: true for the few-camera, many-point problems of BAL; the
 // implicit products for thousands of cameras with a dense camera graph.
 bool UseExplicitS(const SchurSystem& system, const NativeProblem& problem) {
-  const double explicit_product = 4.0 * system.s_bytes() / 8;
+  // A product with the strips uses each stored value twice (block (j, k)
+  // for y_j and, transposed, for y_k), a multiply and an add each.
+  const double explicit_product = 4.0 * system.s_bytes() / sizeof(double);
   const double saved =
       kTypicalCgIterations * (ImplicitProductFlops(problem) - explicit_product);
+  // The Jacobians' memory counted at BAL's size (the rule was set on BAL).
   const int64_t jacobian_bytes =
-      8 * static_cast<int64_t>(problem.num_observations()) * 26;
+      sizeof(double) * static_cast<int64_t>(problem.num_observations()) *
+      kBalObservationValues;
   return system.pattern().form_flops() <= saved &&
          system.s_bytes() <= jacobian_bytes;
 }

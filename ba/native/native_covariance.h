@@ -1,7 +1,7 @@
 // Internal to ba/native: pose covariance from the native problem's
 // Jacobians at the solution (corrected by the robust loss, as Ceres'), over
-// the same columns as the Ceres backend (pose_covariance.h), so that both
-// backends report the same uncertainty.
+// the same columns as the Ceres backend (ba/problem/pose_covariance.h), so
+// that both backends report the same uncertainty.
 #pragma once
 
 #include "ba/native/native_problem.h"

@@ -17,6 +17,11 @@ namespace vantage::internal {
 using Mat23 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
 using Mat33 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
+// Values of a BAL observation (one 9-parameter camera block): r (2), J
+// camera (2 x 9), J point (2 x 3). The memory and cache figures of the
+// Schur passes count observations at this size.
+constexpr int kBalObservationValues = 2 + 2 * 9 + 2 * 3;
+
 // Offsets into an observation's values of its slot-s block Jacobian and of
 // its point Jacobian.
 inline int SlotJacobianOffset(const NativeObservation& o, int slot) {

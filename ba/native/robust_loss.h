@@ -26,9 +26,9 @@ class RobustLoss {
   RobustLoss(LossType type, double scale);
   LossValue Evaluate(double s) const;
 
-  // Corrects a 2-vector residual and the `cols` columns of its row-major
-  // 2 x stride Jacobian(s), in place: each of the `count` blocks starts at
-  // jacobians[b] and has sizes[b] columns. Returns rho(s).
+  // Corrects a 2-vector residual and its Jacobian blocks in place (nothing
+  // to correct for kSquared): block b of the `count` is row-major 2 x
+  // sizes[b] at jacobians[b], or null (skipped). Returns rho(s).
   double Correct(double* residual, double* const* jacobians, const int* sizes,
                  int count) const;
 

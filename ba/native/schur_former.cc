@@ -15,14 +15,19 @@ using Eigen::Map;
 using Eigen::OuterStride;
 using Eigen::RowMajor;
 
-template <int kC>
-using JacMap = Map<
-    const Eigen::Matrix<double, 2, kC, RowMajor, 2, kC == Dynamic ? 11 : kC>>;
 // Largest reduced block: a pose with a RADIAL camera merged (6 + 5).
 constexpr int kMaxBlock = 11;
+template <int kC>
+using JacMap = Map<const Eigen::Matrix<double, 2, kC, RowMajor, 2,
+                                       kC == Dynamic ? kMaxBlock : kC>>;
 // Row entries ahead whose data FormRowRange prefetches: about the memory
 // latency (~100 ns) over the work of one entry (~20-40 ns).
 constexpr int64_t kPrefetchAhead = 4;
+constexpr int kCacheLineBytes = 64;  // what one prefetch brings
+// Values per task when the partitions' copies are added: a task long
+// enough that handing it out costs nothing next to it (16k values: 4 x
+// 128 KB read), with enough tasks to share between the threads.
+constexpr int64_t kValuesPerSumTask = int64_t{1} << 14;
 
 }  // namespace
 
@@ -89,10 +94,15 @@ void SchurFormer::FormRowRange(const Pass& pass, int j, int64_t begin,
       const NativeObservation& oa = obs[ahead];
       const char* first =
           reinterpret_cast<const char*>(p.values(obs[p.point_begin(oa.point)]));
+      // (To the end of the last observation's values, counted at BAL's
+      // size: a larger block's tail is left to the hardware prefetcher.)
       const char* last = reinterpret_cast<const char*>(
-          p.values(obs[p.point_begin(oa.point + 1) - 1]) + 26);
-      for (const char* c = first; c < last; c += 64) __builtin_prefetch(c);
-      __builtin_prefetch(&pq[8 * ahead]);
+          p.values(obs[p.point_begin(oa.point + 1) - 1]) +
+          kBalObservationValues);
+      for (const char* c = first; c < last; c += kCacheLineBytes) {
+        __builtin_prefetch(c);
+      }
+      __builtin_prefetch(&pq[kPValues * ahead]);
       __builtin_prefetch(&obs[p.point_begin(oa.point)]);
     }
     const uint64_t entry = p.row_entry(e);
@@ -117,8 +127,9 @@ void SchurFormer::FormRowRange(const Pass& pass, int j, int64_t begin,
       }
       continue;
     }
-    const double* px = &pq[8 * x];
-    rhs.noalias() += ja.transpose() * (Map<const Eigen::Vector2d>(px + 6) - r);
+    const double* px = &pq[kPValues * x];
+    rhs.noalias() +=
+        ja.transpose() * (Map<const Eigen::Vector2d>(px + kQOffset) - r);
     const int64_t y_begin = p.point_begin(ox.point);
     const int64_t y_end = p.point_begin(ox.point + 1);
     for (int64_t y = y_begin; y < y_end; ++y) {
@@ -280,7 +291,7 @@ void SchurFormer::FormByPoints(const Pass& pass, ThreadPool& pool) {
       for (int64_t x = y_begin; x < y_end; ++x) {
         const NativeObservation& ox = obs[x];
         const double* vx = p.values(ox);
-        const double* px = &pq[8 * x];
+        const double* px = &pq[kPValues * x];
         for (int a = 0; a < kSlots; ++a) {
           const int j = ox.block[a];
           if (j < 0) continue;
@@ -288,8 +299,8 @@ void SchurFormer::FormByPoints(const Pass& pass, ThreadPool& pool) {
           const int oj = p.blocks()[j].offset;
           const double* ja = SlotJacobian(vx, ox, a);
           // Right-hand side -g + J^T q, gradient and diagonal.
-          const double q0 = variable ? px[6] - vx[0] : -vx[0];
-          const double q1 = variable ? px[7] - vx[1] : -vx[1];
+          const double q0 = variable ? px[kQOffset] - vx[0] : -vx[0];
+          const double q1 = variable ? px[kQOffset + 1] - vx[1] : -vx[1];
           for (int c = 0; c < sj; ++c) {
             rhs[oj + c] += ja[c] * q0 + ja[sj + c] * q1;
           }
@@ -355,7 +366,7 @@ void SchurFormer::FormByPoints(const Pass& pass, ThreadPool& pool) {
   // Sum the copies in partition order.
   double* s_out = pass.out.s;
   const int64_t total = stride;
-  const int64_t chunk = 1 << 14;
+  const int64_t chunk = kValuesPerSumTask;
   const int64_t tasks = (total + chunk - 1) / chunk;
   pool.ParallelFor(tasks, [&](int64_t t) {
     const int64_t begin = t * chunk;

@@ -20,6 +20,11 @@
 
 namespace vantage::internal {
 
+// What the point elimination leaves per observation for forming S:
+// P = J_p (V + Dp)^-1 (2x3, row-major), then q = P gp (2).
+constexpr int kPValues = 2 * 3 + 2;
+constexpr int kQOffset = 2 * 3;
+
 class SchurFormer {
  public:
   // What a pass writes, each over the reduced system (and S's storage).
@@ -33,9 +38,8 @@ class SchurFormer {
   SchurFormer(const NativeProblem& problem, const SchurPattern& pattern,
               const SchurSchedule& schedule);
 
-  // `p` holds, per observation, P = J_p V*^-1 (2x3, row-major) and q = P gp
-  // (2): 8 values. With `form_s`, forms S (the strips, at
-  // pattern.row_base) and rhs, else only S's diagonal blocks (at
+  // `p` holds kPValues per observation (P, then q). With `form_s`, forms S (the
+  // strips, at pattern.row_base) and rhs, else only S's diagonal blocks (at
   // pattern.diagonal_base: PCG on the implicit S) and rhs.
   void Form(const double* p, bool form_s, bool with_gradient, const Output& out,
             ThreadPool& pool);

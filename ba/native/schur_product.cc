@@ -93,6 +93,10 @@ void ImplicitSchurProduct::Multiply(const SchurSystem& system, const double* x,
 }
 
 double ImplicitProductFlops(const NativeProblem& problem) {
+  // Per observation, a multiply and an add counted apart: J_c x in both
+  // passes (2 x 2 (s0 + s1) each), J_p^T e and J_p t (12 each), and the
+  // 3x3 product with (V + Dp)^-1 (18; a point's, counted per observation:
+  // an estimate on the high side).
   double flops = 0;
   for (const NativeObservation& o : problem.observations()) {
     flops += 2.0 * 2 * (o.size[0] + o.size[1]) * 2 + 2.0 * 12 + 18;

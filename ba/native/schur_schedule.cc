@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include "ba/native/observation_jacobian.h"
+#include "ba/native/schur_former.h"
+
 namespace vantage::internal {
 
 namespace {
@@ -11,6 +14,9 @@ namespace {
 constexpr int64_t kMaxPartitionBytes = int64_t{256} << 20;
 // A tile's observations (values and P): about half a 1 MB L2 cache.
 constexpr uint64_t kTileBytes = 512 * 1024;
+// What forming S reads of one observation, counted at BAL's size.
+constexpr uint64_t kBytesPerObservation =
+    sizeof(double) * (kBalObservationValues + kPValues);
 
 }  // namespace
 
@@ -71,7 +77,7 @@ SchurSchedule::SchurSchedule(const NativeProblem& p,
   uint64_t tile_bytes = 0;
   for (int i = 0; i < num_points; ++i) {
     const int64_t n = p.point_begin(i + 1) - p.point_begin(i);
-    tile_bytes += 8 * static_cast<uint64_t>(n) * 34;  // values and P
+    tile_bytes += static_cast<uint64_t>(n) * kBytesPerObservation;
     if (tile_bytes >= kTileBytes) {
       tile_obs_.push_back(p.point_begin(i + 1));
       tile_bytes = 0;

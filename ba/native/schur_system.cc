@@ -27,7 +27,7 @@ SchurSystem::SchurSystem(const NativeProblem* problem)
   gc_.assign(p.reduced_size(), 0.0);
   diag_c_.assign(p.reduced_size(), 0.0);
   rhs_.assign(p.reduced_size(), 0.0);
-  p_.assign(8 * p.num_observations(), 0.0);
+  p_.assign(kPValues * p.num_observations(), 0.0);
   chunk_sum_.assign(p.num_point_chunks(), 0.0);
   chunk_max_.assign(p.num_point_chunks(), 0.0);
   chunk_sum2_.assign(p.num_point_chunks(), 0.0);
@@ -97,9 +97,9 @@ bool SchurSystem::Eliminate(const double* dp,
       const Map<const Eigen::Vector3d> g(&gp_[3 * i]);
       for (int64_t x = p.point_begin(i); x < p.point_begin(i + 1); ++x) {
         const Map<const Mat23> jp(PointJacobian(p.values(obs[x]), obs[x]));
-        Map<Mat23> px(&p_[8 * x]);
+        Map<Mat23> px(&p_[kPValues * x]);
         px.noalias() = jp * inv;
-        Map<Eigen::Vector2d>{&p_[8 * x + 6]}.noalias() = px * g;
+        Map<Eigen::Vector2d>{&p_[kPValues * x + kQOffset]}.noalias() = px * g;
       }
     }
     chunk_sum_[c] = ok ? 1.0 : 0.0;

@@ -90,7 +90,7 @@ class SchurSystem {
   std::vector<double> diag_p_;  // 3 per point: diag(V)
   std::vector<double> gc_;      // per reduced coordinate
   std::vector<double> diag_c_;
-  std::vector<double> p_;  // 8 per observation: J_p V*^-1 (2x3), q (2)
+  std::vector<double> p_;  // kPValues per observation: P, q
   std::vector<double> rhs_;
   std::vector<double> values_;       // the strips
   std::vector<double> diag_values_;  // diagonal blocks, when S is not formed

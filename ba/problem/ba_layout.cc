@@ -185,7 +185,9 @@ PointLookup::PointLookup(std::map<Point3DId, Point3D>& points) {
     ids_.push_back(id);
     ptrs_.push_back(&point);
   }
-  // Ids from 1..N (BAL, and most reconstructions): a direct table.
+  // Ids from 1..N (BAL, and most reconstructions): a direct table, when at
+  // most about half its entries would be unused (1,024 spare for small
+  // sets).
   if (!ids_.empty() && ids_.back() < 2 * ids_.size() + 1024) {
     dense_.assign(ids_.back() + 1, -1);
     for (size_t k = 0; k < ids_.size(); ++k) {

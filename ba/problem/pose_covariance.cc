@@ -21,11 +21,15 @@ std::vector<int> TangentToAmbient(int size, const std::vector<int>& held) {
   return map;
 }
 
+// Eigenvalues of S below this share of the largest are taken as zero: the
+// free gauge's seven null directions, which are zero but for round-off.
+constexpr double kNullEigenvalue = 1e-10;
+
 // Moore-Penrose inverse, for a gauge left free (seven null directions).
 Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& s) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(s);
   const Eigen::VectorXd& values = eig.eigenvalues();
-  const double cutoff = values.cwiseAbs().maxCoeff() * 1e-10;
+  const double cutoff = values.cwiseAbs().maxCoeff() * kNullEigenvalue;
   Eigen::VectorXd inv = Eigen::VectorXd::Zero(values.size());
   for (int i = 0; i < values.size(); ++i) {
     if (values[i] > cutoff) inv[i] = 1.0 / values[i];
