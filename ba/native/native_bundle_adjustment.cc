@@ -60,20 +60,15 @@ double Rms(const std::vector<double>& squared) {
                    squared.size());
 }
 
-std::vector<BaStep> StepsOf(const LmResult& r) {
-  std::vector<BaStep> steps;
-  for (size_t i = 1; i < r.trace.size(); ++i) {
-    const LmIteration& it = r.trace[i];
-    BaStep s;
-    s.iteration = it.iteration;
-    s.cost = it.cost;
-    s.accepted = it.accepted;
-    s.valid = it.valid;
-    s.radius = it.radius;
-    s.linear_iterations = it.linear_iterations;
-    steps.push_back(s);
-  }
-  return steps;
+BaStep StepOf(const LmIteration& it) {
+  BaStep s;
+  s.iteration = it.iteration;
+  s.cost = it.cost;
+  s.accepted = it.accepted;
+  s.valid = it.valid;
+  s.radius = it.radius;
+  s.linear_iterations = it.linear_iterations;
+  return s;
 }
 
 }  // namespace
@@ -114,10 +109,11 @@ void NativeBundleAdjustment::Solve(BundleAdjustmentSummary* summary) {
   summary->residual_seconds = r.residual_seconds;
   summary->linear_solver_seconds = r.linear_solver_seconds;
   summary->total_seconds = r.total_seconds;
+  // Every iteration after the 0th, as the summary keeps it.
   for (size_t i = 1; i < r.trace.size(); ++i) {
     summary->cost_trace.emplace_back(r.trace[i].seconds, r.trace[i].cost);
+    summary->steps.push_back(StepOf(r.trace[i]));
   }
-  summary->steps = StepsOf(r);
   if (!r.usable) return;
   summary->final_rms_px = Rms(problem_->SquaredErrors(*pool_));
 

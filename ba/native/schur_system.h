@@ -28,6 +28,9 @@ namespace vantage::internal {
 class SchurSystem {
  public:
   explicit SchurSystem(const NativeProblem* problem);
+  // The former holds references to the pattern and the schedule.
+  SchurSystem(const SchurSystem&) = delete;
+  SchurSystem& operator=(const SchurSystem&) = delete;
 
   // After each Jacobian evaluation: per point V, gp and diag(V). Returns
   // the largest |gp| coordinate. The camera side (gc, diag(U)) is summed by
