@@ -26,7 +26,7 @@ void RemoveStagingOfDeadRuns(const std::string& final_dir) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(parent, ec)) {
     const std::string other = entry.path().filename().string();
-    for (const std::string prefix : {name + ".partial-", name + ".old-"}) {
+    for (const std::string& prefix : {name + ".partial-", name + ".old-"}) {
       if (other.rfind(prefix, 0) != 0) continue;
       const std::string digits = other.substr(prefix.size());
       if (digits.empty() || digits.size() > 9 ||

@@ -1,6 +1,6 @@
-// Internal to ba/: every reprojection residual of a problem evaluated in one
-// pass on our own threads, just before Ceres asks for them, so that Ceres
-// itself can run single-threaded.
+// Internal to ba/ceres: every reprojection residual of a problem evaluated
+// in one pass on our own threads, just before Ceres asks for them, so that
+// Ceres itself can run single-threaded.
 //
 // Why: Ceres 2.1 shares its threads between the evaluator and the Schur
 // eliminator, and the eliminator locks a mutex per cell of the reduced
@@ -8,8 +8,9 @@
 // (2 vCPUs), that made its linear solver no faster than with 1 thread, and
 // 2x slower whenever the host placed the vCPUs far apart (Dubrovnik-16,
 // sparse Schur: 1.5 s with 1 thread, 2.7-3.8 s with 2). The evaluation, the
-// part that does scale, runs here on `num_threads` threads instead, in
-// contiguous chunks (no two threads write neighbouring entries).
+// part that does scale, runs here on `num_threads` threads instead (the
+// project's ParallelFor, pipeline/base/parallel_for.h), in contiguous chunks
+// (no two threads write neighbouring entries).
 #pragma once
 
 #include <ceres/cost_function.h>
@@ -19,7 +20,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "ba/reprojection_cost.h"
+#include "ba/problem/reprojection_cost.h"
 #include "pipeline/model/camera_model.h"
 
 namespace vantage::internal {
