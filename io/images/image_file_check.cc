@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <csetjmp>
+#include <cstdlib>
 #include <initializer_list>
 
 #include "pipeline/base/error.h"
@@ -84,6 +85,22 @@ void OnJpegMessage(j_common_ptr cinfo, int level) {
   }
 }
 
+// The most pixels OpenCV's decoders accept: its OPENCV_IO_MAX_IMAGE_PIXELS
+// (1 << 30 unless the environment says otherwise), read the way OpenCV
+// reads it. A file declaring more can never be decoded, and checking it
+// would cost what decoding it would: a progressive JPEG keeps every DCT
+// coefficient of the image (2 bytes a sample), so a 200-byte header
+// declaring 65,000 x 65,000 pixels made libjpeg reserve 25 GB.
+uint64_t DecoderPixelLimit() {
+  uint64_t limit = uint64_t{1} << 30;
+  if (const char* text = std::getenv("OPENCV_IO_MAX_IMAGE_PIXELS")) {
+    char* end = nullptr;
+    const unsigned long long value = std::strtoull(text, &end, 10);
+    if (end != text && *end == '\0' && value > 0) limit = value;
+  }
+  return limit;
+}
+
 // Decodes the whole entropy-coded stream at 1/8 scale (DC only, grey where
 // possible: ~20 ms for a 3072x2048 photo) so that libjpeg sees every byte,
 // and throws what it reports. JPEG has no checksum, so garbage that still
@@ -109,6 +126,38 @@ void CheckJpeg(const std::string& path, const std::vector<uint8_t>& bytes) {
   jpeg_create_decompress(&cinfo);
   jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
   jpeg_read_header(&cinfo, TRUE);
+  const uint64_t pixels = uint64_t{cinfo.image_width} * cinfo.image_height;
+  if (pixels > DecoderPixelLimit()) {
+    const std::string size = std::to_string(cinfo.image_width) + " x " +
+                             std::to_string(cinfo.image_height);
+    jpeg_destroy_decompress(&cinfo);
+    Fail(path, "image too large (" + size +
+                   " pixels; the decoder takes at "
+                   "most " +
+                   std::to_string(DecoderPixelLimit()) +
+                   ", OPENCV_IO_MAX_IMAGE_PIXELS)");
+  }
+  // Huffman coding spends at least one bit on every 8x8 block of every
+  // component (its DC coefficient's code, in baseline and in a progressive
+  // file's first DC scan), so a file with fewer bits than blocks cannot be
+  // whole, whatever encoder wrote it; found before libjpeg reserves memory
+  // for the blocks. Arithmetic coding can spend less, so it is left to the
+  // decode below.
+  if (!cinfo.arith_code) {
+    uint64_t blocks = 0;
+    for (int c = 0; c < cinfo.num_components; ++c) {
+      blocks += uint64_t{cinfo.comp_info[c].width_in_blocks} *
+                cinfo.comp_info[c].height_in_blocks;
+    }
+    if (8 * uint64_t{bytes.size()} < blocks) {
+      const std::string size = std::to_string(cinfo.image_width) + " x " +
+                               std::to_string(cinfo.image_height);
+      jpeg_destroy_decompress(&cinfo);
+      Fail(path, "truncated JPEG (" + std::to_string(bytes.size()) +
+                     " bytes cannot hold the " + size +
+                     " pixels it declares: every 8x8 block takes a bit)");
+    }
+  }
   cinfo.scale_num = 1;
   cinfo.scale_denom = 8;
   cinfo.dct_method = JDCT_IFAST;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -23,17 +24,6 @@ const std::string kDatasets = VANTAGE_SHARED_DATASETS;
 const std::string kFountain0 =
     kDatasets + "/strecha/fountain-P11/images/0000.jpg";
 const std::string kSceaux0 = kDatasets + "/sceaux-castle/images/100_7100.JPG";
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-void WriteBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
-  ASSERT_TRUE(out.good()) << path;
-}
 
 // A smooth, non-constant test pattern of the given depth and channels.
 cv::Mat Pattern(int depth, int channels, int width = 97, int height = 61) {
@@ -159,9 +149,9 @@ TEST_F(ImageReaderTest, DropsAlpha) {
 }
 
 TEST_F(ImageReaderTest, RejectsEmptyAndNonImageFiles) {
-  WriteBytes(Path("empty.jpg"), "");
+  WriteText(Path("empty.jpg"), "");
   ExpectRejected(Path("empty.jpg"), "empty file (0 bytes)");
-  WriteBytes(Path("notes.png"), "these are notes, not a picture\n");
+  WriteText(Path("notes.png"), "these are notes, not a picture\n");
   ExpectRejected(Path("notes.png"), "not an image (unrecognised format)");
   ExpectRejected(Path("missing.jpg"), "cannot open");
   fs::create_directory(Path("folder.jpg"));
@@ -172,18 +162,18 @@ TEST_F(ImageReaderTest, RejectsTruncatedAndCorruptPng) {
   cv::Mat noise(200, 300, CV_8UC3);
   cv::randu(noise, 0, 256);  // incompressible: IDAT spans most of the file
   ASSERT_TRUE(cv::imwrite(Path("good.png"), noise));
-  const std::string png = ReadBytes(Path("good.png"));
+  const std::string png = ReadText(Path("good.png"));
   ASSERT_NO_THROW(ReadImage(Path("good.png"), nullptr));
 
-  WriteBytes(Path("half.png"), png.substr(0, png.size() / 2));
+  WriteText(Path("half.png"), png.substr(0, png.size() / 2));
   ExpectRejected(Path("half.png"), "truncated PNG");
   // Everything but IEND: the decoder would have all pixels, still truncated.
-  WriteBytes(Path("no_iend.png"), png.substr(0, png.size() - 12));
+  WriteText(Path("no_iend.png"), png.substr(0, png.size() - 12));
   ExpectRejected(Path("no_iend.png"), "truncated PNG");
 
   std::string flipped = png;
   flipped[flipped.size() / 2] ^= 0x5A;
-  WriteBytes(Path("flipped.png"), flipped);
+  WriteText(Path("flipped.png"), flipped);
   ExpectRejected(Path("flipped.png"), "CRC mismatch in chunk 'IDAT'");
 }
 
@@ -191,10 +181,10 @@ TEST_F(ImageReaderTest, RejectsTruncatedAndCorruptPng) {
 // would, and expects each to be rejected with the reason.
 void ExpectDamagedJpegsRejected(const std::string& source,
                                 const fs::path& dir) {
-  const std::string jpeg = ReadBytes(source);
+  const std::string jpeg = ReadText(source);
   ASSERT_GT(jpeg.size(), 20000u);
   const std::string half = (dir / "half.jpg").string();
-  WriteBytes(half, jpeg.substr(0, jpeg.size() / 2));
+  WriteText(half, jpeg.substr(0, jpeg.size() / 2));
   ExpectRejected(half, "truncated JPEG");
 
   // Garbage in the middle of the entropy-coded data.
@@ -204,12 +194,12 @@ void ExpectDamagedJpegsRejected(const std::string& source,
     garbled[i] = static_cast<char>(random() & 0xFF);
   }
   const std::string corrupt = (dir / "garbled.jpg").string();
-  WriteBytes(corrupt, garbled);
+  WriteText(corrupt, garbled);
   ExpectRejected(corrupt, "corrupt JPEG data");
 
   // A missing header (the start of the file cut away): not a JPEG at all.
   const std::string headless = (dir / "headless.jpg").string();
-  WriteBytes(headless, jpeg.substr(jpeg.size() / 3));
+  WriteText(headless, jpeg.substr(jpeg.size() / 3));
   ExpectRejected(headless, "not an image");
 }
 
@@ -228,33 +218,86 @@ TEST_F(ImageReaderTest, RejectsTruncatedAndCorruptWrittenJpeg) {
   ExpectDamagedJpegsRejected(Path("noise.jpg"), dir_);
 }
 
+// Sets the frame size in the SOF0/SOF1/SOF2 header of `jpeg`, found by
+// walking the marker segments from the start.
+void SetJpegFrameSize(std::string* jpeg, int width, int height) {
+  size_t pos = 2;  // after SOI
+  while (pos + 9 < jpeg->size()) {
+    const auto byte = [&](size_t i) {
+      return static_cast<uint8_t>((*jpeg)[i]);
+    };
+    ASSERT_EQ(byte(pos), 0xFF) << "no marker at " << pos;
+    const uint8_t marker = byte(pos + 1);
+    if (marker >= 0xC0 && marker <= 0xC2) {
+      (*jpeg)[pos + 5] = static_cast<char>(height >> 8);
+      (*jpeg)[pos + 6] = static_cast<char>(height & 0xFF);
+      (*jpeg)[pos + 7] = static_cast<char>(width >> 8);
+      (*jpeg)[pos + 8] = static_cast<char>(width & 0xFF);
+      return;
+    }
+    pos += 2 + (byte(pos + 2) << 8 | byte(pos + 3));
+  }
+  FAIL() << "no frame header";
+}
+
+// Found by fuzzing: a 199-byte progressive JPEG declaring 65,496 x 65,292
+// pixels made the check's libjpeg reserve its coefficients (25 GB) and
+// take seconds. A header declaring more pixels than OpenCV's decoder takes
+// is now refused from the header (the limit is OpenCV's own,
+// OPENCV_IO_MAX_IMAGE_PIXELS, so lowering it lowers ours), and so is a
+// file too short for the pixels it declares.
+TEST_F(ImageReaderTest, RejectsAJpegDeclaringMorePixelsThanTheDecoderTakes) {
+  ASSERT_TRUE(cv::imwrite(Path("small.jpg"), Pattern(CV_8U, 3),
+                          {cv::IMWRITE_JPEG_PROGRESSIVE, 1}));
+  std::string jpeg = ReadText(Path("small.jpg"));
+  SetJpegFrameSize(&jpeg, 65000, 65000);
+  WriteText(Path("huge.jpg"), jpeg);
+  ExpectRejected(Path("huge.jpg"), "image too large (65000 x 65000 pixels");
+  // Within the limit, the same small file declaring 32,768 x 32,768
+  // pixels is refused from its size: every 8x8 block takes a bit.
+  SetJpegFrameSize(&jpeg, 32768, 32768);
+  WriteText(Path("short.jpg"), jpeg);
+  ExpectRejected(Path("short.jpg"), "cannot hold the 32768 x 32768 pixels");
+
+  const char* before = std::getenv("OPENCV_IO_MAX_IMAGE_PIXELS");
+  const std::string saved = before ? before : "";
+  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "1000", 1);
+  ExpectRejected(Path("small.jpg"), "image too large (97 x 61 pixels");
+  if (before) {
+    setenv("OPENCV_IO_MAX_IMAGE_PIXELS", saved.c_str(), 1);
+  } else {
+    unsetenv("OPENCV_IO_MAX_IMAGE_PIXELS");
+  }
+  EXPECT_NO_THROW(ReadImage(Path("small.jpg"), nullptr));
+}
+
 TEST_F(ImageReaderTest, RejectsTruncatedTiff) {
   cv::Mat noise(200, 300, CV_8UC3);
   cv::randu(noise, 0, 256);
   ASSERT_TRUE(cv::imwrite(Path("good.tif"), noise));
-  const std::string tiff = ReadBytes(Path("good.tif"));
-  WriteBytes(Path("half.tif"), tiff.substr(0, tiff.size() / 2));
+  const std::string tiff = ReadText(Path("good.tif"));
+  WriteText(Path("half.tif"), tiff.substr(0, tiff.size() / 2));
   ExpectRejected(Path("half.tif"), "corrupt or unsupported image data");
 }
 
 TEST_F(ImageReaderTest, ListsImageFilesSortedAndFiltered) {
   for (const char* name : {"b.JPG", "a.png", "c.tiff", "e.jpeg", "d.txt",
                            "K.txt", "f.TIF", "noext", "g.jpg.bak"}) {
-    WriteBytes(Path(name), "x");
+    WriteText(Path(name), "x");
   }
-  fs::create_directory(Path("sub.jpg"));       // a folder, however named:
-  WriteBytes(Path("sub.jpg/inner.jpg"), "x");  // its images are listed
+  fs::create_directory(Path("sub.jpg"));      // a folder, however named:
+  WriteText(Path("sub.jpg/inner.jpg"), "x");  // its images are listed
   fs::create_directories(Path("shoot/day2"));
-  WriteBytes(Path("shoot/day2/z.jpg"), "x");
+  WriteText(Path("shoot/day2/z.jpg"), "x");
   // Hidden folders and what Vantage wrote are not photos of the scene.
   fs::create_directory(Path(".thumbnails"));
-  WriteBytes(Path(".thumbnails/t.jpg"), "x");
+  WriteText(Path(".thumbnails/t.jpg"), "x");
   fs::create_directories(Path("out/sparse"));
-  WriteBytes(Path("out/report.json"), "{}");
-  WriteBytes(Path("out/preview.png"), "x");
+  WriteText(Path("out/report.json"), "{}");
+  WriteText(Path("out/preview.png"), "x");
   fs::create_directory(Path("out.workspace"));
-  WriteBytes(Path("out.workspace/database.db"), "x");
-  WriteBytes(Path("out.workspace/thumb.png"), "x");
+  WriteText(Path("out.workspace/database.db"), "x");
+  WriteText(Path("out.workspace/thumb.png"), "x");
   const std::vector<std::string> expected = {Path("a.png"),
                                              Path("b.JPG"),
                                              Path("c.tiff"),
@@ -338,9 +381,9 @@ std::string ExifSegment() {
 TEST_F(ImageReaderTest, RecordsButNeverAppliesExifOrientation) {
   const cv::Mat written = Pattern(CV_8U, 3, 120, 40);  // landscape
   ASSERT_TRUE(cv::imwrite(Path("plain.jpg"), written));
-  std::string jpeg = ReadBytes(Path("plain.jpg"));
+  std::string jpeg = ReadText(Path("plain.jpg"));
   jpeg.insert(2, ExifSegment());  // right after SOI
-  WriteBytes(Path("rotated.jpg"), jpeg);
+  WriteText(Path("rotated.jpg"), jpeg);
 
   ImageInfo info;
   const cv::Mat image = ReadImage(Path("rotated.jpg"), &info);
@@ -355,8 +398,8 @@ TEST_F(ImageReaderTest, RecordsButNeverAppliesExifOrientation) {
 }
 
 TEST_F(ImageReaderTest, ReadExifNeverThrows) {
-  WriteBytes(Path("empty.jpg"), "");
-  WriteBytes(Path("notes.png"), "not a picture");
+  WriteText(Path("empty.jpg"), "");
+  WriteText(Path("notes.png"), "not a picture");
   for (const std::string& path :
        {Path("empty.jpg"), Path("notes.png"), Path("missing.jpg")}) {
     ExifInfo exif;
