@@ -10,6 +10,16 @@ include(GoogleTest)
 set(VANTAGE_SANITIZE_FAST_TESTS base_tests model_tests io_tests workspace_tests
     image_reader_tests colmap_model_tests datasets_tests ground_truth_tests)
 
+# The time limit of a test that reconstructs for minutes (the full-size
+# sets, the install test): 600 s, well above the ~75 s they take here;
+# under ASan and UBSan, whose instrumented code runs several times slower
+# (a full-size reconstruction ran out of 600 s there), an hour.
+if(VANTAGE_SANITIZE OR VANTAGE_FUZZ)
+  set(VANTAGE_SLOW_TEST_TIMEOUT 3600)
+else()
+  set(VANTAGE_SLOW_TEST_TIMEOUT 600)
+endif()
+
 # vantage_add_test(NAME SOURCES... LIBS ...): one gtest binary under ctest.
 function(vantage_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -44,7 +54,7 @@ add_test(NAME sample_radial_model
     -o ${VANTAGE_SAMPLE_MODEL} --camera-model RADIAL
     --refine-intrinsics all --overwrite --quiet)
 set_tests_properties(sample_radial_model PROPERTIES
-  FIXTURES_SETUP sample_radial_model TIMEOUT 600)
+  FIXTURES_SETUP sample_radial_model TIMEOUT ${VANTAGE_SLOW_TEST_TIMEOUT})
 
 # One folder of tests per folder of code (tests/io/ply tests io/ply, ...);
 # tests/support holds the helpers several of them share.

@@ -27,4 +27,5 @@ target_link_libraries(features_full_size_tests PRIVATE vantage_features
 target_compile_definitions(features_full_size_tests PRIVATE
   VANTAGE_SHARED_DATASETS="${VANTAGE_SHARED_DATASETS}")
 gtest_discover_tests(features_full_size_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS slow TIMEOUT 600 RESOURCE_LOCK full_size_reconstruction)
+  PROPERTIES LABELS slow TIMEOUT ${VANTAGE_SLOW_TEST_TIMEOUT}
+  RESOURCE_LOCK full_size_reconstruction)

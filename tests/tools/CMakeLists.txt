@@ -26,7 +26,8 @@ target_compile_definitions(full_size_tests PRIVATE
   VANTAGE_BINARY="$<TARGET_FILE:vantage>")
 add_dependencies(full_size_tests vantage)
 gtest_discover_tests(full_size_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS slow TIMEOUT 600 RESOURCE_LOCK full_size_reconstruction)
+  PROPERTIES LABELS slow TIMEOUT ${VANTAGE_SLOW_TEST_TIMEOUT}
+  RESOURCE_LOCK full_size_reconstruction)
 
 # tools/inspect: statistics, comparison, and the built `vantage inspect`.
 vantage_add_test(inspect_tests
@@ -86,7 +87,7 @@ add_test(NAME install_prefix_reconstructs_the_sample
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(install_prefix_reconstructs_the_sample PROPERTIES
-  TIMEOUT 600)
+  TIMEOUT ${VANTAGE_SLOW_TEST_TIMEOUT})
 
 # The .deb that `cpack` makes from the same install rules.
 add_test(NAME deb_package_holds_the_installed_programs

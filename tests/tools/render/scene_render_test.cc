@@ -183,7 +183,12 @@ TEST(SceneRenderTest, OneMillionPointsRenderInWellUnderASecond) {
           .count();
   std::cout << "1M points, 1600x1200 front view: " << seconds << " s\n";
   EXPECT_GT(ShareNotBackground(picture, Background(picture)), 0.2);
+  // Not under ASan/UBSan, whose instrumentation is several times slower
+  // (1.10 s there on the loaded machine): that build checks memory, not
+  // speed; the same rule as the 1M-point PLY read's.
+#ifndef __SANITIZE_ADDRESS__  // gcc's -fsanitize=address (tools/test)
   EXPECT_LT(seconds, 1.0);
+#endif
 }
 
 TEST(SceneRenderTest, PngIsWrittenWholeOrReportsTheFile) {
