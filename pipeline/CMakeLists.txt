@@ -17,20 +17,36 @@ target_include_directories(vantage_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_model PUBLIC Eigen3::Eigen
   Ceres::ceres)
 
+# Global estimation on plain data: rotation averaging, global positioning
+# of cameras and points, the cycle check of the view graph.
+add_library(vantage_global
+  global/cycle_check.cc
+  global/global_positioning.cc
+  global/rotation_averaging.cc)
+target_include_directories(vantage_global PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_global
+  PUBLIC vantage_model Eigen3::Eigen
+  PRIVATE Ceres::ceres)
+
 # The incremental mapper on plain data: tracks, initialisation, PnP
 # registration, triangulation, local and global bundle adjustment, model
 # merging, the model's report.
 add_library(vantage_sfm
   sfm/absolute_pose.cc
+  sfm/global_mapper.cc
   sfm/incremental_mapper.cc
+  sfm/mapper_choice.cc
   sfm/model_alignment.cc
   sfm/model_builder.cc
+  sfm/model_growth.cc
+  sfm/relative_rotations.cc
   sfm/reconstruction_report.cc
   sfm/track_builder.cc
   sfm/triangulation.cc)
 target_include_directories(vantage_sfm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_sfm
-  PUBLIC vantage_ba vantage_model vantage_base nlohmann_json::nlohmann_json
+  PUBLIC vantage_ba vantage_global vantage_model vantage_base
+         nlohmann_json::nlohmann_json
   PRIVATE opencv_calib3d opencv_core)
 
 # The stages on the resumable workspace, with progress: features, matching

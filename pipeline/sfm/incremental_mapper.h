@@ -77,8 +77,9 @@ struct MapperOptions {
   IntrinsicsRefinement refine_unknown =
       IntrinsicsRefinement::kFocalAndDistortion;
   IntrinsicsRefinement refine_known = IntrinsicsRefinement::kNone;
-  double loss_scale_px = 1.0;  // Huber scale in every BA
-  int ba_threads = 1;          // 1 keeps BA, and so the model, bit-reproducible
+  double loss_scale_px = 1.0;         // Huber scale in every BA
+  int global_ba_max_iterations = 50;  // LM iterations of a whole-model BA
+  int ba_threads = 1;  // 1 keeps BA, and so the model, bit-reproducible
   int seed = 0;
   std::string Check() const;
 };

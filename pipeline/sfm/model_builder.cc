@@ -439,7 +439,7 @@ BundleAdjustmentOptions ModelBuilder::BaOptions() const {
   ba.loss = LossType::kHuber;
   ba.loss_scale = options_.loss_scale_px;
   ba.num_threads = options_.ba_threads;
-  ba.max_iterations = 50;
+  ba.max_iterations = options_.global_ba_max_iterations;
   ba.refine_intrinsics = options_.refine_unknown;
   return ba;
 }

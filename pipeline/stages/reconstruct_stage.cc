@@ -25,7 +25,8 @@ nlohmann::json OptionsToJson(const ReconstructOptions& o) {
   j["features"] = o.features.Fingerprint();
   j["matching"] = o.matching.Fingerprint();
   const MapperOptions& m = o.mapper;
-  j["mapper"] = {{"init_min_inliers", m.init_min_inliers},
+  j["mapper"] = {{"kind", ToString(o.mapper_choice)},
+                 {"init_min_inliers", m.init_min_inliers},
                  {"init_min_angle_deg", m.init_min_angle_deg},
                  {"triangulation_min_angle_deg", m.triangulation.min_angle_deg},
                  {"triangulation_max_reprojection_px",
@@ -72,6 +73,7 @@ std::string ReconstructOptions::Check() const {
   if (image_dir.empty()) return "no image folder given";
   if (output_dir.empty()) return "no output folder given (-o)";
   if (std::string why = mapper.Check(); !why.empty()) return why;
+  if (std::string why = global_mapper.Check(); !why.empty()) return why;
   return "";
 }
 
@@ -157,8 +159,16 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     // A crash or a collapse later in the run keeps the model built so far.
     ExportModel(rec, checkpoint_dir + "/model-" + std::to_string(model), false);
   };
-  const MapperResult result =
-      RunIncrementalMapper(input, options.mapper, callbacks);
+  const MapperChoice mapper_used =
+      ResolveMapperChoice(options.mapper_choice, input);
+  progress.Info(
+      std::string("mapper: ") + ToString(mapper_used) +
+      (options.mapper_choice == MapperChoice::kAuto
+           ? " (auto, for " + std::to_string(input.images.size()) + " images)"
+           : std::string()));
+  report["options"]["mapper"]["used"] = ToString(mapper_used);
+  const MapperResult result = RunMapper(input, mapper_used, options.mapper,
+                                        options.global_mapper, callbacks);
   progress.Finish();
   const double mapping_seconds = mapping_start.Seconds();
 

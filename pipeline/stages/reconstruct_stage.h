@@ -8,7 +8,7 @@
 #include <ostream>
 #include <string>
 
-#include "pipeline/sfm/incremental_mapper.h"
+#include "pipeline/sfm/mapper_choice.h"
 #include "pipeline/stages/feature_stage.h"
 #include "pipeline/stages/matching_stage.h"
 
@@ -21,8 +21,10 @@ struct ReconstructOptions {
   FeatureStageOptions features;  // image_dir/workspace filled in here
   MatchingStageOptions matching;
   MapperOptions mapper;
-  bool overwrite = false;         // replace the output folder
-  bool ply_with_cameras = false;  // also scene.ply: points and frusta
+  MapperChoice mapper_choice = MapperChoice::kAuto;
+  GlobalMapperOptions global_mapper;  // for --mapper global (or auto's)
+  bool overwrite = false;             // replace the output folder
+  bool ply_with_cameras = false;      // also scene.ply: points and frusta
   ProgressMode progress = ProgressMode::kAuto;
   // Called with the largest model and the staging folder before it is
   // committed, for outputs made outside pipeline/ (the CLI's preview.png);

@@ -7,10 +7,16 @@ vantage_add_test(base_tests
 vantage_add_test(model_tests SOURCES model/reconstruction_test.cc
   LIBS vantage_model)
 
+# pipeline/global: rotation averaging, the triangle check, positioning.
+vantage_add_test(global_tests
+  SOURCES global/rotation_averaging_test.cc global/global_positioning_test.cc
+  LIBS vantage_global)
+
 # pipeline/sfm: the mapper's steps and the whole mapper on synthetic input.
 vantage_add_test(mapper_tests
   SOURCES sfm/incremental_mapper_test.cc sfm/geometry_steps_test.cc
     sfm/initial_pair_test.cc sfm/mapper_completeness_test.cc
+    sfm/global_mapper_test.cc
   LIBS vantage_sfm vantage_datasets)
 
 # pipeline/stages: the feature and matching stages; the resume and

@@ -2,6 +2,7 @@
 // coloured sparse point cloud out (pipeline/stages/reconstruct_stage.h).
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "ba/bundle_adjustment.h"
 #include "io/ply/ply_io.h"
@@ -21,6 +22,7 @@ struct ReconstructArgs {
   std::string camera_model;
   PairSelectionArgs pairs;
   std::string refine;
+  std::string mapper = "auto";
   int threads = 0;
   uint64_t seed = 0;
   bool quiet = false;
@@ -41,9 +43,16 @@ void RunReconstruct(ReconstructArgs& args) {
     o.mapper.refine_unknown = ParseIntrinsicsRefinement(args.refine);
     o.mapper.refine_known = o.mapper.refine_unknown;
   }
+  const std::optional<MapperChoice> mapper = ParseMapperChoice(args.mapper);
+  if (!mapper) {
+    throw InputError("--mapper: expected auto, incremental or global, got '" +
+                     args.mapper + "'");
+  }
+  o.mapper_choice = *mapper;
   if (args.threads > 0) {
     o.features.num_threads = args.threads;
     o.matching.num_threads = args.threads;
+    o.global_mapper.threads = args.threads;
   }
   // One seed for every RANSAC: verification mixes it with each pair id,
   // registration with each image id.
@@ -107,6 +116,9 @@ void RegisterReconstructCommand(CLI::App& app) {
   cmd->add_option("--max-image-size", o.features.sift.max_image_size,
                   "Longest image side used for extraction, px")
       ->capture_default_str();
+  cmd->add_option("--mapper", args->mapper,
+                  "auto (default: by the folder's size), incremental or "
+                  "global (rotation averaging and global positioning)");
   cmd->add_option("--loss-scale", o.mapper.loss_scale_px,
                   "Where every bundle adjustment's Huber loss bends, px")
       ->check(CLI::PositiveNumber)

@@ -70,26 +70,8 @@ TEST(IncrementalMapper, DisconnectedScenesGiveTwoModels) {
   other.num_cameras = 8;
   other.seed = 21;
   auto second = testing::MakeSyntheticMapperInput(other, 0.0);
-  // Append the second scene with shifted ids: no pair links the two.
   MapperInput input = first.input;
-  const ImageId offset = static_cast<ImageId>(input.images.size());
-  for (const auto& [id, camera] : second.input.cameras) {
-    Camera c = camera;
-    c.camera_id += offset;
-    input.cameras[c.camera_id] = c;
-    input.prior_focal_known[c.camera_id] = true;
-  }
-  for (MapperImage mi : second.input.images) {
-    mi.image_id += offset;
-    mi.camera_id += offset;
-    mi.name = "other_" + mi.name;
-    input.images.push_back(mi);
-  }
-  for (MapperPair pair : second.input.pairs) {
-    pair.image_id1 += offset;
-    pair.image_id2 += offset;
-    input.pairs.push_back(pair);
-  }
+  testing::AppendDisjointScene(second.input, "other_", &input);
   const MapperResult result = RunIncrementalMapper(input, MapperOptions());
   ASSERT_EQ(result.models.size(), 2u);
   EXPECT_EQ(result.models[0].reconstruction.NumRegisteredImages(), 14u);

@@ -76,4 +76,28 @@ inline SyntheticMapperData MakeSyntheticMapperInput(
   return d;
 }
 
+// Appends `other` to `input` with ids shifted past input's and names
+// prefixed: no pair links the two, so they are two parts of one folder.
+inline void AppendDisjointScene(const MapperInput& other,
+                                const std::string& prefix, MapperInput* input) {
+  const ImageId offset = static_cast<ImageId>(input->images.size());
+  for (const auto& [id, camera] : other.cameras) {
+    Camera c = camera;
+    c.camera_id += offset;
+    input->cameras[c.camera_id] = c;
+    input->prior_focal_known[c.camera_id] = true;
+  }
+  for (MapperImage mi : other.images) {
+    mi.image_id += offset;
+    mi.camera_id += offset;
+    mi.name = prefix + mi.name;
+    input->images.push_back(mi);
+  }
+  for (MapperPair pair : other.pairs) {
+    pair.image_id1 += offset;
+    pair.image_id2 += offset;
+    input->pairs.push_back(pair);
+  }
+}
+
 }  // namespace vantage::testing

@@ -1,0 +1,61 @@
+// Global positioning: every camera centre and a set of 3D points at once,
+// from the viewing directions of the points alone, once the rotations are
+// known (GLOMAP's formulation: Pan, Barath, Pollefeys, Schonberger,
+// "Global Structure-from-Motion Revisited", ECCV 2024).
+//
+// Each observation of point X in camera c gives the unit ray d (pixel ->
+// undistorted -> rotated into the world frame) and the residual
+//     r = d - s (X - c),   s >= 0 one scale per observation,
+// so no relative translation, nor its scale, is needed: the scale of each
+// ray is free. With s at its optimum |r| <= 1, so the residual is bounded
+// whatever the start, and a Huber loss on top keeps wrong tracks from
+// dominating; that is why it converges from random positions (uniform in a
+// cube) without any initialisation. Solved with Ceres (sparse Schur: the
+// scales, one per residual, are eliminated first).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vantage {
+
+struct PositioningObservation {
+  uint32_t camera = 0;  // index into the result's centres
+  uint32_t point = 0;   // index into the result's points
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  // world frame, unit
+  double weight = 1;  // scales the residual (uncertain intrinsics: < 1)
+};
+
+struct GlobalPositioningOptions {
+  // Huber scale on |r|, a distance between unit vectors: about the sine of
+  // the angle between the ray and the estimate, so 0.1 is about 6 degrees,
+  // far above pixel noise at any focal length and far below a wrong
+  // match's typical tens of degrees.
+  double loss_scale = 0.1;
+  int max_iterations = 100;
+  double function_tolerance = 1e-6;  // relative cost decrease to stop
+  uint32_t seed = 0;  // the random start; the same seed, the same result
+  // Ceres' threads: 1 keeps the solution bit-reproducible (its Schur
+  // eliminator sums in thread order).
+  int threads = 1;
+  std::string Check() const;
+};
+
+struct GlobalPositioningResult {
+  std::vector<Eigen::Vector3d> centers;  // per camera index
+  std::vector<Eigen::Vector3d> points;   // per point index
+  int iterations = 0;
+  double initial_cost = 0;
+  double final_cost = 0;
+  bool usable = false;  // Ceres returned a usable solution
+  std::string message;  // Ceres' reason for stopping
+};
+
+GlobalPositioningResult PositionCamerasAndPoints(
+    size_t num_cameras, size_t num_points,
+    const std::vector<PositioningObservation>& observations,
+    const GlobalPositioningOptions& options = {});
+
+}  // namespace vantage

@@ -1,0 +1,356 @@
+#include "pipeline/sfm/global_mapper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <set>
+#include <unordered_map>
+
+#include "pipeline/global/cycle_check.h"
+#include "pipeline/sfm/model_builder.h"
+#include "pipeline/sfm/model_growth.h"
+#include "pipeline/sfm/relative_rotations.h"
+
+namespace vantage {
+
+namespace {
+
+constexpr double kDegPerRad = 180.0 / M_PI;
+
+// The angle that `px` pixels at the image mean at focal length `focal_px`.
+double PixelsToDeg(double px, double focal_px) {
+  return std::atan2(px, focal_px) * kDegPerRad;
+}
+
+// Connected components of the images through the given edges, largest
+// first (ties: the smallest image id first), each sorted.
+std::vector<std::vector<ImageId>> Components(
+    const std::vector<RelativeRotation>& edges) {
+  std::map<ImageId, ImageId> parent;
+  auto find = [&](ImageId x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const RelativeRotation& e : edges) {
+    parent.emplace(e.image1, e.image1);
+    parent.emplace(e.image2, e.image2);
+  }
+  for (const RelativeRotation& e : edges) {
+    const ImageId a = find(e.image1), b = find(e.image2);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+  std::map<ImageId, std::vector<ImageId>> by_root;
+  for (const auto& [id, p] : parent) by_root[find(id)].push_back(id);
+  std::vector<std::vector<ImageId>> out;
+  for (auto& [root, members] : by_root) out.push_back(std::move(members));
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return a.size() > b.size();
+  });
+  return out;
+}
+
+// The gates of one refinement round: the incremental mapper's, widened.
+MapperOptions WidenedGates(const MapperOptions& options, double factor,
+                           int max_iterations) {
+  MapperOptions o = options;
+  o.triangulation.max_reprojection_px *= factor;
+  o.filter_max_reprojection_px *= factor;
+  o.loss_scale_px *= factor;
+  o.global_ba_max_iterations = max_iterations;
+  return o;
+}
+
+// Registered images of a builder with at least `min_points` observations
+// of 3D points, and their poses: an image the adjustment left with fewer
+// was placed wrongly and goes back to PnP.
+std::map<ImageId, Pose> SupportedPoses(const internal::ModelBuilder& builder,
+                                       int min_points) {
+  std::map<ImageId, Pose> poses;
+  for (const auto& [id, image] : builder.reconstruction().images()) {
+    if (!image.registered) continue;
+    int linked = 0;
+    for (const Observation& obs : image.observations) {
+      linked += obs.HasPoint3D();
+    }
+    if (linked >= min_points) poses[id] = image.pose;
+  }
+  return poses;
+}
+
+// One component of the view graph placed by the global steps and grown;
+// false (and `why`) if too little of it could be placed.
+class ComponentPlacer {
+ public:
+  ComponentPlacer(const MapperInput& input, const TrackSet& tracks,
+                  const MapperOptions& options,
+                  const GlobalMapperOptions& global,
+                  const MapperCallbacks& callbacks,
+                  const std::map<CameraId, Camera>& cameras)
+      : input_(input),
+        tracks_(tracks),
+        options_(options),
+        global_(global),
+        callbacks_(callbacks),
+        cameras_(cameras) {
+    for (const MapperImage& image : input.images) {
+      images_[image.image_id] = &image;
+    }
+  }
+
+  bool Place(const std::vector<ImageId>& component,
+             const std::vector<RelativeRotation>& edges,
+             const std::vector<double>& focal_px, size_t model_index,
+             std::map<ImageId, std::string>* failures, MapperModel* model,
+             std::string* why) {
+    const std::set<ImageId> members(component.begin(), component.end());
+    const std::map<ImageId, Eigen::Matrix3d> rotations =
+        AverageAndFilter(edges, focal_px);
+    if (rotations.size() < 2) {
+      *why = "rotation averaging placed fewer than two images";
+      return false;
+    }
+    std::map<ImageId, Pose> poses = Position(rotations);
+    if (static_cast<int>(poses.size()) < options_.min_model_images) {
+      *why = "global positioning placed only " + std::to_string(poses.size()) +
+             " images";
+      return false;
+    }
+    const size_t positioned = poses.size();
+    for (double factor : global_.refinement_gate_factors) {
+      const MapperOptions wide =
+          WidenedGates(options_, factor, global_.refinement_max_iterations);
+      internal::ModelBuilder builder(input_, tracks_, members, wide, &cameras_);
+      builder.InitializeFromPoses(poses);
+      poses = SupportedPoses(builder, options_.registration.min_inliers);
+      cameras_ = builder.reconstruction().cameras();
+    }
+    internal::ModelBuilder builder(input_, tracks_, members, options_,
+                                   &cameras_);
+    builder.InitializeFromPoses(poses);
+    char text[512];
+    std::snprintf(
+        text, sizeof text,
+        "global mapper: %zu of %zu images placed by rotation averaging "
+        "(%zu pairs, %zu disagreeing removed), %zu by positioning (%zu "
+        "tracks, %zu rays), %zu kept by the adjustment",
+        rotations.size(), component.size(), edges.size(), removed_, positioned,
+        positioning_tracks_, positioning_rays_, poses.size());
+    *model = internal::GrowModel(builder, options_, callbacks_, model_index,
+                                 input_.images.size(), failures);
+    model->origin = text;
+    internal::Note(callbacks_, std::string("mapper: ") + text);
+    return true;
+  }
+
+  const std::map<CameraId, Camera>& cameras() const { return cameras_; }
+
+ private:
+  // Rotation averaging, then again without the pairs that disagree.
+  std::map<ImageId, Eigen::Matrix3d> AverageAndFilter(
+      const std::vector<RelativeRotation>& edges,
+      const std::vector<double>& focal_px) {
+    RotationAveragingResult first = AverageRotations(edges, global_.rotation);
+    std::vector<RelativeRotation> agreeing;
+    for (size_t e = 0; e < edges.size(); ++e) {
+      const double limit =
+          PixelsToDeg(global_.max_rotation_residual_px, focal_px[e]);
+      if (first.residual_deg[e] >= 0 && first.residual_deg[e] <= limit) {
+        agreeing.push_back(edges[e]);
+      }
+    }
+    removed_ = edges.size() - agreeing.size();
+    if (removed_ == 0) return first.rotations;
+    return AverageRotations(agreeing, global_.rotation).rotations;
+  }
+
+  // Camera centres and a sample of tracks from the rays, then the poses.
+  std::map<ImageId, Pose> Position(
+      const std::map<ImageId, Eigen::Matrix3d>& rotations) {
+    // Tracks with at least three placed views (two rays fix nothing the
+    // pair's epipolar geometry did not), longest first.
+    std::vector<std::pair<size_t, TrackId>> ranked;
+    for (TrackId t = 0; t < tracks_.tracks.size(); ++t) {
+      size_t placed = 0;
+      for (const TrackElement& el : tracks_.tracks[t]) {
+        placed += rotations.count(el.image_id);
+      }
+      if (placed >= 3) ranked.emplace_back(placed, t);
+    }
+    std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
+    std::map<ImageId, uint32_t> camera_index;
+    std::vector<ImageId> camera_ids;
+    for (const auto& [id, r] : rotations) {
+      camera_index[id] = static_cast<uint32_t>(camera_ids.size());
+      camera_ids.push_back(id);
+    }
+    std::vector<int> rays_per_image(camera_ids.size(), 0);
+    std::vector<PositioningObservation> observations;
+    uint32_t num_points = 0;
+    for (const auto& [count, t] : ranked) {
+      bool wanted = false;
+      for (const TrackElement& el : tracks_.tracks[t]) {
+        auto it = camera_index.find(el.image_id);
+        wanted = wanted || (it != camera_index.end() &&
+                            rays_per_image[it->second] <
+                                global_.positioning_observations_per_image);
+      }
+      if (!wanted) continue;
+      for (const TrackElement& el : tracks_.tracks[t]) {
+        auto it = camera_index.find(el.image_id);
+        if (it == camera_index.end()) continue;
+        const MapperImage& image = *images_.at(el.image_id);
+        const Camera& camera = cameras_.at(image.camera_id);
+        const Keypoint& k = image.keypoints[el.point2d_idx];
+        const Eigen::Vector2d n = PixelToNormalized(
+            camera.model, camera.params.data(), Eigen::Vector2d(k.x, k.y));
+        PositioningObservation o;
+        o.camera = it->second;
+        o.point = num_points;
+        o.direction = (rotations.at(el.image_id).transpose() *
+                       Eigen::Vector3d(n.x(), n.y(), 1.0))
+                          .normalized();
+        // Rays of a camera whose focal length is a guess bend with it.
+        auto known = input_.prior_focal_known.find(image.camera_id);
+        o.weight = known != input_.prior_focal_known.end() && known->second
+                       ? 1.0
+                       : 0.5;
+        observations.push_back(o);
+        ++rays_per_image[it->second];
+      }
+      ++num_points;
+    }
+    positioning_tracks_ = num_points;
+    positioning_rays_ = observations.size();
+    GlobalPositioningOptions positioning = global_.positioning;
+    positioning.seed = static_cast<uint32_t>(options_.seed);
+    const GlobalPositioningResult solved = PositionCamerasAndPoints(
+        camera_ids.size(), num_points, observations, positioning);
+    std::map<ImageId, Pose> poses;
+    if (!solved.usable) return poses;
+    for (size_t i = 0; i < camera_ids.size(); ++i) {
+      if (rays_per_image[i] < global_.min_positioning_observations) continue;
+      const Eigen::Matrix3d& r = rotations.at(camera_ids[i]);
+      poses[camera_ids[i]] =
+          Pose::FromRotationTranslation(r, -r * solved.centers[i]);
+    }
+    return poses;
+  }
+
+  const MapperInput& input_;
+  const TrackSet& tracks_;
+  const MapperOptions& options_;
+  const GlobalMapperOptions& global_;
+  const MapperCallbacks& callbacks_;
+  std::map<CameraId, Camera> cameras_;
+  std::unordered_map<ImageId, const MapperImage*> images_;
+  size_t removed_ = 0;
+  size_t positioning_tracks_ = 0;
+  size_t positioning_rays_ = 0;
+};
+
+}  // namespace
+
+std::string GlobalMapperOptions::Check() const {
+  if (std::string why = rotation.Check(); !why.empty()) return why;
+  if (std::string why = positioning.Check(); !why.empty()) return why;
+  if (!(max_cycle_error_px > 0)) return "global mapper: cycle gate must be > 0";
+  if (!(max_rotation_residual_px > 0)) {
+    return "global mapper: rotation residual gate must be > 0";
+  }
+  if (positioning_observations_per_image < 1) {
+    return "global mapper: positioning observations per image must be >= 1";
+  }
+  if (min_positioning_observations < 1) {
+    return "global mapper: min positioning observations must be >= 1";
+  }
+  for (double f : refinement_gate_factors) {
+    if (!(f >= 1)) return "global mapper: gate factors must be >= 1";
+  }
+  if (refinement_max_iterations < 1) {
+    return "global mapper: refinement iterations must be >= 1";
+  }
+  if (threads < 1) return "global mapper: threads must be >= 1";
+  return "";
+}
+
+MapperResult RunGlobalMapper(const MapperInput& input,
+                             const MapperOptions& options,
+                             const GlobalMapperOptions& global,
+                             const MapperCallbacks& callbacks) {
+  MapperResult result;
+  const TrackSet tracks = BuildTracks(input);
+  result.num_tracks = tracks.tracks.size();
+  result.num_split_tracks = tracks.num_inconsistent_split;
+
+  const ViewGraphEdges graph =
+      RelativeRotationsOf(input, options.init_max_error_px, global.threads,
+                          static_cast<uint32_t>(options.seed));
+  std::vector<double> loop_tolerance(graph.rotations.size());
+  for (size_t e = 0; e < graph.rotations.size(); ++e) {
+    loop_tolerance[e] =
+        PixelsToDeg(global.max_cycle_error_px, graph.focal_px[e]);
+  }
+  const CycleCheckResult loops =
+      CheckTriangles(graph.rotations, loop_tolerance);
+  std::vector<RelativeRotation> kept;
+  std::vector<double> kept_focal;
+  for (size_t e = 0; e < graph.rotations.size(); ++e) {
+    if (!loops.consistent[e]) continue;
+    kept.push_back(graph.rotations[e]);
+    kept_focal.push_back(graph.focal_px[e]);
+  }
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "global mapper: %zu pairs with a rotation (%zu estimated "
+                "here, %zu without), %zu of %zu triangles closed, %zu pairs "
+                "in no closed triangle removed",
+                graph.rotations.size(), graph.estimated_here,
+                graph.without_rotation, loops.closed_triangles, loops.triangles,
+                loops.removed);
+  internal::Note(callbacks, std::string("mapper: ") + text);
+
+  std::map<ImageId, std::string> failures;
+  std::vector<MapperModel> models;
+  std::string init_failure;
+  std::map<CameraId, Camera> cameras = input.cameras;
+  for (const std::vector<ImageId>& component : Components(kept)) {
+    if (static_cast<int>(component.size()) < options.min_model_images ||
+        static_cast<int>(models.size()) >= options.max_models) {
+      for (ImageId id : component) {
+        failures[id] = "in a part of the view graph of " +
+                       std::to_string(component.size()) +
+                       " images, apart from the rest";
+      }
+      continue;
+    }
+    const std::set<ImageId> members(component.begin(), component.end());
+    std::vector<RelativeRotation> edges;
+    std::vector<double> focal;
+    for (size_t e = 0; e < kept.size(); ++e) {
+      if (members.count(kept[e].image1)) {
+        edges.push_back(kept[e]);
+        focal.push_back(kept_focal[e]);
+      }
+    }
+    ComponentPlacer placer(input, tracks, options, global, callbacks, cameras);
+    MapperModel model;
+    std::string why;
+    if (!placer.Place(component, edges, focal, models.size(), &failures, &model,
+                      &why)) {
+      for (ImageId id : component) failures[id] = why;
+      init_failure = why;
+      continue;
+    }
+    for (const auto& [id, camera] : placer.cameras()) cameras[id] = camera;
+    models.push_back(std::move(model));
+  }
+  internal::MergeModels(input, tracks, options, callbacks, &models, &failures);
+  internal::FinishMapperResult(input, options, std::move(models),
+                               std::move(failures), init_failure, &result);
+  return result;
+}
+
+}  // namespace vantage

@@ -1,0 +1,31 @@
+// Which mapper builds the models: incremental (one image at a time, the
+// most robust on small or weakly connected folders), global (all cameras
+// at once: cost per image that stays flat on large ones) or auto, which
+// chooses by the folder's size (the rule and the measurements behind it
+// are in ResolveMapperChoice).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "pipeline/sfm/global_mapper.h"
+#include "pipeline/sfm/incremental_mapper.h"
+
+namespace vantage {
+
+enum class MapperChoice { kAuto, kIncremental, kGlobal };
+
+const char* ToString(MapperChoice choice);
+// "auto", "incremental", "global"; nullopt otherwise.
+std::optional<MapperChoice> ParseMapperChoice(const std::string& text);
+
+// The mapper `auto` stands for on this input (the others stand for
+// themselves).
+MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input);
+
+MapperResult RunMapper(const MapperInput& input, MapperChoice choice,
+                       const MapperOptions& options,
+                       const GlobalMapperOptions& global,
+                       const MapperCallbacks& callbacks = {});
+
+}  // namespace vantage

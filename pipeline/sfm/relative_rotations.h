@@ -1,0 +1,29 @@
+// The view graph's edges for rotation averaging: one relative rotation per
+// verified pair, from the pair's two-view geometry when verification
+// estimated its pose, else estimated here from its inliers with the
+// cameras' intrinsics priors (an essential matrix, as the initial pair).
+#pragma once
+
+#include <vector>
+
+#include "pipeline/global/rotation_averaging.h"
+#include "pipeline/sfm/mapper_input.h"
+
+namespace vantage {
+
+struct ViewGraphEdges {
+  std::vector<RelativeRotation> rotations;  // weight: the inlier count
+  std::vector<size_t> pair_index;           // into MapperInput::pairs
+  // Per edge, the mean focal length of its two cameras in pixels: turns a
+  // gate in pixels at the image into the angle it means for this pair.
+  std::vector<double> focal_px;
+  size_t estimated_here = 0;    // pairs whose rotation this estimated
+  size_t without_rotation = 0;  // verified pairs left out (no pose found)
+};
+
+// `max_error_px`: the RANSAC threshold of the estimate, in pixels.
+ViewGraphEdges RelativeRotationsOf(const MapperInput& input,
+                                   double max_error_px, int threads,
+                                   uint32_t seed);
+
+}  // namespace vantage

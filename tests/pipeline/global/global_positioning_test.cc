@@ -1,0 +1,103 @@
+// Global positioning on synthetic layouts with exact rotations: the camera
+// centres come back up to a similarity, from a random start.
+#include "pipeline/global/global_positioning.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+namespace vantage {
+namespace {
+
+struct Layout {
+  std::vector<Eigen::Vector3d> centers;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<PositioningObservation> observations;
+};
+
+// Cameras on a circle of radius 10 round a cloud of points (a walk round
+// an object); each point seen by the cameras within `view_deg` of it;
+// rays with angular noise `noise_deg`, a share `wrong` of them random.
+Layout MakeLayout(int cameras, int points, double noise_deg, double wrong,
+                  uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0, 1);
+  std::uniform_real_distribution<double> uniform(0, 1);
+  Layout l;
+  for (int i = 0; i < cameras; ++i) {
+    const double a = 2 * M_PI * i / cameras;
+    l.centers.emplace_back(10 * std::cos(a), 10 * std::sin(a),
+                           0.5 * normal(rng));
+  }
+  for (int p = 0; p < points; ++p) {
+    l.points.emplace_back(3 * normal(rng), 3 * normal(rng), normal(rng));
+  }
+  for (int p = 0; p < points; ++p) {
+    const double azimuth = std::atan2(l.points[p].y(), l.points[p].x());
+    for (int i = 0; i < cameras; ++i) {
+      const double a = 2 * M_PI * i / cameras;
+      double d = std::remainder(a - azimuth, 2 * M_PI);
+      if (std::abs(d) > 70 * M_PI / 180) continue;
+      PositioningObservation o;
+      o.camera = i;
+      o.point = p;
+      Eigen::Vector3d ray = (l.points[p] - l.centers[i]).normalized();
+      const Eigen::Vector3d jitter(normal(rng), normal(rng), normal(rng));
+      ray = (ray + noise_deg * M_PI / 180 * jitter).normalized();
+      if (uniform(rng) < wrong) {
+        ray =
+            Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      }
+      o.direction = ray;
+      l.observations.push_back(o);
+    }
+  }
+  return l;
+}
+
+// Largest camera-centre error after the best similarity, relative to the
+// layout's size (Umeyama's closed form, Eigen).
+double RelativeError(const Layout& l, const GlobalPositioningResult& r) {
+  const int n = static_cast<int>(l.centers.size());
+  Eigen::Matrix3Xd src(3, n), dst(3, n);
+  for (int i = 0; i < n; ++i) {
+    src.col(i) = r.centers[i];
+    dst.col(i) = l.centers[i];
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama(src, dst, true);
+  double worst = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d mapped =
+        t.topLeftCorner<3, 3>() * src.col(i) + t.topRightCorner<3, 1>();
+    worst = std::max(worst, (mapped - dst.col(i)).norm());
+  }
+  return worst / 20.0;  // the circle's diameter
+}
+
+TEST(GlobalPositioning, RecoversALayoutUpToSimilarityFromARandomStart) {
+  const Layout l = MakeLayout(30, 400, 0.05, 0.0, 2);
+  const GlobalPositioningResult r = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(r.final_cost, 1e-3 * r.initial_cost);
+  EXPECT_LT(RelativeError(l, r), 0.005);
+}
+
+TEST(GlobalPositioning, HoldsWithOneRayInTwentyWrong) {
+  const Layout l = MakeLayout(30, 400, 0.05, 0.05, 3);
+  const GlobalPositioningResult r = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(RelativeError(l, r), 0.01);
+}
+
+TEST(GlobalPositioning, IsDeterministicForASeed) {
+  const Layout l = MakeLayout(12, 100, 0.05, 0.0, 4);
+  const auto a = PositionCamerasAndPoints(12, 100, l.observations);
+  const auto b = PositionCamerasAndPoints(12, 100, l.observations);
+  for (int i = 0; i < 12; ++i) EXPECT_EQ(a.centers[i], b.centers[i]);
+}
+
+}  // namespace
+}  // namespace vantage

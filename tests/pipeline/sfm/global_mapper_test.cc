@@ -1,0 +1,129 @@
+// The global mapper on synthetic scenes with known truth, against the
+// incremental mapper on the same input.
+#include "pipeline/sfm/global_mapper.h"
+
+#include <gtest/gtest.h>
+
+#include "pipeline/sfm/mapper_choice.h"
+#include "tests/pipeline/sfm/synthetic_input.h"
+
+namespace vantage {
+namespace {
+
+SyntheticSceneOptions SceneOptions(int width, int height, double focal) {
+  SyntheticSceneOptions o;
+  o.num_cameras = 16;
+  o.num_points = 4000;
+  o.model = CameraModelId::kPinhole;
+  o.width = width;
+  o.height = height;
+  o.focal = focal;
+  o.noise_px = 0.5;
+  o.mean_track_length = 5;
+  o.seed = 9;
+  return o;
+}
+
+std::map<std::string, Pose> EstimatedPoses(const Reconstruction& rec) {
+  std::map<std::string, Pose> poses;
+  for (const auto& [id, image] : rec.images()) poses[image.name] = image.pose;
+  return poses;
+}
+
+PoseEvaluation Evaluate(const MapperResult& result,
+                        const testing::SyntheticMapperData& data) {
+  EXPECT_FALSE(result.models.empty());
+  if (result.models.empty()) return {};
+  const auto eval = EvaluatePoses(
+      EstimatedPoses(result.models[0].reconstruction), data.truth);
+  EXPECT_TRUE(eval.has_value());
+  return eval.value_or(PoseEvaluation{});
+}
+
+// At two resolutions and focal lengths (the gates are in pixels at the
+// image, so they must hold at both): every image in one model, pose
+// errors at the noise level, and no worse than the incremental mapper's
+// by more than a tenth.
+class GlobalMapperAtResolution
+    : public ::testing::TestWithParam<std::tuple<int, int, double>> {};
+
+TEST_P(GlobalMapperAtResolution, AgreesWithTheIncrementalMapper) {
+  const auto [width, height, focal] = GetParam();
+  auto data = testing::MakeSyntheticMapperInput(
+      SceneOptions(width, height, focal), 0.01);
+  const MapperResult global =
+      RunGlobalMapper(data.input, MapperOptions(), GlobalMapperOptions());
+  const MapperResult incremental =
+      RunIncrementalMapper(data.input, MapperOptions());
+  ASSERT_EQ(global.models.size(), 1u);
+  EXPECT_TRUE(global.unregistered.empty());
+  const Reconstruction& rec = global.models[0].reconstruction;
+  EXPECT_EQ(rec.NumRegisteredImages(), data.input.images.size());
+  EXPECT_LT(rec.RmsReprojectionError(), 1.0);
+  EXPECT_GT(rec.points().size(), 3000u);
+  const PoseEvaluation g = Evaluate(global, data);
+  const PoseEvaluation i = Evaluate(incremental, data);
+  std::cout << width << "x" << height << ": global median "
+            << g.median_rotation_deg << " deg / " << g.median_position
+            << ", incremental " << i.median_rotation_deg << " deg / "
+            << i.median_position << " (extent " << g.scene_extent << ")\n"
+            << "origin: " << global.models[0].origin << "\n";
+  EXPECT_LT(g.max_rotation_deg, 0.1);
+  EXPECT_LT(g.max_position, 0.005 * g.scene_extent);
+  EXPECT_LE(g.median_rotation_deg, 1.1 * i.median_rotation_deg + 1e-3);
+  EXPECT_LE(g.median_position, 1.1 * i.median_position + 1e-4 * g.scene_extent);
+  EXPECT_EQ(global.models[0].final_ba.uncertainty.size(),
+            data.input.images.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(TwoResolutions, GlobalMapperAtResolution,
+                         ::testing::Values(std::make_tuple(1024, 768, 800.0),
+                                           std::make_tuple(4000, 3000,
+                                                           3200.0)));
+
+TEST(GlobalMapper, DisconnectedViewGraphGivesTwoModels) {
+  auto first =
+      testing::MakeSyntheticMapperInput(SceneOptions(1024, 768, 800), 0.0);
+  SyntheticSceneOptions other = SceneOptions(1024, 768, 800);
+  other.num_cameras = 8;
+  other.seed = 21;
+  auto second = testing::MakeSyntheticMapperInput(other, 0.0);
+  MapperInput input = first.input;
+  testing::AppendDisjointScene(second.input, "other_", &input);
+  const MapperResult result =
+      RunGlobalMapper(input, MapperOptions(), GlobalMapperOptions());
+  ASSERT_EQ(result.models.size(), 2u);
+  EXPECT_EQ(result.models[0].reconstruction.NumRegisteredImages(), 16u);
+  EXPECT_EQ(result.models[1].reconstruction.NumRegisteredImages(), 8u);
+}
+
+TEST(GlobalMapper, IsDeterministic) {
+  auto data =
+      testing::MakeSyntheticMapperInput(SceneOptions(1024, 768, 800), 0.01);
+  const MapperResult a = RunGlobalMapper(data.input, MapperOptions(), {});
+  const MapperResult b = RunGlobalMapper(data.input, MapperOptions(), {});
+  ASSERT_EQ(a.models.size(), 1u);
+  ASSERT_EQ(b.models.size(), 1u);
+  const auto& ra = a.models[0].reconstruction;
+  const auto& rb = b.models[0].reconstruction;
+  ASSERT_EQ(ra.points().size(), rb.points().size());
+  for (const auto& [id, image] : ra.images()) {
+    EXPECT_EQ(image.pose.params, rb.image(id).pose.params);
+  }
+}
+
+TEST(MapperChoice, ParsesAndResolves) {
+  EXPECT_EQ(ParseMapperChoice("global"), MapperChoice::kGlobal);
+  EXPECT_EQ(ParseMapperChoice("incremental"), MapperChoice::kIncremental);
+  EXPECT_EQ(ParseMapperChoice("auto"), MapperChoice::kAuto);
+  EXPECT_FALSE(ParseMapperChoice("hierarchical").has_value());
+  MapperInput small;
+  small.images.resize(10);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kGlobal, small),
+            MapperChoice::kGlobal);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kIncremental, small),
+            MapperChoice::kIncremental);
+}
+
+}  // namespace
+}  // namespace vantage
