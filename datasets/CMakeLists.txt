@@ -3,6 +3,7 @@
 add_library(vantage_datasets
   evaluation.cc
   ground_truth.cc
+  synthetic_mapper_input.cc
   synthetic_scene.cc
   text_tokens.cc)
 target_include_directories(vantage_datasets PUBLIC ${PROJECT_SOURCE_DIR})

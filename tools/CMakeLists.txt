@@ -14,6 +14,7 @@ add_library(vantage_cli STATIC
   cli/ba_report.cc
   cli/bench_ba_command.cc
   cli/synth_ba_command.cc
+  cli/bench_mapper_command.cc
   cli/features_command.cc
   cli/match_command.cc
   cli/evaluate_command.cc
@@ -25,7 +26,7 @@ add_library(vantage_cli STATIC
   cli/undistort_command.cc)
 target_include_directories(vantage_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_cli PUBLIC
-  vantage_stages vantage_ba vantage_datasets vantage_undistort
+  vantage_stages vantage_sfm vantage_ba vantage_datasets vantage_undistort
   vantage_inspect vantage_render vantage_export vantage_bench
   vantage_workspace vantage_io vantage_model vantage_base
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -34,7 +34,7 @@ struct GlobalPositioningOptions {
   // far above pixel noise at any focal length and far below a wrong
   // match's typical tens of degrees.
   double loss_scale = 0.1;
-  int max_iterations = 100;
+  int max_iterations = 400;
   double function_tolerance = 1e-6;  // relative cost decrease to stop
   uint32_t seed = 0;  // the random start; the same seed, the same result
   // Ceres' threads: 1 keeps the solution bit-reproducible (its Schur

@@ -7,6 +7,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "pipeline/base/stopwatch.h"
 #include "pipeline/global/cycle_check.h"
 #include "pipeline/sfm/model_builder.h"
 #include "pipeline/sfm/model_growth.h"
@@ -104,13 +105,16 @@ class ComponentPlacer {
              std::map<ImageId, std::string>* failures, MapperModel* model,
              std::string* why) {
     const std::set<ImageId> members(component.begin(), component.end());
+    Stopwatch step;
     const std::map<ImageId, Eigen::Matrix3d> rotations =
         AverageAndFilter(edges, focal_px);
+    Timed("rotation averaging", step, rotations.size());
     if (rotations.size() < 2) {
       *why = "rotation averaging placed fewer than two images";
       return false;
     }
     std::map<ImageId, Pose> poses = Position(rotations);
+    Timed("global positioning", step, poses.size());
     if (static_cast<int>(poses.size()) < options_.min_model_images) {
       *why = "global positioning placed only " + std::to_string(poses.size()) +
              " images";
@@ -120,14 +124,23 @@ class ComponentPlacer {
     for (double factor : global_.refinement_gate_factors) {
       const MapperOptions wide =
           WidenedGates(options_, factor, global_.refinement_max_iterations);
-      internal::ModelBuilder builder(input_, tracks_, members, wide, &cameras_);
-      builder.InitializeFromPoses(poses);
-      poses = SupportedPoses(builder, options_.registration.min_inliers);
-      cameras_ = builder.reconstruction().cameras();
+      internal::ModelBuilder round(input_, tracks_, members, wide, &cameras_);
+      round.InitializeFromPoses(poses);
+      poses = SupportedPoses(round, options_.registration.min_inliers);
+      cameras_ = round.reconstruction().cameras();
+      Timed(
+          "adjustment with gates x" + std::to_string(static_cast<int>(factor)),
+          step, poses.size());
+    }
+    if (static_cast<int>(poses.size()) < options_.min_model_images) {
+      *why = "the adjustment kept only " + std::to_string(poses.size()) +
+             " images";
+      return false;
     }
     internal::ModelBuilder builder(input_, tracks_, members, options_,
                                    &cameras_);
-    builder.InitializeFromPoses(poses);
+    builder.PlacePoses(poses);
+    Timed("triangulation of every track", step, builder.num_registered());
     char text[512];
     std::snprintf(
         text, sizeof text,
@@ -146,6 +159,14 @@ class ComponentPlacer {
   const std::map<CameraId, Camera>& cameras() const { return cameras_; }
 
  private:
+  // One line per step with its time, for the log: where the time goes.
+  void Timed(const std::string& what, Stopwatch& step, size_t images) {
+    char text[200];
+    std::snprintf(text, sizeof text, "global mapper: %s: %zu images, %.1f s",
+                  what.c_str(), images, step.Lap());
+    internal::Note(callbacks_, text);
+  }
+
   // Rotation averaging, then again without the pairs that disagree.
   std::map<ImageId, Eigen::Matrix3d> AverageAndFilter(
       const std::vector<RelativeRotation>& edges,
@@ -167,19 +188,33 @@ class ComponentPlacer {
   // Camera centres and a sample of tracks from the rays, then the poses.
   std::map<ImageId, Pose> Position(
       const std::map<ImageId, Eigen::Matrix3d>& rotations) {
-    // Tracks with at least three placed views (two rays fix nothing the
-    // pair's epipolar geometry did not), longest first.
-    std::vector<std::pair<size_t, TrackId>> ranked;
+    // Per image, its tracks with at least three placed views (two rays
+    // fix nothing the pair's epipolar geometry did not), longest first
+    // (ties: the lower track id); the union of every image's first few.
+    std::map<ImageId, std::vector<std::pair<size_t, TrackId>>> per_image;
     for (TrackId t = 0; t < tracks_.tracks.size(); ++t) {
       size_t placed = 0;
       for (const TrackElement& el : tracks_.tracks[t]) {
         placed += rotations.count(el.image_id);
       }
-      if (placed >= 3) ranked.emplace_back(placed, t);
+      if (placed < 3) continue;
+      for (const TrackElement& el : tracks_.tracks[t]) {
+        if (rotations.count(el.image_id)) {
+          per_image[el.image_id].emplace_back(placed, t);
+        }
+      }
     }
-    std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
-      return a.first != b.first ? a.first > b.first : a.second < b.second;
-    });
+    std::set<TrackId> chosen;
+    for (auto& [id, candidates] : per_image) {
+      const size_t k = std::min<size_t>(candidates.size(),
+                                        global_.positioning_tracks_per_image);
+      std::partial_sort(candidates.begin(), candidates.begin() + k,
+                        candidates.end(), [](const auto& a, const auto& b) {
+                          return a.first != b.first ? a.first > b.first
+                                                    : a.second < b.second;
+                        });
+      for (size_t i = 0; i < k; ++i) chosen.insert(candidates[i].second);
+    }
     std::map<ImageId, uint32_t> camera_index;
     std::vector<ImageId> camera_ids;
     for (const auto& [id, r] : rotations) {
@@ -189,15 +224,7 @@ class ComponentPlacer {
     std::vector<int> rays_per_image(camera_ids.size(), 0);
     std::vector<PositioningObservation> observations;
     uint32_t num_points = 0;
-    for (const auto& [count, t] : ranked) {
-      bool wanted = false;
-      for (const TrackElement& el : tracks_.tracks[t]) {
-        auto it = camera_index.find(el.image_id);
-        wanted = wanted || (it != camera_index.end() &&
-                            rays_per_image[it->second] <
-                                global_.positioning_observations_per_image);
-      }
-      if (!wanted) continue;
+    for (TrackId t : chosen) {
       for (const TrackElement& el : tracks_.tracks[t]) {
         auto it = camera_index.find(el.image_id);
         if (it == camera_index.end()) continue;
@@ -226,8 +253,16 @@ class ComponentPlacer {
     positioning_rays_ = observations.size();
     GlobalPositioningOptions positioning = global_.positioning;
     positioning.seed = static_cast<uint32_t>(options_.seed);
+    positioning.threads = global_.threads;
     const GlobalPositioningResult solved = PositionCamerasAndPoints(
         camera_ids.size(), num_points, observations, positioning);
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "global mapper: positioning: %d iterations, cost %.4g -> "
+                  "%.4g (%s)",
+                  solved.iterations, solved.initial_cost, solved.final_cost,
+                  solved.message.c_str());
+    internal::Note(callbacks_, text);
     std::map<ImageId, Pose> poses;
     if (!solved.usable) return poses;
     for (size_t i = 0; i < camera_ids.size(); ++i) {
@@ -260,8 +295,8 @@ std::string GlobalMapperOptions::Check() const {
   if (!(max_rotation_residual_px > 0)) {
     return "global mapper: rotation residual gate must be > 0";
   }
-  if (positioning_observations_per_image < 1) {
-    return "global mapper: positioning observations per image must be >= 1";
+  if (positioning_tracks_per_image < 1) {
+    return "global mapper: positioning tracks per image must be >= 1";
   }
   if (min_positioning_observations < 1) {
     return "global mapper: min positioning observations must be >= 1";

@@ -6,12 +6,13 @@
 //   -> connected components, largest first; for each:
 //      rotation averaging (spanning tree, L1, Geman-McClure IRLS) -> pairs
 //      disagreeing with the consensus removed, averaging again
-//      -> global positioning of cameras and a sample of tracks from a
-//      random start -> the poses adjusted with every track, first with
-//      gates wider than the incremental mapper's, then with its own
-//      (re-triangulating and filtering between rounds)
-//      -> the incremental mapper's growth on what is left (PnP for images
-//      the global steps could not place) and its final refinement
+//      -> global positioning of cameras and tracks from a random start ->
+//      rounds of triangulating every track and adjusting, with gates wider
+//      than the incremental mapper's, narrowing round by round -> every
+//      track triangulated at its gates -> the incremental mapper's growth on
+//      what is left (PnP for images the global steps could not place) and
+//      its final refinement (adjust, filter, re-triangulate, adjust,
+//      filter, adjust with covariance)
 //   -> models merged where they share points, as the incremental mapper.
 // The same MapperResult, so the same outputs and report.
 #pragma once
@@ -40,20 +41,23 @@ struct GlobalMapperOptions {
   // pair instead of three, and the Geman-McClure scale has already taken
   // such pairs' pull away.
   double max_rotation_residual_px = 12;
-  // Tracks for positioning, longest first, until each image has this many
-  // observations among them: the problem grows with the images, not with
-  // the features, and a few hundred rays fix a camera's centre far better
-  // than the bundle adjustment after it needs.
-  int positioning_observations_per_image = 250;
+  // Tracks for positioning: each image's longest this many (with at least
+  // three placed views), all their rays, so that the problem grows with
+  // the images, not with the features. Measured on the synthetic street of
+  // 300 images (tools/bench-large): 40 or 100 tracks an image leave the
+  // positions too rough for the adjustment to recover everywhere (median
+  // rotation error 0.7 and 0.03 deg), every track 0.024 deg.
+  int positioning_tracks_per_image = 400;
   // An image with fewer positioning observations is left to PnP
   // registration afterwards (its centre would rest on too few rays).
   int min_positioning_observations = 12;
   // Gates (triangulation, filtering, Huber scale) of the refinement rounds
-  // before the incremental mapper's own, as multiples of them: the global
-  // estimate is a few pixels to tens of pixels off, so the first round must
-  // let those observations in to pull the poses right.
+  // before the incremental mapper's own, as multiples of them: the
+  // positioned cameras are a few to tens of pixels off, so the first round
+  // must let those observations in to pull the poses right; the last
+  // brings them within the normal gates.
   std::vector<double> refinement_gate_factors = {16, 4};
-  int refinement_max_iterations = 20;  // LM iterations per loose round
+  int refinement_max_iterations = 20;  // LM iterations per round
   int threads = 1;  // relative rotations estimated here (same result)
   std::string Check() const;
 };

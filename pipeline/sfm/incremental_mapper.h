@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "ba/bundle_adjustment.h"
+#include "pipeline/model/mapper_input.h"
 #include "pipeline/sfm/absolute_pose.h"
-#include "pipeline/sfm/mapper_input.h"
 #include "pipeline/sfm/triangulation.h"
 
 namespace vantage {
@@ -79,7 +79,9 @@ struct MapperOptions {
   IntrinsicsRefinement refine_known = IntrinsicsRefinement::kNone;
   double loss_scale_px = 1.0;         // Huber scale in every BA
   int global_ba_max_iterations = 50;  // LM iterations of a whole-model BA
-  int ba_threads = 1;  // 1 keeps BA, and so the model, bit-reproducible
+  // Threads of every BA: the native solver's sums are split the same way
+  // on any thread count, so the model's bits do not depend on it.
+  int ba_threads = 1;
   int seed = 0;
   std::string Check() const;
 };

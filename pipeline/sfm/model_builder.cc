@@ -167,6 +167,11 @@ void ModelBuilder::InitializeFromPoses(const std::map<ImageId, Pose>& poses) {
   Retriangulate();
 }
 
+void ModelBuilder::PlacePoses(const std::map<ImageId, Pose>& poses) {
+  for (const auto& [id, pose] : poses) Register(id, pose);
+  Retriangulate();
+}
+
 bool ModelBuilder::InitializeFromPair(const MapperPair& pair,
                                       double min_angle_deg,
                                       std::string* why_not, std::string* how) {

@@ -43,6 +43,10 @@ class ModelBuilder {
   // Starts the model from known poses (a merge): registers the images,
   // triangulates every track they see and adjusts.
   void InitializeFromPoses(const std::map<ImageId, Pose>& poses);
+  // Registers the images at the given poses and triangulates every track
+  // they see, without adjusting (the global mapper's poses are already
+  // adjusted; GrowModel's refinement follows).
+  void PlacePoses(const std::map<ImageId, Pose>& poses);
   // Unregistered images seeing at least `min_visible` points of the model,
   // ranked by how well they see it (occupancy of the image) and by how
   // trustworthy their links to registered images are.

@@ -55,7 +55,12 @@ class ModelGrower {
         continue;
       }
       // Stuck: complete the tracks with what the model now knows, and try
-      // again if that gave any image more to go on.
+      // again if that gave any image more to go on. With no image left
+      // to try, the final refinement does this anyway.
+      if (builder_.NextImages(options_.relaxed_registration.min_inliers)
+              .empty()) {
+        break;
+      }
       ++stuck;
       builder_.AdjustGlobally(false);
       builder_.FilterPoints(AllRegistered());

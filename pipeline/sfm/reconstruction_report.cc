@@ -1,6 +1,8 @@
 #include "pipeline/sfm/reconstruction_report.h"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 
 #include "ba/diagnosis_json.h"
 #include "pipeline/base/median.h"
@@ -28,6 +30,59 @@ ModelStatistics ComputeModelStatistics(const Reconstruction& rec) {
   return s;
 }
 
+namespace {
+
+nlohmann::json AgreementStats(std::vector<double> angles) {
+  nlohmann::json j;
+  j["count"] = angles.size();
+  if (angles.empty()) return j;
+  std::sort(angles.begin(), angles.end());
+  j["median_deg"] = angles[angles.size() / 2];
+  j["p95_deg"] = angles[std::min(angles.size() - 1, angles.size() * 95 / 100)];
+  j["max_deg"] = angles.back();
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json PairRotationAgreement(const Reconstruction& rec,
+                                     const MapperInput& input) {
+  // Rank of each image in name order among all the folder's images.
+  std::vector<std::pair<std::string, ImageId>> by_name;
+  for (const MapperImage& image : input.images) {
+    by_name.emplace_back(image.name, image.image_id);
+  }
+  std::sort(by_name.begin(), by_name.end());
+  std::map<ImageId, size_t> rank;
+  for (size_t i = 0; i < by_name.size(); ++i) rank[by_name[i].second] = i;
+  const size_t half = by_name.size() / 2;
+  std::vector<double> all, loop;
+  for (const MapperPair& pair : input.pairs) {
+    if (!IsVerified(pair.geometry.type) || !pair.geometry.has_relative_pose) {
+      continue;
+    }
+    auto a = rec.images().find(pair.image_id1);
+    auto b = rec.images().find(pair.image_id2);
+    if (a == rec.images().end() || b == rec.images().end() ||
+        !a->second.registered || !b->second.registered) {
+      continue;
+    }
+    const Eigen::Matrix3d model_relative =
+        b->second.pose.Rotation() * a->second.pose.Rotation().transpose();
+    const Eigen::Matrix3d residual =
+        model_relative.transpose() * pair.geometry.R;
+    const double c = std::clamp((residual.trace() - 1) / 2, -1.0, 1.0);
+    const double angle = std::acos(c) * 180.0 / M_PI;
+    all.push_back(angle);
+    const size_t ra = rank[pair.image_id1], rb = rank[pair.image_id2];
+    if ((ra > rb ? ra - rb : rb - ra) > half) loop.push_back(angle);
+  }
+  nlohmann::json j;
+  j["all_pairs"] = AgreementStats(all);
+  j["loop_pairs"] = AgreementStats(loop);
+  return j;
+}
+
 nlohmann::json ModelToJson(const MapperModel& model, const MapperInput& input) {
   const Reconstruction& rec = model.reconstruction;
   const ModelStatistics s = ComputeModelStatistics(rec);
@@ -43,6 +98,7 @@ nlohmann::json ModelToJson(const MapperModel& model, const MapperInput& input) {
   j["initial_pair_relaxation"] = model.init_relaxation;
   j["relaxed_registrations"] = model.relaxed_registrations;
   j["merges"] = model.merges;
+  j["pair_rotation_agreement"] = PairRotationAgreement(rec, input);
 
   nlohmann::json images = nlohmann::json::array();
   for (ImageId id : model.registration_order) {

@@ -20,6 +20,16 @@ struct ModelStatistics {
 
 ModelStatistics ComputeModelStatistics(const Reconstruction& reconstruction);
 
+// How well the model's relative rotations agree with those verification
+// measured for each pair (degrees: count, median, 95th percentile, max),
+// over all verified pairs in the model and over the "loop pairs", those
+// linking images more than half the folder apart in name order: for a
+// walk round an object or a building, the pairs that close the loop. A
+// loop that did not close (drift, or a model folded onto itself) shows as
+// loop pairs disagreeing by degrees while the rest agree.
+nlohmann::json PairRotationAgreement(const Reconstruction& reconstruction,
+                                     const MapperInput& input);
+
 // One model as JSON: statistics, per-image entries (name, observations,
 // mean error, position and rotation standard deviations), cameras with
 // their prior and refined parameters.

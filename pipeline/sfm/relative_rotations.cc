@@ -15,9 +15,14 @@ double MeanFocal(const Camera& camera) {
   return MeanFocalLength(camera.model, camera.params.data());
 }
 
-// The rotation of an essential matrix fitted to the pair's inliers in
+struct RelativePose {
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;  // unit length
+};
+
+// The pose of an essential matrix fitted to the pair's inliers in
 // normalised coordinates, if enough of them lie in front of both cameras.
-std::optional<Eigen::Matrix3d> EstimateRotation(
+std::optional<RelativePose> EstimatePose(
     const Camera& camera1, const Camera& camera2, const MapperImage& image1,
     const MapperImage& image2, const std::vector<FeatureMatch>& matches,
     double max_error_px, int min_inliers, uint32_t seed) {
@@ -55,46 +60,77 @@ std::optional<Eigen::Matrix3d> EstimateRotation(
   } catch (const cv::Exception&) {
     return std::nullopt;
   }
-  Eigen::Matrix3d rotation;
+  RelativePose pose;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
+    pose.translation[i] = t.at<double>(i);
+    for (int j = 0; j < 3; ++j) pose.rotation(i, j) = r.at<double>(i, j);
   }
-  return rotation;
+  pose.translation.normalize();
+  return pose;
+}
+
+// Per pair, its pose: verification's where it has one, else estimated
+// (and `estimated` set); nullopt for unverified pairs and failures.
+std::vector<std::optional<RelativePose>> PairPoses(
+    const MapperInput& input, double max_error_px, int threads, uint32_t seed,
+    std::vector<char>* estimated) {
+  std::unordered_map<ImageId, const MapperImage*> images;
+  for (const MapperImage& image : input.images) images[image.image_id] = &image;
+  // Verification's own minimum: fewer inliers than a pair needs to be
+  // believed do not give it a pose either.
+  constexpr int kMinInliers = 15;
+  const size_t n = input.pairs.size();
+  std::vector<std::optional<RelativePose>> poses(n);
+  estimated->assign(n, 0);
+  ParallelFor(n, ThreadsFor(threads, n), [&](size_t p) {
+    const MapperPair& pair = input.pairs[p];
+    if (!IsVerified(pair.geometry.type)) return;
+    if (pair.geometry.has_relative_pose) {
+      poses[p] = RelativePose{pair.geometry.R, pair.geometry.t};
+      return;
+    }
+    const MapperImage& a = *images.at(pair.image_id1);
+    const MapperImage& b = *images.at(pair.image_id2);
+    poses[p] = EstimatePose(input.cameras.at(a.camera_id),
+                            input.cameras.at(b.camera_id), a, b,
+                            pair.geometry.inlier_matches, max_error_px,
+                            kMinInliers, seed + static_cast<uint32_t>(p));
+    (*estimated)[p] = 1;
+  });
+  return poses;
 }
 
 }  // namespace
+
+size_t EstimateMissingRelativePoses(MapperInput* input, double max_error_px,
+                                    int threads, uint32_t seed) {
+  std::vector<char> estimated;
+  const auto poses = PairPoses(*input, max_error_px, threads, seed, &estimated);
+  size_t set = 0;
+  for (size_t p = 0; p < poses.size(); ++p) {
+    if (!estimated[p] || !poses[p]) continue;
+    TwoViewGeometry& g = input->pairs[p].geometry;
+    g.R = poses[p]->rotation;
+    g.t = poses[p]->translation;
+    g.has_relative_pose = true;
+    ++set;
+  }
+  return set;
+}
 
 ViewGraphEdges RelativeRotationsOf(const MapperInput& input,
                                    double max_error_px, int threads,
                                    uint32_t seed) {
   std::unordered_map<ImageId, const MapperImage*> images;
   for (const MapperImage& image : input.images) images[image.image_id] = &image;
-  // Verification's own minimum: fewer inliers than a pair needs to be
-  // believed do not give it a rotation either.
-  constexpr int kMinInliers = 15;
+  std::vector<char> estimated;
+  const auto poses = PairPoses(input, max_error_px, threads, seed, &estimated);
   const size_t n = input.pairs.size();
-  std::vector<std::optional<Eigen::Matrix3d>> rotation(n);
-  std::vector<char> estimated(n, 0);
-  ParallelFor(n, ThreadsFor(threads, n), [&](size_t p) {
-    const MapperPair& pair = input.pairs[p];
-    if (!IsVerified(pair.geometry.type)) return;
-    if (pair.geometry.has_relative_pose) {
-      rotation[p] = pair.geometry.R;
-      return;
-    }
-    const MapperImage& a = *images.at(pair.image_id1);
-    const MapperImage& b = *images.at(pair.image_id2);
-    rotation[p] = EstimateRotation(
-        input.cameras.at(a.camera_id), input.cameras.at(b.camera_id), a, b,
-        pair.geometry.inlier_matches, max_error_px, kMinInliers,
-        seed + static_cast<uint32_t>(p));
-    estimated[p] = 1;
-  });
   ViewGraphEdges edges;
   for (size_t p = 0; p < n; ++p) {
     const MapperPair& pair = input.pairs[p];
     if (!IsVerified(pair.geometry.type)) continue;
-    if (!rotation[p]) {
+    if (!poses[p]) {
       ++edges.without_rotation;
       continue;
     }
@@ -102,7 +138,7 @@ ViewGraphEdges RelativeRotationsOf(const MapperInput& input,
     RelativeRotation r;
     r.image1 = pair.image_id1;
     r.image2 = pair.image_id2;
-    r.rotation = *rotation[p];
+    r.rotation = poses[p]->rotation;
     r.weight = static_cast<double>(pair.geometry.inlier_matches.size());
     edges.rotations.push_back(r);
     edges.pair_index.push_back(p);

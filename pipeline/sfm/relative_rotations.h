@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "pipeline/global/rotation_averaging.h"
-#include "pipeline/sfm/mapper_input.h"
+#include "pipeline/model/mapper_input.h"
 
 namespace vantage {
 
@@ -25,5 +25,12 @@ struct ViewGraphEdges {
 ViewGraphEdges RelativeRotationsOf(const MapperInput& input,
                                    double max_error_px, int threads,
                                    uint32_t seed);
+
+// Sets the relative pose (R, t, has_relative_pose) of every verified pair
+// that has none, as RelativeRotationsOf would estimate it; returns how many
+// it set. For inputs made without verification (synthetic benchmarks), so
+// that the mapper is timed on what the workspace would give it.
+size_t EstimateMissingRelativePoses(MapperInput* input, double max_error_px,
+                                    int threads, uint32_t seed);
 
 }  // namespace vantage

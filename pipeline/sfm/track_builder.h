@@ -11,7 +11,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "pipeline/sfm/mapper_input.h"
+#include "pipeline/model/mapper_input.h"
 
 namespace vantage {
 

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "io/workspace/workspace_database.h"
-#include "pipeline/sfm/mapper_input.h"
+#include "pipeline/model/mapper_input.h"
 
 namespace vantage {
 

@@ -6,6 +6,7 @@ void RegisterAllCommands(CLI::App& app) {
   RegisterBaCommand(app);
   RegisterBenchBaCommand(app);
   RegisterSynthBaCommand(app);
+  RegisterBenchMapperCommand(app);
   RegisterFeaturesCommand(app);
   RegisterMatchCommand(app);
   RegisterReconstructCommand(app);

@@ -7,6 +7,7 @@
 #include "ba/bundle_adjustment.h"
 #include "io/ply/ply_io.h"
 #include "pipeline/base/error.h"
+#include "pipeline/base/parallel_for.h"
 #include "pipeline/stages/reconstruct_stage.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
@@ -52,8 +53,10 @@ void RunReconstruct(ReconstructArgs& args) {
   if (args.threads > 0) {
     o.features.num_threads = args.threads;
     o.matching.num_threads = args.threads;
-    o.global_mapper.threads = args.threads;
   }
+  // The native bundle adjuster gives the same bits on any thread count.
+  o.mapper.ba_threads = ThreadsFor(args.threads, SIZE_MAX);
+  o.global_mapper.threads = o.mapper.ba_threads;
   // One seed for every RANSAC: verification mixes it with each pair id,
   // registration with each image id.
   o.matching.verification.seed = args.seed;

@@ -97,7 +97,9 @@ TEST(RotationAveraging, IgnoresAThirdOfThePairsBeingWrong) {
   EXPECT_LT(errors.back(), 0.5);
   // The wrong pairs stand out by their residual.
   for (size_t e = 0; e < g.edges.size(); ++e) {
-    if (!g.is_outlier[e]) EXPECT_LT(r.residual_deg[e], 1.0) << e;
+    if (!g.is_outlier[e]) {
+      EXPECT_LT(r.residual_deg[e], 1.0) << e;
+    }
   }
 }
 

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "datasets/synthetic_mapper_input.h"
 #include "pipeline/sfm/mapper_choice.h"
-#include "tests/pipeline/sfm/synthetic_input.h"
 
 namespace vantage {
 namespace {
@@ -31,7 +31,7 @@ std::map<std::string, Pose> EstimatedPoses(const Reconstruction& rec) {
 }
 
 PoseEvaluation Evaluate(const MapperResult& result,
-                        const testing::SyntheticMapperData& data) {
+                        const SyntheticMapperData& data) {
   EXPECT_FALSE(result.models.empty());
   if (result.models.empty()) return {};
   const auto eval = EvaluatePoses(
@@ -49,8 +49,8 @@ class GlobalMapperAtResolution
 
 TEST_P(GlobalMapperAtResolution, AgreesWithTheIncrementalMapper) {
   const auto [width, height, focal] = GetParam();
-  auto data = testing::MakeSyntheticMapperInput(
-      SceneOptions(width, height, focal), 0.01);
+  auto data =
+      MakeSyntheticMapperInput(SceneOptions(width, height, focal), 0.01);
   const MapperResult global =
       RunGlobalMapper(data.input, MapperOptions(), GlobalMapperOptions());
   const MapperResult incremental =
@@ -82,14 +82,13 @@ INSTANTIATE_TEST_SUITE_P(TwoResolutions, GlobalMapperAtResolution,
                                                            3200.0)));
 
 TEST(GlobalMapper, DisconnectedViewGraphGivesTwoModels) {
-  auto first =
-      testing::MakeSyntheticMapperInput(SceneOptions(1024, 768, 800), 0.0);
+  auto first = MakeSyntheticMapperInput(SceneOptions(1024, 768, 800), 0.0);
   SyntheticSceneOptions other = SceneOptions(1024, 768, 800);
   other.num_cameras = 8;
   other.seed = 21;
-  auto second = testing::MakeSyntheticMapperInput(other, 0.0);
+  auto second = MakeSyntheticMapperInput(other, 0.0);
   MapperInput input = first.input;
-  testing::AppendDisjointScene(second.input, "other_", &input);
+  AppendDisjointScene(second.input, "other_", &input);
   const MapperResult result =
       RunGlobalMapper(input, MapperOptions(), GlobalMapperOptions());
   ASSERT_EQ(result.models.size(), 2u);
@@ -98,8 +97,7 @@ TEST(GlobalMapper, DisconnectedViewGraphGivesTwoModels) {
 }
 
 TEST(GlobalMapper, IsDeterministic) {
-  auto data =
-      testing::MakeSyntheticMapperInput(SceneOptions(1024, 768, 800), 0.01);
+  auto data = MakeSyntheticMapperInput(SceneOptions(1024, 768, 800), 0.01);
   const MapperResult a = RunGlobalMapper(data.input, MapperOptions(), {});
   const MapperResult b = RunGlobalMapper(data.input, MapperOptions(), {});
   ASSERT_EQ(a.models.size(), 1u);

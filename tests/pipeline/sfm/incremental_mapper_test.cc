@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/pipeline/sfm/synthetic_input.h"
+#include "datasets/synthetic_mapper_input.h"
 
 namespace vantage {
 namespace {
@@ -26,7 +26,7 @@ std::map<std::string, Pose> EstimatedPoses(const Reconstruction& rec) {
 }
 
 TEST(IncrementalMapper, RegistersEveryImageOfASyntheticScene) {
-  auto data = testing::MakeSyntheticMapperInput(SceneOptions(), 0.01);
+  auto data = MakeSyntheticMapperInput(SceneOptions(), 0.01);
   MapperOptions options;
   const MapperResult result = RunIncrementalMapper(data.input, options);
   for (const auto& [id, why] : result.unregistered) {
@@ -52,7 +52,7 @@ TEST(IncrementalMapper, RegistersEveryImageOfASyntheticScene) {
 }
 
 TEST(IncrementalMapper, IsDeterministic) {
-  auto data = testing::MakeSyntheticMapperInput(SceneOptions(), 0.01);
+  auto data = MakeSyntheticMapperInput(SceneOptions(), 0.01);
   const MapperResult a = RunIncrementalMapper(data.input, MapperOptions());
   const MapperResult b = RunIncrementalMapper(data.input, MapperOptions());
   ASSERT_EQ(a.models.size(), b.models.size());
@@ -65,13 +65,13 @@ TEST(IncrementalMapper, IsDeterministic) {
 }
 
 TEST(IncrementalMapper, DisconnectedScenesGiveTwoModels) {
-  auto first = testing::MakeSyntheticMapperInput(SceneOptions(), 0.0);
+  auto first = MakeSyntheticMapperInput(SceneOptions(), 0.0);
   SyntheticSceneOptions other = SceneOptions();
   other.num_cameras = 8;
   other.seed = 21;
-  auto second = testing::MakeSyntheticMapperInput(other, 0.0);
+  auto second = MakeSyntheticMapperInput(other, 0.0);
   MapperInput input = first.input;
-  testing::AppendDisjointScene(second.input, "other_", &input);
+  AppendDisjointScene(second.input, "other_", &input);
   const MapperResult result = RunIncrementalMapper(input, MapperOptions());
   ASSERT_EQ(result.models.size(), 2u);
   EXPECT_EQ(result.models[0].reconstruction.NumRegisteredImages(), 14u);

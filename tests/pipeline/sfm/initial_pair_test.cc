@@ -8,8 +8,8 @@
 #include <cmath>
 #include <vector>
 
+#include "datasets/synthetic_mapper_input.h"
 #include "pipeline/sfm/model_builder.h"
-#include "tests/pipeline/sfm/synthetic_input.h"
 
 namespace vantage {
 namespace {
@@ -40,7 +40,7 @@ std::pair<Eigen::Matrix3d, Eigen::Vector3d> Relative(const Pose& p1,
 TEST(InitialPair, EssentialMatrixRecoversTheTrueRelativePose) {
   // 5% wrong matches on top of 0.5 px noise (each wrong match also merges
   // two true tracks, which the track builder then splits).
-  const auto data = testing::MakeSyntheticMapperInput(TwoViews(3.0), 0.05);
+  const auto data = MakeSyntheticMapperInput(TwoViews(3.0), 0.05);
   const TrackSet tracks = BuildTracks(data.input);
   const MapperOptions options;
   internal::ModelBuilder builder(data.input, tracks, {1, 2}, options);
@@ -95,7 +95,7 @@ TEST(InitialPair, EssentialMatrixRecoversTheTrueRelativePose) {
 TEST(InitialPair, ATinyBaselineIsRefusedWithTheReason) {
   // 1 cm between cameras looking at points 5-30 m away: rays nearly
   // parallel, depths unknowable.
-  const auto data = testing::MakeSyntheticMapperInput(TwoViews(0.01), 0.0);
+  const auto data = MakeSyntheticMapperInput(TwoViews(0.01), 0.0);
   const TrackSet tracks = BuildTracks(data.input);
   const MapperOptions options;
   internal::ModelBuilder builder(data.input, tracks, {1, 2}, options);

@@ -6,8 +6,8 @@
 
 #include <random>
 
+#include "datasets/synthetic_mapper_input.h"
 #include "pipeline/sfm/incremental_mapper.h"
-#include "tests/pipeline/sfm/synthetic_input.h"
 
 namespace vantage {
 namespace {
@@ -26,7 +26,7 @@ TEST(MapperCompleteness, InitialPairIsRelaxedOnALowTextureScene) {
   o.noise_px = 0.5;
   o.mean_track_length = 4;
   o.seed = 3;
-  const auto data = testing::MakeSyntheticMapperInput(o, 0.02);
+  const auto data = MakeSyntheticMapperInput(o, 0.02);
   const MapperOptions options;
   size_t most = 0;
   for (const MapperPair& pair : data.input.pairs) {

@@ -1,4 +1,4 @@
-// What the incremental mapper needs from the workspace, as plain data:
+// What the mappers need from the workspace, as plain data:
 // cameras (intrinsics priors), images with their keypoints, and the
 // verified two-view geometry of each image pair.
 #pragma once

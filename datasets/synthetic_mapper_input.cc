@@ -1,25 +1,12 @@
-// A MapperInput made from a synthetic scene with known truth: every
-// observation becomes a keypoint, pairs of images that share points get
-// their true correspondences as verified inliers, plus a few wrong ones.
-#pragma once
+#include "datasets/synthetic_mapper_input.h"
 
 #include <random>
 
-#include "datasets/evaluation.h"
-#include "datasets/synthetic_scene.h"
-#include "pipeline/sfm/mapper_input.h"
+namespace vantage {
 
-namespace vantage::testing {
-
-struct SyntheticMapperData {
-  SyntheticScene scene;
-  MapperInput input;
-  std::map<std::string, GroundTruthPose> truth;  // by image name
-};
-
-inline SyntheticMapperData MakeSyntheticMapperInput(
+SyntheticMapperData MakeSyntheticMapperInput(
     const SyntheticSceneOptions& options, double wrong_match_fraction,
-    uint32_t seed = 5) {
+    uint32_t seed, int min_shared) {
   SyntheticMapperData d;
   d.scene = SynthesizeScene(options);
   const Reconstruction& noisy = d.scene.initial;
@@ -57,7 +44,7 @@ inline SyntheticMapperData MakeSyntheticMapperInput(
     }
   }
   for (auto& [ids, matches] : pairs) {
-    if (matches.size() < 30) continue;
+    if (matches.size() < static_cast<size_t>(min_shared)) continue;
     const size_t n1 = d.input.images[ids.first - 1].keypoints.size();
     const size_t n2 = d.input.images[ids.second - 1].keypoints.size();
     const size_t wrong =
@@ -76,10 +63,8 @@ inline SyntheticMapperData MakeSyntheticMapperInput(
   return d;
 }
 
-// Appends `other` to `input` with ids shifted past input's and names
-// prefixed: no pair links the two, so they are two parts of one folder.
-inline void AppendDisjointScene(const MapperInput& other,
-                                const std::string& prefix, MapperInput* input) {
+void AppendDisjointScene(const MapperInput& other, const std::string& prefix,
+                         MapperInput* input) {
   const ImageId offset = static_cast<ImageId>(input->images.size());
   for (const auto& [id, camera] : other.cameras) {
     Camera c = camera;
@@ -100,4 +85,4 @@ inline void AppendDisjointScene(const MapperInput& other,
   }
 }
 
-}  // namespace vantage::testing
+}  // namespace vantage
