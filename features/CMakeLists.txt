@@ -24,3 +24,14 @@ target_include_directories(vantage_features PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_features
   PUBLIC vantage_model vantage_images vantage_base opencv_core
   PRIVATE opencv_features2d opencv_imgproc opencv_flann opencv_calib3d)
+
+# Which frames of a video to keep (keyframes/): corners tracked between
+# frames (OpenCV's video module), sharpness, and the selection rule as a
+# pure function of those measurements.
+add_library(vantage_keyframes
+  keyframes/frame_motion.cc
+  keyframes/keyframe_selection.cc)
+target_include_directories(vantage_keyframes PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_keyframes
+  PUBLIC vantage_base opencv_core
+  PRIVATE opencv_imgproc opencv_video)

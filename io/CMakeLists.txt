@@ -42,6 +42,17 @@ target_link_libraries(vantage_images
   PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::EXIV2 JPEG::JPEG
           ZLIB::ZLIB)
 
+# Videos (video/): frames decoded in order with their time stamps by
+# OpenCV's FFmpeg backend, and frames kept as PNG files. A target of its
+# own, so that only what reads videos loads OpenCV's videoio (and FFmpeg).
+add_library(vantage_video
+  video/frame_writer.cc
+  video/video_reader.cc)
+target_include_directories(vantage_video PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_video
+  PUBLIC vantage_base opencv_core
+  PRIVATE vantage_io opencv_videoio opencv_imgcodecs opencv_imgproc)
+
 # The resumable workspace (workspace/): database.db (SQLite) and report.json.
 add_library(vantage_workspace
   workspace/sqlite_database.cc

@@ -29,3 +29,10 @@ target_compile_definitions(features_full_size_tests PRIVATE
 gtest_discover_tests(features_full_size_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS slow TIMEOUT ${VANTAGE_SLOW_TEST_TIMEOUT}
   RESOURCE_LOCK full_size_reconstruction)
+
+# features/keyframes: the frame-selection rule on synthetic schedules, and
+# the per-frame measurements on frames with known motion.
+vantage_add_test(keyframes_tests
+  SOURCES keyframes/keyframe_selection_test.cc keyframes/frame_motion_test.cc
+          ../support/synthetic_video.cc
+  LIBS vantage_keyframes Eigen3::Eigen opencv_imgproc opencv_videoio)

@@ -29,3 +29,10 @@ vantage_add_test(scene_export_tests
        nlohmann_json::nlohmann_json)
 target_compile_definitions(scene_export_tests PRIVATE
   VANTAGE_BLENDER_READER="${CMAKE_CURRENT_SOURCE_DIR}/export/blender_read_gltf.py")
+
+# Videos: decoding synthetic ones written by OpenCV's FFmpeg writer, files
+# that are no video, frames kept as PNG.
+vantage_add_test(video_io_tests
+  SOURCES video/video_reader_test.cc ../support/synthetic_video.cc
+  LIBS vantage_video vantage_base Eigen3::Eigen opencv_imgcodecs
+       opencv_imgproc opencv_videoio)
