@@ -35,7 +35,8 @@ target_link_libraries(vantage_sfm
 
 # The stages on the resumable workspace, with progress: features, matching
 # (pair selection, verification, the focal check), the mapper's input,
-# `vantage reconstruct` chaining them, the exported model folder.
+# `vantage reconstruct` chaining them, the exported model folder, a video's
+# frames chosen into the workspace.
 add_library(vantage_stages
   stages/camera_prior.cc
   stages/feature_stage.cc
@@ -46,11 +47,14 @@ add_library(vantage_stages
   stages/matching_stage.cc
   stages/model_export.cc
   stages/pair_candidates.cc
-  stages/reconstruct_stage.cc)
+  stages/reconstruct_stage.cc
+  stages/video_frames.cc
+  stages/video_frames_stage.cc)
 target_include_directories(vantage_stages PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_stages
-  PUBLIC vantage_sfm vantage_features vantage_workspace vantage_images
-         vantage_io vantage_model vantage_base nlohmann_json::nlohmann_json)
+  PUBLIC vantage_sfm vantage_features vantage_keyframes vantage_workspace
+         vantage_images vantage_video vantage_io vantage_model vantage_base
+         nlohmann_json::nlohmann_json)
 
 # Undistorted workspaces (images and PINHOLE model) for dense MVS.
 add_subdirectory(undistort)

@@ -91,6 +91,10 @@ bool SkipFolder(const fs::path& dir) {
 
 }  // namespace
 
+bool HasImageFileSuffix(const std::string& path) {
+  return HasImageSuffix(fs::path(path));
+}
+
 std::vector<std::string> ListImageFiles(const std::string& dir) {
   std::error_code error;
   if (!fs::is_directory(dir, error)) {

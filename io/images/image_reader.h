@@ -59,6 +59,10 @@ struct ImageInfo {
 // Throws InputError if `dir` is not a readable folder.
 std::vector<std::string> ListImageFiles(const std::string& dir);
 
+// Whether ListImageFiles would list `path`: a .jpg/.jpeg/.png/.tif/.tiff
+// suffix in any case.
+bool HasImageFileSuffix(const std::string& path);
+
 // An image's name: its path relative to the image folder with '/'
 // separators ("shoot2/IMG_0001.JPG"), as COLMAP names images; the file
 // name alone for a path outside the folder.

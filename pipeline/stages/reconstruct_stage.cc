@@ -12,14 +12,16 @@
 #include "pipeline/sfm/reconstruction_report.h"
 #include "pipeline/stages/mapper_input_loader.h"
 #include "pipeline/stages/model_export.h"
+#include "pipeline/stages/video_frames_stage.h"
 
 namespace vantage {
 
 namespace {
 
-nlohmann::json OptionsToJson(const ReconstructOptions& o) {
+nlohmann::json OptionsToJson(const ReconstructOptions& o,
+                             const std::string& input_path) {
   nlohmann::json j;
-  j["image_dir"] = o.image_dir;
+  j["image_dir"] = input_path;
   j["output_dir"] = o.output_dir;
   j["workspace"] = o.workspace;
   j["features"] = o.features.Fingerprint();
@@ -66,12 +68,26 @@ const std::string& ReasonNotRegistered(const MatchingStageSummary& matching,
   return it != matching.degenerate_images.end() ? it->second : mapper_reason;
 }
 
+// At least two images in the folder, asked before anything is written.
+void CheckImageFolder(const std::string& dir) {
+  const std::vector<std::string> files = ListImageFiles(dir);
+  if (files.empty()) {
+    throw InputError(dir +
+                     ": no images (.jpg, .jpeg, .png, .tif, .tiff) found");
+  }
+  if (files.size() == 1) {
+    throw InputError(dir + ": only one image (" + files[0] +
+                     "); a reconstruction needs at least two");
+  }
+}
+
 }  // namespace
 
 std::string ReconstructOptions::Check() const {
   if (image_dir.empty()) return "no image folder given";
   if (output_dir.empty()) return "no output folder given (-o)";
   if (std::string why = mapper.Check(); !why.empty()) return why;
+  if (std::string why = video.Check(); !why.empty()) return why;
   return "";
 }
 
@@ -90,14 +106,13 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     options.mapper.refine_known = options.mapper.refine_unknown;
   }
   const Stopwatch start;
-  const std::vector<std::string> files = ListImageFiles(options.image_dir);
-  if (files.empty()) {
-    throw InputError(options.image_dir +
-                     ": no images (.jpg, .jpeg, .png, .tif, .tiff) found");
-  }
-  if (files.size() == 1) {
-    throw InputError(options.image_dir + ": only one image (" + files[0] +
-                     "); a reconstruction needs at least two");
+  // Messages name the input as given, the video rather than its frames.
+  const std::string input_path = options.image_dir;
+  const bool video = IsVideoInput(input_path);
+  if (video) {
+    CheckVideoDecodes(input_path);
+  } else {
+    CheckImageFolder(input_path);
   }
   // One process at a time on the workspace, for the whole run (the stages
   // below open it one after another).
@@ -106,7 +121,22 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
 
   nlohmann::json report;
   report["vantage_version"] = "0.1.0";
-  report["options"] = OptionsToJson(options);
+  if (video) {
+    const VideoFramesStageSummary frames = RunVideoFramesStage(
+        {input_path, options.workspace, options.video, options.progress}, log);
+    report["video"] = frames.frames.ToJson();
+    report["video"]["reused"] = frames.reused;
+    report["stages"]["video"] = {
+        {"seconds", frames.measure_seconds + frames.write_seconds},
+        {"measure_and_select_seconds", frames.measure_seconds},
+        {"write_seconds", frames.write_seconds}};
+    options.image_dir = frames.frames.frames_dir;
+    options.features.camera.single_camera = true;
+    if (options.matching.selection == PairSelection::kAuto) {
+      options.matching.selection = PairSelection::kSequential;
+    }
+  }
+  report["options"] = OptionsToJson(options, input_path);
 
   // Features and matching, resumable in the workspace.
   options.features.image_dir = options.image_dir;
@@ -118,7 +148,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   const FeatureStageSummary features = RunFeatureStage(options.features, log);
   report["stages"]["features"] = features.ToJson();
   if (features.images_in_workspace < 2) {
-    throw InputError(options.image_dir + ": only " +
+    throw InputError(input_path + ": only " +
                      std::to_string(features.images_in_workspace) +
                      " readable image(s); a reconstruction needs two" +
                      WhyImagesFailed(features));
@@ -181,8 +211,8 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
             ? "no verified image pairs"
             : ReasonNotRegistered(matching, result.unregistered.begin()->first,
                                   result.unregistered.begin()->second);
-    throw ReconstructionFailure("no model could be built from " +
-                                options.image_dir + ": " + why);
+    throw ReconstructionFailure("no model could be built from " + input_path +
+                                ": " + why);
   }
 
   // Output: the largest model at the top, every model under models/N.

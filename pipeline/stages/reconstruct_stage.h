@@ -1,7 +1,10 @@
 // `vantage reconstruct`: features, matching and mapping chained, reusing a
 // workspace, and the output folder written all at once: points.ply,
 // cameras.ply, sparse/ (COLMAP text), models/N/ for every model and
-// report.json.
+// report.json. The input is a folder of photos or a video file; a video's
+// frames are chosen by parallax and sharpness into the workspace
+// (video_frames_stage.h) and reconstructed as a folder of photos from one
+// camera, matched with their sequence neighbours.
 #pragma once
 
 #include <functional>
@@ -11,16 +14,21 @@
 #include "pipeline/sfm/incremental_mapper.h"
 #include "pipeline/stages/feature_stage.h"
 #include "pipeline/stages/matching_stage.h"
+#include "pipeline/stages/video_frames.h"
 
 namespace vantage {
 
 struct ReconstructOptions {
-  std::string image_dir;
+  std::string image_dir;  // a folder of photos, or a video file
   std::string output_dir;
   std::string workspace;  // empty: OUTPUT_DIR.workspace beside the output
   FeatureStageOptions features;  // image_dir/workspace filled in here
   MatchingStageOptions matching;
   MapperOptions mapper;
+  // A video's frame selection. Its frames share one camera (they carry no
+  // EXIF: --single-camera), and `auto` pair selection becomes sequential
+  // with `matching.overlap` neighbours.
+  VideoFrameOptions video;
   bool overwrite = false;         // replace the output folder
   bool ply_with_cameras = false;  // also scene.ply: points and frusta
   ProgressMode progress = ProgressMode::kAuto;

@@ -30,3 +30,10 @@ target_compile_definitions(pipeline_tests PRIVATE
 
 # pipeline/undistort: vantage undistort.
 add_subdirectory(undistort)
+
+# pipeline/stages: a video's frames chosen into a workspace, on synthetic
+# videos written by OpenCV's FFmpeg writer (skipped if it cannot write).
+vantage_add_test(video_frames_tests
+  SOURCES stages/video_frames_stage_test.cc ../support/synthetic_video.cc
+  LIBS vantage_stages Eigen3::Eigen nlohmann_json::nlohmann_json
+       opencv_imgcodecs opencv_imgproc opencv_videoio)

@@ -14,6 +14,16 @@ target_compile_definitions(reconstruct_cli_tests PRIVATE
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(reconstruct_cli_tests vantage)
 
+# `vantage reconstruct VIDEO` end to end on synthetic videos written by
+# OpenCV's FFmpeg writer (skipped if it cannot write them), and files that
+# are no video.
+vantage_add_test(video_cli_tests
+  SOURCES cli/video_cli_test.cc ../support/synthetic_video.cc
+  LIBS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_imgproc
+       opencv_videoio)
+target_include_directories(video_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(video_cli_tests vantage)
+
 # Full-size reconstructions of ../shared/datasets (a minute or two each):
 # labelled "slow" so `ctest -LE slow` can leave them out, but run by
 # default; one at a time, as each takes both cores and ~3 GB.

@@ -1,5 +1,6 @@
-// `vantage reconstruct IMAGES_DIR -o OUT_DIR`: photos in, poses and a
-// coloured sparse point cloud out (pipeline/stages/reconstruct_stage.h).
+// `vantage reconstruct IMAGES_DIR|VIDEO -o OUT_DIR`: photos or a video in,
+// poses and a coloured sparse point cloud out
+// (pipeline/stages/reconstruct_stage.h).
 #include <iostream>
 #include <memory>
 
@@ -81,7 +82,9 @@ void RegisterReconstructCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "reconstruct",
       "Photos to camera poses and a coloured sparse point cloud");
-  cmd->add_option("IMAGES_DIR", o.image_dir, "Folder of JPEG/PNG/TIFF")
+  cmd->add_option("IMAGES_DIR", o.image_dir,
+                  "Folder of JPEG/PNG/TIFF, or a video file (MP4, MOV, AVI, "
+                  "MKV, WebM...: frames chosen by parallax and sharpness)")
       ->required();
   cmd->add_option("-o,--output", o.output_dir, "Output folder (new)")
       ->required();
@@ -106,6 +109,11 @@ void RegisterReconstructCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-image-size", o.features.sift.max_image_size,
                   "Longest image side used for extraction, px")
+      ->capture_default_str();
+  cmd->add_option("--video-parallax", o.video.keyframes.target_parallax,
+                  "video: keep a frame each time the view moved this "
+                  "fraction of the frame's diagonal")
+      ->check(CLI::Range(0.005, 0.5))
       ->capture_default_str();
   cmd->add_option("--loss-scale", o.mapper.loss_scale_px,
                   "Where every bundle adjustment's Huber loss bends, px")
