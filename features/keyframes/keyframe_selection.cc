@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 
 #include "pipeline/base/median.h"
@@ -38,54 +37,67 @@ class Segment {
               std::vector<KeptFrame>* kept) const {
     const double T = o_.target_parallax;
     const double w = o_.window * T;
+    const double inf = std::numeric_limits<double>::infinity();
     // Rule 5: near the segment's start.
-    size_t last_kept = Pick(first_, LastWithin(first_, P(first_) + w),
-                            [&](size_t i) { return P(i) - P(first_); });
+    size_t last_kept = Choose(first_, P(first_), P(first_), inf);
     kept->push_back(Kept(last_kept, start, 0));
-    // Rule 6: every target parallax.
+    // Rule 6: every target parallax, once a frame reaches the window.
     for (;;) {
       const double base = P(last_kept);
-      size_t from = last_kept + 1;
-      while (from <= last_ && P(from) - base < T - w) ++from;
-      if (from > last_) break;
-      const size_t to = std::max(from, LastWithin(from, base + T + w));
-      const size_t chosen =
-          Pick(from, to, [&](size_t i) { return std::abs(P(i) - base - T); });
+      if (Total() - base < T - w) break;
+      const size_t chosen = Choose(last_kept + 1, base + T, -inf, inf);
       kept->push_back(Kept(chosen, KeepReason::kParallax, P(chosen) - base));
       last_kept = chosen;
     }
     // Rule 7: the end, if it moved since.
     const double base = P(last_kept);
     if (Total() - base >= w) {
-      const double lowest = std::max(Total() - w, base + w);
-      size_t from = last_kept + 1;
-      while (P(from) < lowest) ++from;  // stops at last_ at the latest
-      const size_t chosen =
-          Pick(from, last_, [&](size_t i) { return Total() - P(i); });
+      const size_t chosen = Choose(last_kept + 1, Total(), base + w, Total());
       kept->push_back(Kept(chosen, end, P(chosen) - base));
     }
   }
 
  private:
-  // The last frame from `from` on whose P is at most `limit` (`from` - 1
-  // if none).
-  size_t LastWithin(size_t from, double limit) const {
-    size_t i = from;
-    while (i <= last_ && P(i) <= limit) ++i;
-    return i - 1;
+  // Rule 4 on the frames from `begin` on whose P is within the window of
+  // `aim` and within [floor, cap]; when no candidate is as sharp as
+  // `min_sharpness` of the frames around it (a blurred stretch), again on
+  // the wide window (rule 4b). Some frame from `begin` on must reach the
+  // window's lower end.
+  size_t Choose(size_t begin, double aim, double floor, double cap) const {
+    const double T = o_.target_parallax;
+    size_t from, to;
+    Candidates(begin, std::max(aim - o_.window * T, floor),
+               std::min(aim + o_.window * T, cap), &from, &to);
+    size_t chosen = Pick(from, to, aim);
+    if (sharpness_[chosen] >= o_.min_sharpness) return chosen;
+    Candidates(begin, std::max(aim - o_.wide_window * T, floor),
+               std::min(aim + o_.wide_window * T, cap), &from, &to);
+    const size_t wide = Pick(from, to, aim);
+    return sharpness_[wide] > sharpness_[chosen] ? wide : chosen;
   }
 
-  // Rule 4 on the candidates [from, to] (at least one).
-  size_t Pick(size_t from, size_t to,
-              const std::function<double(size_t)>& distance) const {
-    to = std::max(from, to);
+  // The frames [from, to] from `begin` on whose P is in [lo, hi]; when one
+  // step jumps over the whole range, the first frame past `lo` alone.
+  void Candidates(size_t begin, double lo, double hi, size_t* from,
+                  size_t* to) const {
+    size_t f = begin;
+    while (f < last_ && P(f) < lo) ++f;
+    size_t t = f;
+    while (t < last_ && P(t + 1) <= hi) ++t;
+    *from = f;
+    *to = t;
+  }
+
+  // Rule 4 on the candidates [from, to]: the sharp enough one nearest the
+  // aim.
+  size_t Pick(size_t from, size_t to, double aim) const {
     double best = 0;
     for (size_t i = from; i <= to; ++i) best = std::max(best, sharpness_[i]);
     size_t chosen = from;
     double nearest = std::numeric_limits<double>::infinity();
     for (size_t i = from; i <= to; ++i) {
       if (sharpness_[i] < o_.sharpness_ratio * best) continue;
-      const double d = distance(i);
+      const double d = std::abs(P(i) - aim);
       if (d < nearest) {
         nearest = d;
         chosen = i;
@@ -114,6 +126,10 @@ std::string KeyframeOptions::Check() const {
   if (!(sharpness_ratio >= 0 && sharpness_ratio <= 1)) {
     return "sharpness ratio outside [0, 1]";
   }
+  if (!(wide_window >= window && wide_window < 1)) {
+    return "wide window outside [window, 1)";
+  }
+  if (!(min_sharpness >= 0)) return "minimum sharpness below 0";
   if (sharpness_frames < 1) return "sharpness median over no frames";
   if (min_tracked < 1) return "minimum tracked features below 1";
   if (!(min_tracked_fraction >= 0 && min_tracked_fraction <= 1)) {

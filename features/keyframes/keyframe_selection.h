@@ -48,6 +48,8 @@ struct KeyframeOptions {
   double target_parallax = 0.04;      // T: between kept frames, of the diagonal
   double window = 0.3;                // w: candidates within +-w T of the aim
   double sharpness_ratio = 0.8;       // "sharp enough": of the best candidate
+  double min_sharpness = 0.7;         // below, relative (rule 3): widen
+  double wide_window = 0.5;           // the widened window, in targets
   int sharpness_frames = 31;          // frames of the sharpness median (odd)
   int min_tracked = 20;               // fewer tracked features: collapse
   double min_tracked_fraction = 0.3;  // of the previous frame's: collapse

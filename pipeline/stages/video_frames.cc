@@ -26,12 +26,16 @@ nlohmann::json VideoFrameOptions::RuleJson() const {
        "target_parallax, choosing among the frames within window * "
        "target_parallax of the target the one nearest it whose sharpness "
        "(variance of the Laplacian over its median in sharpness_frames "
-       "frames) is at least sharpness_ratio of the sharpest; keep the frames "
-       "either side of a tracking collapse (fewer than min_tracked features "
-       "or min_tracked_fraction of the previous frame's)"},
+       "frames) is at least sharpness_ratio of the sharpest, widening the "
+       "window to wide_window when no candidate reaches min_sharpness; keep "
+       "the frames either side of a tracking collapse (fewer than "
+       "min_tracked features or min_tracked_fraction of the previous "
+       "frame's)"},
       {"target_parallax", k.target_parallax},
       {"window", k.window},
       {"sharpness_ratio", k.sharpness_ratio},
+      {"min_sharpness", k.min_sharpness},
+      {"wide_window", k.wide_window},
       {"sharpness_frames", k.sharpness_frames},
       {"min_tracked", k.min_tracked},
       {"min_tracked_fraction", k.min_tracked_fraction},

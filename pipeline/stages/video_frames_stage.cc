@@ -98,6 +98,9 @@ bool AllFramesPresent(const VideoFrames& frames, const std::string& dir) {
 
 bool IsVideoInput(const std::string& path) {
   std::error_code error;
+  // A missing file named as a video gets the video's message ("no such
+  // video file") rather than the folder's.
+  if (!fs::exists(path, error)) return HasVideoExtension(path);
   return fs::is_regular_file(path, error) && !HasImageFileSuffix(path);
 }
 

@@ -30,7 +30,8 @@ struct VideoFramesStageSummary {
 };
 
 // Whether `path` is to be read as a video: a file (not a folder) that is
-// not named as a photo; the decoder then says whether it is one.
+// not named as a photo, or a missing file named as a video (.mp4, ...);
+// the decoder then says whether it is one.
 bool IsVideoInput(const std::string& path);
 
 // Opens `path` and decodes its first frame, so that a file that is no video

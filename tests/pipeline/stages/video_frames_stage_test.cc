@@ -180,6 +180,8 @@ TEST(VideoFramesStage, TellsVideosFromImageFolders) {
   EXPECT_TRUE(IsVideoInput(dir.Sub("clip")));  // the decoder decides
   EXPECT_FALSE(IsVideoInput(dir.Sub("photo.JPG")));
   EXPECT_FALSE(IsVideoInput(dir.path().string()));
+  EXPECT_TRUE(IsVideoInput(dir.Sub("missing.mov")));
+  EXPECT_FALSE(IsVideoInput(dir.Sub("missing-folder")));
 }
 
 }  // namespace
