@@ -27,9 +27,12 @@ add_dependencies(video_cli_tests vantage)
 # Full-size reconstructions of ../shared/datasets (a minute or two each):
 # labelled "slow" so `ctest -LE slow` can leave them out, but run by
 # default; one at a time, as each takes both cores and ~3 GB.
-add_executable(full_size_tests cli/full_size_test.cc)
+# The phone video (cli/video_full_size_test.cc) is compared with every third
+# frame of it, extracted through OpenCV's FFmpeg backend.
+add_executable(full_size_tests cli/full_size_test.cc
+  cli/video_full_size_test.cc)
 target_link_libraries(full_size_tests PRIVATE nlohmann_json::nlohmann_json
-  GTest::gtest GTest::gtest_main)
+  opencv_videoio opencv_imgcodecs GTest::gtest GTest::gtest_main)
 target_include_directories(full_size_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(full_size_tests PRIVATE
   VANTAGE_SHARED_DATASETS="${VANTAGE_SHARED_DATASETS}"
