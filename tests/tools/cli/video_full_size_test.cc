@@ -79,7 +79,7 @@ TEST(FullSize, BeerCanVideoGivesOneModelFasterThanEveryThirdFrame) {
   std::cout << "beer-can.mp4: " << kept << " of 706 frames kept ("
             << v["collapses"] << " tracking collapses)\n";
   Print("chosen frames", ours);
-  // Measured: 99 frames at 4% of the diagonal, all in one model.
+  // Measured: 100 frames at 4% of the diagonal, all in one model.
   EXPECT_GE(kept, 50);
   EXPECT_LE(kept, 200);
   EXPECT_EQ(ours["models"].size(), 1u);
@@ -105,7 +105,7 @@ TEST(FullSize, BeerCanVideoGivesOneModelFasterThanEveryThirdFrame) {
   const double ratio = ours["total_seconds"].get<double>() /
                        (third["total_seconds"].get<double>() + extract_seconds);
   std::cout << "time, chosen frames / every third frame: " << ratio << "\n";
-  // Measured 0.48; fewer frames, so less time on any machine.
+  // Measured 0.33-0.48: fewer frames, so less time on any machine.
   EXPECT_LT(ratio, 0.8);
   fs::remove_all(dir);
 }
