@@ -77,7 +77,6 @@ GlobalPositioningResult PositionCamerasAndPoints(
   for (Eigen::Vector3d& p : result.points) p = random_vector();
   std::vector<double> scales(observations.size(), 1.0);
   if (observations.empty()) return result;
-
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);

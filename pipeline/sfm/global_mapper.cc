@@ -185,13 +185,13 @@ class ComponentPlacer {
     return AverageRotations(agreeing, global_.rotation).rotations;
   }
 
-  // Camera centres and a sample of tracks from the rays, then the poses.
-  std::map<ImageId, Pose> Position(
-      const std::map<ImageId, Eigen::Matrix3d>& rotations) {
-    // Per image, its tracks with at least three placed views (two rays
-    // fix nothing the pair's epipolar geometry did not), longest first
-    // (ties: the lower track id); the union of every image's first few.
-    std::map<ImageId, std::vector<std::pair<size_t, TrackId>>> per_image;
+  // Per image, its tracks with at least three placed views (two rays fix
+  // nothing the pair's epipolar geometry did not), longest first (ties:
+  // the lower id); the union of every image's first `per_image`.
+  std::vector<TrackId> ChooseTracks(
+      const std::map<ImageId, Eigen::Matrix3d>& rotations,
+      int per_image) const {
+    std::map<ImageId, std::vector<std::pair<size_t, TrackId>>> candidates;
     for (TrackId t = 0; t < tracks_.tracks.size(); ++t) {
       size_t placed = 0;
       for (const TrackElement& el : tracks_.tracks[t]) {
@@ -200,32 +200,34 @@ class ComponentPlacer {
       if (placed < 3) continue;
       for (const TrackElement& el : tracks_.tracks[t]) {
         if (rotations.count(el.image_id)) {
-          per_image[el.image_id].emplace_back(placed, t);
+          candidates[el.image_id].emplace_back(placed, t);
         }
       }
     }
     std::set<TrackId> chosen;
-    for (auto& [id, candidates] : per_image) {
-      const size_t k = std::min<size_t>(candidates.size(),
-                                        global_.positioning_tracks_per_image);
-      std::partial_sort(candidates.begin(), candidates.begin() + k,
-                        candidates.end(), [](const auto& a, const auto& b) {
+    for (auto& [id, list] : candidates) {
+      const size_t k = std::min<size_t>(list.size(), per_image);
+      std::partial_sort(list.begin(), list.begin() + k, list.end(),
+                        [](const auto& a, const auto& b) {
                           return a.first != b.first ? a.first > b.first
                                                     : a.second < b.second;
                         });
-      for (size_t i = 0; i < k; ++i) chosen.insert(candidates[i].second);
+      for (size_t i = 0; i < k; ++i) chosen.insert(list[i].second);
     }
-    std::map<ImageId, uint32_t> camera_index;
-    std::vector<ImageId> camera_ids;
-    for (const auto& [id, r] : rotations) {
-      camera_index[id] = static_cast<uint32_t>(camera_ids.size());
-      camera_ids.push_back(id);
-    }
-    std::vector<int> rays_per_image(camera_ids.size(), 0);
-    std::vector<PositioningObservation> observations;
-    uint32_t num_points = 0;
-    for (TrackId t : chosen) {
-      for (const TrackElement& el : tracks_.tracks[t]) {
+    return {chosen.begin(), chosen.end()};
+  }
+
+  // The world-frame rays of the tracks' placed observations; camera
+  // indices follow `camera_ids`, point indices the tracks' order.
+  std::vector<PositioningObservation> Rays(
+      const std::vector<TrackId>& chosen,
+      const std::map<ImageId, Eigen::Matrix3d>& rotations,
+      const std::map<ImageId, uint32_t>& camera_index,
+      std::vector<int>* rays_per_image) const {
+    std::vector<PositioningObservation> rays;
+    rays_per_image->assign(camera_index.size(), 0);
+    for (uint32_t point = 0; point < chosen.size(); ++point) {
+      for (const TrackElement& el : tracks_.tracks[chosen[point]]) {
         auto it = camera_index.find(el.image_id);
         if (it == camera_index.end()) continue;
         const MapperImage& image = *images_.at(el.image_id);
@@ -235,7 +237,7 @@ class ComponentPlacer {
             camera.model, camera.params.data(), Eigen::Vector2d(k.x, k.y));
         PositioningObservation o;
         o.camera = it->second;
-        o.point = num_points;
+        o.point = point;
         o.direction = (rotations.at(el.image_id).transpose() *
                        Eigen::Vector3d(n.x(), n.y(), 1.0))
                           .normalized();
@@ -244,25 +246,50 @@ class ComponentPlacer {
         o.weight = known != input_.prior_focal_known.end() && known->second
                        ? 1.0
                        : 0.5;
-        observations.push_back(o);
-        ++rays_per_image[it->second];
+        rays.push_back(o);
+        ++(*rays_per_image)[it->second];
       }
-      ++num_points;
     }
-    positioning_tracks_ = num_points;
-    positioning_rays_ = observations.size();
+    return rays;
+  }
+
+  GlobalPositioningResult Solve(
+      const std::vector<TrackId>& chosen,
+      const std::map<ImageId, Eigen::Matrix3d>& rotations,
+      const std::map<ImageId, uint32_t>& camera_index,
+      std::vector<int>* rays_per_image) {
+    const std::vector<PositioningObservation> rays =
+        Rays(chosen, rotations, camera_index, rays_per_image);
     GlobalPositioningOptions positioning = global_.positioning;
     positioning.seed = static_cast<uint32_t>(options_.seed);
     positioning.threads = global_.threads;
     const GlobalPositioningResult solved = PositionCamerasAndPoints(
-        camera_ids.size(), num_points, observations, positioning);
-    char text[200];
+        camera_index.size(), chosen.size(), rays, positioning);
+    char text[240];
     std::snprintf(text, sizeof text,
-                  "global mapper: positioning: %d iterations, cost %.4g -> "
-                  "%.4g (%s)",
-                  solved.iterations, solved.initial_cost, solved.final_cost,
-                  solved.message.c_str());
+                  "global mapper: positioning: %zu tracks, %zu rays, %d "
+                  "iterations, cost %.4g -> %.4g",
+                  chosen.size(), rays.size(), solved.iterations,
+                  solved.initial_cost, solved.final_cost);
     internal::Note(callbacks_, text);
+    positioning_tracks_ = chosen.size();
+    positioning_rays_ = rays.size();
+    return solved;
+  }
+
+  // Camera centres and the sample of tracks from the rays, then the poses.
+  std::map<ImageId, Pose> Position(
+      const std::map<ImageId, Eigen::Matrix3d>& rotations) {
+    std::map<ImageId, uint32_t> camera_index;
+    std::vector<ImageId> camera_ids;
+    for (const auto& [id, r] : rotations) {
+      camera_index[id] = static_cast<uint32_t>(camera_ids.size());
+      camera_ids.push_back(id);
+    }
+    std::vector<int> rays_per_image;
+    const GlobalPositioningResult solved =
+        Solve(ChooseTracks(rotations, global_.positioning_tracks_per_image),
+              rotations, camera_index, &rays_per_image);
     std::map<ImageId, Pose> poses;
     if (!solved.usable) return poses;
     for (size_t i = 0; i < camera_ids.size(); ++i) {

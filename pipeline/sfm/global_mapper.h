@@ -41,12 +41,16 @@ struct GlobalMapperOptions {
   // pair instead of three, and the Geman-McClure scale has already taken
   // such pairs' pull away.
   double max_rotation_residual_px = 12;
-  // Tracks for positioning: each image's longest this many (with at least
-  // three placed views), all their rays, so that the problem grows with
+  // Tracks for positioning: each image's longest this many (with at
+  // least three placed views), all their rays, so that the problem grows with
   // the images, not with the features. Measured on the synthetic street of
   // 300 images (tools/bench-large): 40 or 100 tracks an image leave the
   // positions too rough for the adjustment to recover everywhere (median
-  // rotation error 0.7 and 0.03 deg), every track 0.024 deg.
+  // rotation error 0.7 and 0.03 deg), every track 0.024 deg; a coarse
+  // solve on 40 tracks an image as the start of the full one fell into a
+  // wrong layout (1.5 deg), and a scrambled order instead of longest first
+  // took 3 times the iterations. Positioning is then the mapper's largest
+  // cost (Ceres: about 2 us per ray and iteration).
   int positioning_tracks_per_image = 400;
   // An image with fewer positioning observations is left to PnP
   // registration afterwards (its centre would rest on too few rays).
