@@ -2,6 +2,8 @@
 
 #include <ceres/ceres.h>
 
+#include "pipeline/global/positioning_solver.h"
+
 #include <random>
 
 namespace vantage {
@@ -46,6 +48,44 @@ class RayResidual : public ceres::SizedCostFunction<3, 3, 3, 1> {
   double weight_;
 };
 
+// The same problem through Ceres (SPARSE_NORMAL_CHOLESKY): the reference
+// the native solver is tested against.
+void SolveWithCeres(const std::vector<PositioningObservation>& observations,
+                    const GlobalPositioningOptions& options,
+                    GlobalPositioningResult* result,
+                    std::vector<double>* scales_in) {
+  std::vector<double>& scales = *scales_in;
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::HuberLoss loss(options.loss_scale);
+  for (size_t k = 0; k < observations.size(); ++k) {
+    const PositioningObservation& o = observations[k];
+    problem.AddResidualBlock(new RayResidual(o.direction, o.weight), &loss,
+                             result->centers[o.camera].data(),
+                             result->points[o.point].data(), &scales[k]);
+    // A tiny positive floor: a ray cannot point away from its point.
+    problem.SetParameterLowerBound(&scales[k], 0, 1e-5);
+  }
+  ceres::Solver::Options solver;
+  // The normal equations whole, by CHOLMOD: measured faster than Ceres'
+  // Schur elimination of the one-value scale blocks (11.7 against 12.9 s
+  // for 100 iterations on 300 synthetic images), and with no locks, so
+  // its residuals can be evaluated on several threads with the same bits.
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.num_threads = options.threads;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  result->iterations = static_cast<int>(summary.iterations.size());
+  result->initial_cost = summary.initial_cost;
+  result->final_cost = summary.final_cost;
+  result->usable = summary.IsSolutionUsable();
+  result->message = summary.message;
+}
+
 }  // namespace
 
 std::string GlobalPositioningOptions::Check() const {
@@ -77,35 +117,12 @@ GlobalPositioningResult PositionCamerasAndPoints(
   for (Eigen::Vector3d& p : result.points) p = random_vector();
   std::vector<double> scales(observations.size(), 1.0);
   if (observations.empty()) return result;
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  ceres::HuberLoss loss(options.loss_scale);
-  for (size_t k = 0; k < observations.size(); ++k) {
-    const PositioningObservation& o = observations[k];
-    problem.AddResidualBlock(new RayResidual(o.direction, o.weight), &loss,
-                             result.centers[o.camera].data(),
-                             result.points[o.point].data(), &scales[k]);
-    // A tiny positive floor: a ray cannot point away from its point.
-    problem.SetParameterLowerBound(&scales[k], 0, 1e-5);
+  if (options.use_ceres) {
+    SolveWithCeres(observations, options, &result, &scales);
+  } else {
+    SolvePositioning(observations, options, &result.centers, &result.points,
+                     &scales, &result);
   }
-  ceres::Solver::Options solver;
-  // The normal equations whole, by CHOLMOD: measured faster than Ceres'
-  // Schur elimination of the one-value scale blocks (11.7 against 12.9 s
-  // for 100 iterations on 300 synthetic images), and with no locks, so
-  // its residuals can be evaluated on several threads with the same bits.
-  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  solver.max_num_iterations = options.max_iterations;
-  solver.function_tolerance = options.function_tolerance;
-  solver.num_threads = options.threads;
-  solver.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
-  result.iterations = static_cast<int>(summary.iterations.size());
-  result.initial_cost = summary.initial_cost;
-  result.final_cost = summary.final_cost;
-  result.usable = summary.IsSolutionUsable();
-  result.message = summary.message;
   return result;
 }
 

@@ -40,6 +40,8 @@ struct GlobalPositioningOptions {
   // Ceres' threads: 1 keeps the solution bit-reproducible (its Schur
   // eliminator sums in thread order).
   int threads = 1;
+  // Ceres' Levenberg-Marquardt instead of ours (the reference, for tests).
+  bool use_ceres = false;
   std::string Check() const;
 };
 

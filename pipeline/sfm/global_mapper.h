@@ -60,8 +60,12 @@ struct GlobalMapperOptions {
   // positioned cameras are a few to tens of pixels off, so the first round
   // must let those observations in to pull the poses right; the last
   // brings them within the normal gates.
-  std::vector<double> refinement_gate_factors = {16, 4};
-  int refinement_max_iterations = 20;  // LM iterations per round
+  // Measured on bonsai (292 images): {16, 4} at 20 iterations each, {16, 4}
+  // at 10, {8} at 20 and {8} at 10 give the same model (292 images, mean
+  // error 0.416-0.417 px, loop pairs 0.080 deg) in 66.6, 60.1, 55.2 and
+  // 51.6 s of mapping.
+  std::vector<double> refinement_gate_factors = {8};
+  int refinement_max_iterations = 10;  // LM iterations per round
   int threads = 1;  // relative rotations estimated here (same result)
   std::string Check() const;
 };

@@ -52,6 +52,9 @@ std::string MapperOptions::Check() const {
     return "mapper: merge max reprojection error must be positive";
   }
   if (ba_threads < 1) return "mapper: BA threads must be >= 1";
+  if (!(intermediate_ba_function_tolerance > 0)) {
+    return "mapper: intermediate BA function tolerance must be > 0";
+  }
   if (global_ba_max_iterations < 1) {
     return "mapper: global BA iterations must be >= 1";
   }

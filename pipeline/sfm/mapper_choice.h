@@ -20,9 +20,13 @@ const char* ToString(MapperChoice choice);
 std::optional<MapperChoice> ParseMapperChoice(const std::string& text);
 
 // The mapper `auto` stands for on this input (the others stand for
-// themselves).
-MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input);
+// themselves). `sequence`: the pairs were chosen as a sequence's
+// neighbours (a video, or --matcher sequential), so the view graph is a
+// chain.
+MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input,
+                                 bool sequence = false);
 
+// `choice` is used as resolved (auto: by the input's size alone).
 MapperResult RunMapper(const MapperInput& input, MapperChoice choice,
                        const MapperOptions& options,
                        const GlobalMapperOptions& global,

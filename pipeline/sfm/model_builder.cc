@@ -496,6 +496,12 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
   config.constant_cameras = HeldCameras();
   BundleAdjustmentOptions ba = BaOptions();
   ba.compute_covariance = with_covariance;
+  // Only the last adjustment (the one with covariance) must converge
+  // tightly: filtering and re-triangulation change every earlier one's
+  // problem right after it.
+  if (!with_covariance) {
+    ba.function_tolerance = options_.intermediate_ba_function_tolerance;
+  }
   last_ba_ = AdjustBundle(config, ba, &rec_);
 }
 

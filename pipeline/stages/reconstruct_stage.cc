@@ -189,8 +189,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     // A crash or a collapse later in the run keeps the model built so far.
     ExportModel(rec, checkpoint_dir + "/model-" + std::to_string(model), false);
   };
-  const MapperChoice mapper_used =
-      ResolveMapperChoice(options.mapper_choice, input);
+  const MapperChoice mapper_used = ResolveMapperChoice(
+      options.mapper_choice, input,
+      video || matching.selection_used == PairSelection::kSequential);
   progress.Info(
       std::string("mapper: ") + ToString(mapper_used) +
       (options.mapper_choice == MapperChoice::kAuto

@@ -92,6 +92,27 @@ TEST(GlobalPositioning, HoldsWithOneRayInTwentyWrong) {
   EXPECT_LT(RelativeError(l, r), 0.01);
 }
 
+// Our Levenberg-Marquardt against Ceres' on the same problem and start:
+// the same minimum (costs within a percent, layouts within the noise).
+TEST(GlobalPositioning, NativeSolverReachesCeresMinimum) {
+  const Layout l = MakeLayout(30, 400, 0.05, 0.02, 5);
+  GlobalPositioningOptions ceres;
+  ceres.use_ceres = true;
+  const GlobalPositioningResult ours = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations);
+  const GlobalPositioningResult reference = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations, ceres);
+  ASSERT_TRUE(ours.usable) << ours.message;
+  ASSERT_TRUE(reference.usable) << reference.message;
+  std::cout << "ours: " << ours.iterations << " iterations, cost "
+            << ours.final_cost << "; Ceres: " << reference.iterations
+            << " iterations, cost " << reference.final_cost << "\n";
+  EXPECT_NEAR(ours.final_cost, reference.final_cost,
+              0.01 * reference.final_cost);
+  EXPECT_LT(RelativeError(l, ours), 0.01);
+  EXPECT_LT(RelativeError(l, reference), 0.01);
+}
+
 TEST(GlobalPositioning, IsDeterministicForASeed) {
   const Layout l = MakeLayout(12, 100, 0.05, 0.0, 4);
   const auto a = PositionCamerasAndPoints(12, 100, l.observations);

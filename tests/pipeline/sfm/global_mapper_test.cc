@@ -121,6 +121,17 @@ TEST(MapperChoice, ParsesAndResolves) {
             MapperChoice::kGlobal);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kIncremental, small),
             MapperChoice::kIncremental);
+  // auto: the incremental mapper below 200 images and on sequences.
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, small),
+            MapperChoice::kIncremental);
+  MapperInput large;
+  large.images.resize(250);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large),
+            MapperChoice::kGlobal);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large, true),
+            MapperChoice::kIncremental);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kGlobal, large, true),
+            MapperChoice::kGlobal);
 }
 
 }  // namespace

@@ -1,0 +1,411 @@
+// Levenberg-Marquardt for global positioning, with the problem's structure
+// used directly: per ray one scale, per track one point, per image one
+// centre. The scales are eliminated ray by ray (one division each), then
+// each point (one 3x3 inverse), leaving the reduced camera system, whose
+// blocks couple the images that see a common track: the same Schur
+// elimination as bundle adjustment (README "The maths"), one level deeper.
+// Huber by iteratively reweighted least squares (weights rho'(|r|^2)).
+#include "pipeline/global/positioning_solver.h"
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+namespace vantage {
+
+namespace {
+
+constexpr double kMinScale = 1e-5;  // a ray cannot point away from its point
+
+// Huber's rho(|r|^2) and its derivative, the IRLS weight.
+double HuberCost(double norm, double delta) {
+  return norm <= delta ? norm * norm : 2 * delta * norm - delta * delta;
+}
+double HuberWeight(double norm, double delta) {
+  return norm <= delta ? 1.0 : delta / norm;
+}
+
+// The reduced camera system's block pattern: one 3x3 block per pair of
+// cameras that see a common point (and each camera with itself).
+class CameraBlocks {
+ public:
+  CameraBlocks(size_t num_cameras,
+               const std::vector<std::vector<size_t>>& rays_of_point,
+               const std::vector<PositioningObservation>& rays)
+      : n_(num_cameras) {
+    std::vector<std::vector<uint32_t>> neighbours(n_);
+    for (uint32_t i = 0; i < n_; ++i) neighbours[i].push_back(i);
+    for (const std::vector<size_t>& list : rays_of_point) {
+      for (size_t a : list) {
+        for (size_t b : list) {
+          const uint32_t i = rays[a].camera, j = rays[b].camera;
+          if (i > j) neighbours[i].push_back(j);  // lower triangle
+        }
+      }
+    }
+    row_start_.assign(n_ + 1, 0);
+    for (uint32_t i = 0; i < n_; ++i) {
+      std::sort(neighbours[i].begin(), neighbours[i].end());
+      neighbours[i].erase(
+          std::unique(neighbours[i].begin(), neighbours[i].end()),
+          neighbours[i].end());
+      row_start_[i + 1] = row_start_[i] + neighbours[i].size();
+      for (uint32_t j : neighbours[i]) columns_.push_back(j);
+    }
+    blocks_.resize(columns_.size());
+  }
+
+  // Index of block (i, j), i >= j.
+  size_t Index(uint32_t i, uint32_t j) const {
+    const auto begin = columns_.begin() + row_start_[i];
+    const auto end = columns_.begin() + row_start_[i + 1];
+    return static_cast<size_t>(std::lower_bound(begin, end, j) -
+                               columns_.begin());
+  }
+  void Zero() {
+    for (Eigen::Matrix3d& b : blocks_) b.setZero();
+  }
+  Eigen::Matrix3d& Block(size_t index) { return blocks_[index]; }
+  size_t DiagonalIndex(uint32_t i) const { return Index(i, i); }
+
+  // Holds camera c (the gauge's translation): its row and column of S
+  // zero, its diagonal block the identity, so its step is zero.
+  void Hold(uint32_t c) {
+    for (uint32_t i = 0; i < n_; ++i) {
+      for (size_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+        if (i == c || columns_[k] == c) blocks_[k].setZero();
+      }
+    }
+    blocks_[DiagonalIndex(c)].setIdentity();
+  }
+
+  Eigen::SparseMatrix<double> Matrix() const {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(blocks_.size() * 9);
+    for (uint32_t i = 0; i < n_; ++i) {
+      for (size_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+        const uint32_t j = columns_[k];
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) {
+            if (i == j && c > r) continue;  // lower triangle only
+            t.emplace_back(3 * i + r, 3 * j + c, blocks_[k](r, c));
+          }
+        }
+      }
+    }
+    Eigen::SparseMatrix<double> m(3 * n_, 3 * n_);
+    m.setFromTriplets(t.begin(), t.end());
+    return m;
+  }
+
+ private:
+  size_t n_;
+  std::vector<size_t> row_start_;
+  std::vector<uint32_t> columns_;
+  std::vector<Eigen::Matrix3d> blocks_;
+};
+
+class PositioningProblem {
+ public:
+  PositioningProblem(size_t num_cameras, size_t num_points,
+                     const std::vector<PositioningObservation>& rays,
+                     const GlobalPositioningOptions& options)
+      : rays_(rays),
+        options_(options),
+        rays_of_point_(num_points),
+        blocks_((Group(rays, num_points, &rays_of_point_), num_cameras),
+                rays_of_point_, rays) {
+    num_cameras_ = num_cameras;
+    // Per ray pair of each point, its camera block, found once.
+    pair_block_.resize(num_points);
+    for (size_t p = 0; p < num_points; ++p) {
+      const std::vector<size_t>& list = rays_of_point_[p];
+      for (size_t a = 0; a < list.size(); ++a) {
+        for (size_t b = 0; b <= a; ++b) {
+          uint32_t i = rays[list[a]].camera, j = rays[list[b]].camera;
+          if (i < j) std::swap(i, j);
+          pair_block_[p].push_back(blocks_.Index(i, j));
+        }
+      }
+    }
+  }
+
+  // Solves in place from the given start.
+  void Solve(std::vector<Eigen::Vector3d>* centers,
+             std::vector<Eigen::Vector3d>* points, std::vector<double>* scales,
+             GlobalPositioningResult* result) {
+    double cost = Cost(*centers, *points, *scales);
+    result->initial_cost = cost;
+    // The trust-region rule of Ceres' Levenberg-Marquardt (as the native
+    // bundle adjuster's): lambda = 1 / radius; a step is taken when the
+    // gain ratio exceeds 1e-3, and then lambda *= max(1/3, 1 - (2 rho -
+    // 1)^3); a rejected step multiplies it by 2, then 4, 8, ...
+    double lambda = 1e-4;
+    double reject_factor = 2;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+    bool analysed = false;
+    int iteration = 0;
+    std::string why = "maximum iterations reached";
+    bool converged = false;
+    for (; iteration < options_.max_iterations && !converged; ++iteration) {
+      Linearise(*centers, *points, *scales);
+      bool accepted = false;
+      while (!accepted && lambda <= 1e16) {
+        std::vector<Eigen::Vector3d> dc, dx;
+        std::vector<double> ds;
+        if (!Step(lambda, &solver, &analysed, &dc, &dx, &ds)) {
+          lambda *= reject_factor;
+          reject_factor *= 2;
+          continue;
+        }
+        std::vector<Eigen::Vector3d> c = *centers, x = *points;
+        std::vector<double> s = *scales;
+        for (size_t i = 0; i < c.size(); ++i) c[i] += dc[i];
+        for (size_t p = 0; p < x.size(); ++p) x[p] += dx[p];
+        for (size_t k = 0; k < s.size(); ++k) {
+          s[k] = std::max(kMinScale, s[k] + ds[k]);
+        }
+        const double new_cost = Cost(c, x, s);
+        const double predicted = ModelDecrease(dc, dx, ds);
+        const double gain = predicted > 0 ? (cost - new_cost) / predicted : -1;
+        if (gain > 1e-3 && new_cost < cost) {
+          const double decrease = (cost - new_cost) / cost;
+          *centers = std::move(c);
+          *points = std::move(x);
+          *scales = std::move(s);
+          cost = new_cost;
+          const double t = 2 * gain - 1;
+          // Floor: the scale of the layout stays free (a null direction
+          // of S), which the damping must keep solvable.
+          lambda = std::max(1e-6, lambda * std::max(1.0 / 3, 1 - t * t * t));
+          reject_factor = 2;
+          accepted = true;
+          if (decrease < options_.function_tolerance) {
+            why = "function tolerance reached";
+            converged = true;
+          }
+        } else {
+          lambda *= reject_factor;
+          reject_factor *= 2;
+        }
+      }
+      if (!accepted) {
+        why = "no step decreases the cost";
+        break;
+      }
+    }
+    result->iterations = iteration;
+    result->final_cost = cost;
+    result->usable = std::isfinite(cost);
+    result->message = why;
+  }
+
+ private:
+  static int Group(const std::vector<PositioningObservation>& rays,
+                   size_t num_points, std::vector<std::vector<size_t>>* out) {
+    out->assign(num_points, {});
+    for (size_t k = 0; k < rays.size(); ++k) (*out)[rays[k].point].push_back(k);
+    return 0;
+  }
+
+  double Cost(const std::vector<Eigen::Vector3d>& c,
+              const std::vector<Eigen::Vector3d>& x,
+              const std::vector<double>& s) const {
+    double total = 0;
+    for (size_t k = 0; k < rays_.size(); ++k) {
+      const PositioningObservation& o = rays_[k];
+      const Eigen::Vector3d r =
+          o.weight * (o.direction - s[k] * (x[o.point] - c[o.camera]));
+      total += HuberCost(r.norm(), options_.loss_scale);
+    }
+    return 0.5 * total;
+  }
+
+  // The decrease the linearised (IRLS-weighted) model predicts for a step:
+  // 1/2 sum W (|r|^2 - |r + J delta|^2).
+  double ModelDecrease(const std::vector<Eigen::Vector3d>& dc,
+                       const std::vector<Eigen::Vector3d>& dx,
+                       const std::vector<double>& ds) const {
+    double total = 0;
+    for (size_t k = 0; k < rays_.size(); ++k) {
+      const PositioningObservation& o = rays_[k];
+      const Ray& l = lin_[k];
+      const Eigen::Vector3d step =
+          l.a * (dc[o.camera] - dx[o.point]) - o.weight * l.v * ds[k];
+      total += l.irls * (l.r.squaredNorm() - (l.r + step).squaredNorm());
+    }
+    return 0.5 * total;
+  }
+
+  // Per ray, the weighted residual and the Jacobian's pieces at x.
+  void Linearise(const std::vector<Eigen::Vector3d>& c,
+                 const std::vector<Eigen::Vector3d>& x,
+                 const std::vector<double>& s) {
+    lin_.resize(rays_.size());
+    for (size_t k = 0; k < rays_.size(); ++k) {
+      const PositioningObservation& o = rays_[k];
+      Ray& l = lin_[k];
+      l.v = x[o.point] - c[o.camera];
+      l.r = o.weight * (o.direction - s[k] * l.v);
+      l.irls = HuberWeight(l.r.norm(), options_.loss_scale);
+      l.a = o.weight * s[k];  // dr/dc = a I, dr/dX = -a I
+      // dr/ds = -w v
+    }
+  }
+
+  // The damped Gauss-Newton step by elimination of scales, then points.
+  bool Step(double lambda,
+            Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>* solver,
+            bool* analysed, std::vector<Eigen::Vector3d>* dc,
+            std::vector<Eigen::Vector3d>* dx, std::vector<double>* ds) {
+    const size_t np = rays_of_point_.size();
+    // Damping as Ceres' (README "The maths"): lambda (1 + |column|)^2 per
+    // coordinate, i.e. lambda times the identity in Jacobi-scaled
+    // coordinates, so that a coordinate with a tiny column (a scale whose
+    // ray starts at its point) still takes a damped step.
+    auto damping = [lambda](double column_sq) {
+      const double d = 1 + std::sqrt(column_sq);
+      return lambda * d * d;
+    };
+    std::vector<double> camera_column_sq(num_cameras_, 0);
+    for (size_t k = 0; k < rays_.size(); ++k) {
+      camera_column_sq[rays_[k].camera] += lin_[k].irls * lin_[k].a * lin_[k].a;
+    }
+    blocks_.Zero();
+    std::vector<Eigen::Vector3d> bc(num_cameras_, Eigen::Vector3d::Zero());
+    // Per ray after eliminating its scale: E (camera-point block, 3x3 as
+    // a I minus a rank-one term), and what the back-substitution needs.
+    std::vector<Eigen::Matrix3d> e(rays_.size());
+    std::vector<double> inv_ss(rays_.size());
+    std::vector<Eigen::Vector3d> h_cs(rays_.size()), h_xs(rays_.size());
+    std::vector<double> b_s(rays_.size());
+    std::vector<Eigen::Matrix3d> p_inv(np);
+    std::vector<Eigen::Vector3d> bx(np, Eigen::Vector3d::Zero());
+    for (size_t p = 0; p < np; ++p) {
+      double point_column_sq = 0;
+      for (size_t k : rays_of_point_[p]) {
+        point_column_sq += lin_[k].irls * lin_[k].a * lin_[k].a;
+      }
+      Eigen::Matrix3d pxx =
+          damping(point_column_sq) * Eigen::Matrix3d::Identity();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      for (size_t k : rays_of_point_[p]) {
+        const PositioningObservation& o = rays_[k];
+        const Ray& l = lin_[k];
+        const double w = l.irls;
+        const double a2 = w * l.a * l.a;
+        const Eigen::Vector3d wv = o.weight * l.v;  // -dr/ds
+        // Scale block, damped, and its couplings (J_c^T J_s = -a w v,
+        // J_X^T J_s = a w v, with the IRLS weight).
+        const double hss_plain = w * wv.squaredNorm();
+        const double hss = hss_plain + damping(hss_plain);
+        h_cs[k] = -w * l.a * wv;
+        h_xs[k] = w * l.a * wv;
+        inv_ss[k] = 1.0 / hss;
+        b_s[k] = w * wv.dot(l.r);  // -g_s = -J_s^T W r = w (w v).r
+        // Camera diagonal: a^2 I damped, minus the scale's share.
+        Eigen::Matrix3d& cc = blocks_.Block(blocks_.DiagonalIndex(o.camera));
+        cc += a2 * Eigen::Matrix3d::Identity() -
+              h_cs[k] * h_cs[k].transpose() * inv_ss[k];
+        bc[o.camera] += -w * l.a * l.r - h_cs[k] * inv_ss[k] * b_s[k];
+        pxx += a2 * Eigen::Matrix3d::Identity() -
+               h_xs[k] * h_xs[k].transpose() * inv_ss[k];
+        b += w * l.a * l.r - h_xs[k] * inv_ss[k] * b_s[k];
+        // Camera-point coupling: J_c^T J_X = -a^2 I, minus the scale's.
+        e[k] = -a2 * Eigen::Matrix3d::Identity() -
+               h_cs[k] * h_xs[k].transpose() * inv_ss[k];
+      }
+      Eigen::LDLT<Eigen::Matrix3d> ldlt(pxx);
+      p_inv[p] = ldlt.solve(Eigen::Matrix3d::Identity());
+      bx[p] = b;
+      // S -= E P^-1 E^T over the point's ray pairs; b_c -= E P^-1 b_x.
+      const std::vector<size_t>& list = rays_of_point_[p];
+      std::vector<Eigen::Matrix3d> ep(list.size());
+      for (size_t a = 0; a < list.size(); ++a) {
+        ep[a] = e[list[a]] * p_inv[p];
+        bc[rays_[list[a]].camera] -= ep[a] * b;
+      }
+      size_t pair = 0;
+      for (size_t a = 0; a < list.size(); ++a) {
+        for (size_t c2 = 0; c2 <= a; ++c2, ++pair) {
+          const uint32_t i = rays_[list[a]].camera, j = rays_[list[c2]].camera;
+          Eigen::Matrix3d& block = blocks_.Block(pair_block_[p][pair]);
+          if (i > j) {
+            block -= ep[a] * e[list[c2]].transpose();
+          } else if (i < j) {
+            block -= (ep[a] * e[list[c2]].transpose()).transpose();
+          } else {
+            // One camera, two rays (only a == c2 here: one ray per image).
+            block -= ep[a] * e[list[c2]].transpose();
+          }
+        }
+      }
+    }
+    for (uint32_t i = 0; i < num_cameras_; ++i) {
+      blocks_.Block(blocks_.DiagonalIndex(i)) +=
+          damping(camera_column_sq[i]) * Eigen::Matrix3d::Identity();
+    }
+    blocks_.Hold(0);
+    bc[0].setZero();
+    const Eigen::SparseMatrix<double> s = blocks_.Matrix();
+    if (!*analysed) {
+      solver->analyzePattern(s);
+      *analysed = true;
+    }
+    solver->factorize(s);
+    if (solver->info() != Eigen::Success) return false;
+    Eigen::VectorXd rhs(3 * num_cameras_);
+    for (size_t i = 0; i < num_cameras_; ++i) rhs.segment<3>(3 * i) = bc[i];
+    const Eigen::VectorXd delta = solver->solve(rhs);
+    if (!delta.allFinite()) return false;
+    dc->resize(num_cameras_);
+    for (size_t i = 0; i < num_cameras_; ++i)
+      (*dc)[i] = delta.segment<3>(3 * i);
+    dx->assign(np, Eigen::Vector3d::Zero());
+    ds->assign(rays_.size(), 0);
+    for (size_t p = 0; p < np; ++p) {
+      Eigen::Vector3d b = bx[p];
+      for (size_t k : rays_of_point_[p]) {
+        b -= e[k].transpose() * (*dc)[rays_[k].camera];
+      }
+      (*dx)[p] = p_inv[p] * b;
+      for (size_t k : rays_of_point_[p]) {
+        (*ds)[k] = inv_ss[k] * (b_s[k] - h_cs[k].dot((*dc)[rays_[k].camera]) -
+                                h_xs[k].dot((*dx)[p]));
+      }
+    }
+    return true;
+  }
+
+  struct Ray {
+    Eigen::Vector3d v;  // X - c
+    Eigen::Vector3d r;  // weighted residual
+    double irls = 1;    // Huber weight
+    double a = 0;       // weight * scale
+  };
+
+  const std::vector<PositioningObservation>& rays_;
+  const GlobalPositioningOptions& options_;
+  std::vector<std::vector<size_t>> rays_of_point_;
+  CameraBlocks blocks_;
+  size_t num_cameras_ = 0;
+  std::vector<std::vector<size_t>> pair_block_;
+  std::vector<Ray> lin_;
+};
+
+}  // namespace
+
+void SolvePositioning(const std::vector<PositioningObservation>& rays,
+                      const GlobalPositioningOptions& options,
+                      std::vector<Eigen::Vector3d>* centers,
+                      std::vector<Eigen::Vector3d>* points,
+                      std::vector<double>* scales,
+                      GlobalPositioningResult* result) {
+  PositioningProblem problem(centers->size(), points->size(), rays, options);
+  problem.Solve(centers, points, scales, result);
+}
+
+}  // namespace vantage
