@@ -9,6 +9,14 @@
 
 namespace vantage {
 
+std::map<std::string, Pose> RegisteredPosesByName(const Reconstruction& model) {
+  std::map<std::string, Pose> poses;
+  for (const auto& [id, image] : model.images()) {
+    if (image.registered) poses.emplace(image.name, image.pose);
+  }
+  return poses;
+}
+
 std::optional<PoseEvaluation> EvaluatePoses(
     const std::map<std::string, Pose>& estimated,
     const std::map<std::string, GroundTruthPose>& truth) {

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "pipeline/model/ground_truth_pose.h"
+#include "pipeline/model/reconstruction.h"
 #include "pipeline/model/types.h"
 
 namespace vantage {
@@ -31,6 +32,10 @@ struct PoseEvaluation {
   double median_position = 0, max_position = 0;
   double scene_extent = 0;  // largest distance between true centres
 };
+
+// The registered images' poses of a model, keyed by name: what
+// EvaluatePoses compares.
+std::map<std::string, Pose> RegisteredPosesByName(const Reconstruction& model);
 
 // `estimated` and `truth` are keyed by image name; at least three common
 // images are needed for the alignment (nullopt otherwise).

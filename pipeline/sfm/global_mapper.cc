@@ -51,6 +51,25 @@ std::vector<std::vector<ImageId>> Components(
   return out;
 }
 
+// The part of `input` on the given images: their cameras, images and the
+// pairs between them.
+MapperInput RestrictedTo(const MapperInput& input,
+                         const std::set<ImageId>& images) {
+  MapperInput part;
+  part.cameras = input.cameras;
+  part.prior_focal_known = input.prior_focal_known;
+  part.calibration_given = input.calibration_given;
+  for (const MapperImage& image : input.images) {
+    if (images.count(image.image_id)) part.images.push_back(image);
+  }
+  for (const MapperPair& pair : input.pairs) {
+    if (images.count(pair.image_id1) && images.count(pair.image_id2)) {
+      part.pairs.push_back(pair);
+    }
+  }
+  return part;
+}
+
 // The gates of one refinement round: the incremental mapper's, widened.
 MapperOptions WidenedGates(const MapperOptions& options, double factor,
                            int max_iterations) {
@@ -376,7 +395,6 @@ MapperResult RunGlobalMapper(const MapperInput& input,
 
   std::map<ImageId, std::string> failures;
   std::vector<MapperModel> models;
-  std::string init_failure;
   std::map<CameraId, Camera> cameras = input.cameras;
   for (const std::vector<ImageId>& component : Components(kept)) {
     if (static_cast<int>(component.size()) < options.min_model_images ||
@@ -402,8 +420,16 @@ MapperResult RunGlobalMapper(const MapperInput& input,
     std::string why;
     if (!placer.Place(component, edges, focal, models.size(), &failures, &model,
                       &why)) {
-      for (ImageId id : component) failures[id] = why;
-      init_failure = why;
+      // The global steps could not place this part: the incremental mapper
+      // gets it, as it would have without --mapper global.
+      internal::Note(callbacks, "mapper: global mapper: " + why +
+                                    "; the incremental mapper takes these " +
+                                    std::to_string(component.size()) +
+                                    " images");
+      MapperResult part = RunIncrementalMapper(RestrictedTo(input, members),
+                                               options, callbacks);
+      for (MapperModel& m : part.models) models.push_back(std::move(m));
+      for (const auto& [id, reason] : part.unregistered) failures[id] = reason;
       continue;
     }
     for (const auto& [id, camera] : placer.cameras()) cameras[id] = camera;
@@ -411,7 +437,7 @@ MapperResult RunGlobalMapper(const MapperInput& input,
   }
   internal::MergeModels(input, tracks, options, callbacks, &models, &failures);
   internal::FinishMapperResult(input, options, std::move(models),
-                               std::move(failures), init_failure, &result);
+                               std::move(failures), "", &result);
   return result;
 }
 

@@ -13,6 +13,7 @@
 //      what is left (PnP for images the global steps could not place) and
 //      its final refinement (adjust, filter, re-triangulate, adjust,
 //      filter, adjust with covariance)
+//      (a part the global steps cannot place goes to the incremental mapper)
 //   -> models merged where they share points, as the incremental mapper.
 // The same MapperResult, so the same outputs and report.
 #pragma once

@@ -31,12 +31,6 @@ struct BenchMapperArgs {
   int threads = 2;
 };
 
-std::map<std::string, Pose> PosesByName(const Reconstruction& rec) {
-  std::map<std::string, Pose> poses;
-  for (const auto& [id, image] : rec.images()) poses[image.name] = image.pose;
-  return poses;
-}
-
 void RunBenchMapper(const BenchMapperArgs& args) {
   const std::optional<MapperChoice> choice = ParseMapperChoice(args.mapper);
   if (!choice || *choice == MapperChoice::kAuto) {
@@ -84,7 +78,8 @@ void RunBenchMapper(const BenchMapperArgs& args) {
     line << " registered=" << rec.NumRegisteredImages()
          << " points=" << rec.points().size()
          << " rms_reprojection_px=" << rec.RmsReprojectionError();
-    if (const auto eval = EvaluatePoses(PosesByName(rec), data.truth)) {
+    if (const auto eval =
+            EvaluatePoses(RegisteredPosesByName(rec), data.truth)) {
       line << " median_rotation_deg=" << eval->median_rotation_deg
            << " max_rotation_deg=" << eval->max_rotation_deg
            << " median_position_pct="

@@ -28,24 +28,16 @@ DistanceSummary Summarise(const std::vector<float>& distances) {
   return s;
 }
 
-std::map<std::string, Pose> RegisteredPoses(const Reconstruction& model) {
-  std::map<std::string, Pose> poses;
-  for (const auto& [id, image] : model.images()) {
-    if (image.registered) poses.emplace(image.name, image.pose);
-  }
-  return poses;
-}
-
 // OTHER's cameras play the part of the ground truth that EvaluatePoses
 // aligns PATH's cameras onto.
 CameraAlignment AlignCameras(const Reconstruction& path_model,
                              const Reconstruction& other_model) {
   std::map<std::string, GroundTruthPose> target;
-  for (const auto& [name, pose] : RegisteredPoses(other_model)) {
+  for (const auto& [name, pose] : RegisteredPosesByName(other_model)) {
     target[name] = {pose.Rotation(), pose.Center()};
   }
   const std::optional<PoseEvaluation> e =
-      EvaluatePoses(RegisteredPoses(path_model), target);
+      EvaluatePoses(RegisteredPosesByName(path_model), target);
   if (!e) {
     throw InputError(
         "--align cameras: fewer than 3 registered images with the same name "

@@ -24,18 +24,12 @@ SyntheticSceneOptions SceneOptions(int width, int height, double focal) {
   return o;
 }
 
-std::map<std::string, Pose> EstimatedPoses(const Reconstruction& rec) {
-  std::map<std::string, Pose> poses;
-  for (const auto& [id, image] : rec.images()) poses[image.name] = image.pose;
-  return poses;
-}
-
 PoseEvaluation Evaluate(const MapperResult& result,
                         const SyntheticMapperData& data) {
   EXPECT_FALSE(result.models.empty());
   if (result.models.empty()) return {};
   const auto eval = EvaluatePoses(
-      EstimatedPoses(result.models[0].reconstruction), data.truth);
+      RegisteredPosesByName(result.models[0].reconstruction), data.truth);
   EXPECT_TRUE(eval.has_value());
   return eval.value_or(PoseEvaluation{});
 }
@@ -94,6 +88,34 @@ TEST(GlobalMapper, DisconnectedViewGraphGivesTwoModels) {
   ASSERT_EQ(result.models.size(), 2u);
   EXPECT_EQ(result.models[0].reconstruction.NumRegisteredImages(), 16u);
   EXPECT_EQ(result.models[1].reconstruction.NumRegisteredImages(), 8u);
+}
+
+// Tracks of two views only: nothing for global positioning (it needs three
+// rays a point), so the incremental mapper takes the part: the result is
+// the incremental mapper's on the same input (here pairs of images that no
+// mapper can chain: two-view tracks give PnP nothing to register with).
+TEST(GlobalMapper, APartItCannotPlaceGoesToTheIncrementalMapper) {
+  SyntheticSceneOptions o = SceneOptions(1024, 768, 800);
+  o.num_cameras = 8;
+  o.max_observations_per_point = 2;
+  o.mean_track_length = 2;
+  auto data = MakeSyntheticMapperInput(o, 0.0);
+  std::vector<std::string> notes;
+  MapperCallbacks callbacks;
+  callbacks.on_note = [&](const std::string& text) { notes.push_back(text); };
+  const MapperResult global = RunGlobalMapper(data.input, MapperOptions(),
+                                              GlobalMapperOptions(), callbacks);
+  const MapperResult incremental =
+      RunIncrementalMapper(data.input, MapperOptions());
+  bool handed_over = false;
+  for (const std::string& n : notes) {
+    handed_over =
+        handed_over || n.find("the incremental mapper takes these 8 images") !=
+                           std::string::npos;
+  }
+  EXPECT_TRUE(handed_over);
+  EXPECT_EQ(global.models.size(), incremental.models.size());
+  EXPECT_EQ(global.unregistered, incremental.unregistered);
 }
 
 TEST(GlobalMapper, IsDeterministic) {

@@ -19,12 +19,6 @@ SyntheticSceneOptions SceneOptions() {
   return o;
 }
 
-std::map<std::string, Pose> EstimatedPoses(const Reconstruction& rec) {
-  std::map<std::string, Pose> poses;
-  for (const auto& [id, image] : rec.images()) poses[image.name] = image.pose;
-  return poses;
-}
-
 TEST(IncrementalMapper, RegistersEveryImageOfASyntheticScene) {
   auto data = MakeSyntheticMapperInput(SceneOptions(), 0.01);
   MapperOptions options;
@@ -39,7 +33,7 @@ TEST(IncrementalMapper, RegistersEveryImageOfASyntheticScene) {
   EXPECT_GT(rec.points().size(), 3000u);
   EXPECT_LT(rec.RmsReprojectionError(), 1.0);
 
-  const auto eval = EvaluatePoses(EstimatedPoses(rec), data.truth);
+  const auto eval = EvaluatePoses(RegisteredPosesByName(rec), data.truth);
   ASSERT_TRUE(eval.has_value());
   std::cout << "median rotation error " << eval->median_rotation_deg
             << " deg, median position error " << eval->median_position

@@ -12,12 +12,6 @@
 namespace vantage {
 namespace {
 
-std::map<std::string, Pose> EstimatedPoses(const Reconstruction& rec) {
-  std::map<std::string, Pose> poses;
-  for (const auto& [id, image] : rec.images()) poses[image.name] = image.pose;
-  return poses;
-}
-
 TEST(MapperCompleteness, InitialPairIsRelaxedOnALowTextureScene) {
   SyntheticSceneOptions o;
   o.num_cameras = 8;
@@ -48,7 +42,7 @@ TEST(MapperCompleteness, InitialPairIsRelaxedOnALowTextureScene) {
   EXPECT_NE(notes[0].find("relaxation"), std::string::npos) << notes[0];
   EXPECT_NE(model.origin.find("inliers"), std::string::npos) << model.origin;
   const auto eval =
-      EvaluatePoses(EstimatedPoses(model.reconstruction), data.truth);
+      EvaluatePoses(RegisteredPosesByName(model.reconstruction), data.truth);
   ASSERT_TRUE(eval.has_value());
   std::cout << model.origin << "; max rotation error " << eval->max_rotation_deg
             << " deg\n";
@@ -216,7 +210,7 @@ TEST_P(RelaxedPass, AnImageSeenByFewPointsIsRegisteredByTheRetry) {
   EXPECT_EQ(model.reconstruction.NumRegisteredImages(), 8u);
   EXPECT_EQ(model.relaxed_registrations, 1);
   const auto eval =
-      EvaluatePoses(EstimatedPoses(model.reconstruction), scene.truth);
+      EvaluatePoses(RegisteredPosesByName(model.reconstruction), scene.truth);
   ASSERT_TRUE(eval.has_value());
   std::cout << "max rotation error " << eval->max_rotation_deg
             << " deg, max position error " << eval->max_position << " of "
@@ -252,7 +246,7 @@ TEST(MapperCompleteness, AModelSplitByAWeakLinkIsMergedBack) {
   EXPECT_EQ(model.reconstruction.NumRegisteredImages(), 12u);
   ASSERT_EQ(model.merges.size(), 1u) << "the halves must have been merged";
   const auto eval =
-      EvaluatePoses(EstimatedPoses(model.reconstruction), data.truth);
+      EvaluatePoses(RegisteredPosesByName(model.reconstruction), data.truth);
   ASSERT_TRUE(eval.has_value());
   std::cout << model.merges[0] << "; max rotation error "
             << eval->max_rotation_deg << " deg, max position error "

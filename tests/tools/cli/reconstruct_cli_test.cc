@@ -26,8 +26,8 @@ const std::string kSample =
     std::string(VANTAGE_SOURCE_DIR) + "/datasets/sample/fountain-P11";
 
 using testing::CommandRun;
-using testing::RunVantage;
 using testing::MakeTempDir;
+using testing::RunVantage;
 
 std::string SampleIntrinsics() {
   return testing::IntrinsicsFromK(kSample + "/K.txt");
@@ -95,6 +95,36 @@ TEST(ReconstructCli, EmbeddedSampleMatchesGroundTruth) {
   }
   ExpectPreviewShowsTheScene((out / "preview.png").string());
   ExpectSampleModelMatchesGroundTruth(out);
+  fs::remove_all(dir);
+}
+
+// --mapper global on the same sample: the same bounds, report.json says
+// which mapper ran, and the model came from the global steps.
+TEST(ReconstructCli, GlobalMapperOnTheSampleMatchesGroundTruth) {
+  const fs::path dir = MakeTempDir("sample-global");
+  const fs::path out = dir / "out";
+  const CommandRun run = RunVantage(
+      "reconstruct " + kSample + "/images -o " + out.string() +
+      " --intrinsics " + SampleIntrinsics() + " --mapper global --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ExpectSampleModelMatchesGroundTruth(out);
+  std::ifstream in(out / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["options"]["mapper"]["kind"], "global");
+  EXPECT_EQ(report["options"]["mapper"]["used"], "global");
+  EXPECT_NE(
+      report["models"][0]["origin"].get<std::string>().find("global mapper"),
+      std::string::npos);
+  EXPECT_EQ(report["models"][0]["pair_rotation_agreement"]["all_pairs"]["count"]
+                    .get<int>() > 0,
+            true);
+  // A wrong value is refused before anything runs.
+  const CommandRun bad =
+      RunVantage("reconstruct " + kSample + "/images -o " +
+                 (dir / "bad").string() + " --mapper hierarchical --quiet");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--mapper"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
   fs::remove_all(dir);
 }
 
