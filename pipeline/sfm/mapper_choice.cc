@@ -34,17 +34,19 @@ MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input,
   //    0.417 px, incremental 130 s at 0.403 px;
   //  - beer-can video (100 frames, sequential pairs: a chain): both 100 in
   //    one model, global 7.9 s at 0.712 px, incremental 4.8 s at 0.667 px;
-  //  - a synthetic street of 300 images (a chain of short tracks): global
-  //    0.5 deg median rotation error, incremental 0.026 deg.
-  // So the incremental mapper below 200 images, where it costs at most a
-  // minute or two and is as accurate or more, and on chains at any size,
-  // whose positions the global step pins down poorly; the global mapper on
-  // larger folders that are not sequences, where its cost per image stays
-  // flat.
-  constexpr size_t kGlobalFromImages = 200;
-  return input.images.size() >= kGlobalFromImages && !sequence
-             ? MapperChoice::kGlobal
-             : MapperChoice::kIncremental;
+  //  - synthetic streets (tools/bench-large: a chain of short tracks):
+  //    at 300 images global 0.028 deg / 0.73% of the extent median errors
+  //    against the incremental's 0.026 deg / 0.026%; at 1,000 images
+  //    global 1.6 deg / 17.9%: its positions drift along a chain.
+  // The global mapper is the faster on a well-connected folder, but a
+  // chain (a street, a corridor, a video) is not told from the view graph
+  // reliably yet, and there it is wrong, not just slower. So `auto` keeps
+  // the incremental mapper everywhere until the global mapper can check
+  // its own layout (e.g. the pairs' translation directions against the
+  // model's); `--mapper global` is there to choose it.
+  (void)input;
+  (void)sequence;
+  return MapperChoice::kIncremental;
 }
 
 MapperResult RunMapper(const MapperInput& input, MapperChoice choice,

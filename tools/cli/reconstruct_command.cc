@@ -123,8 +123,9 @@ void RegisterReconstructCommand(CLI::App& app) {
                   "Longest image side used for extraction, px")
       ->capture_default_str();
   cmd->add_option("--mapper", args->mapper,
-                  "auto (default: by the folder's size), incremental or "
-                  "global (rotation averaging and global positioning)");
+                  "auto (default: incremental for now, README \"Mappers\"), "
+                  "incremental or global (rotation averaging and global "
+                  "positioning)");
   cmd->add_option("--video-parallax", o.video.keyframes.target_parallax,
                   "video: keep a frame each time the view moved this "
                   "fraction of the frame's diagonal")

@@ -143,13 +143,14 @@ TEST(MapperChoice, ParsesAndResolves) {
             MapperChoice::kGlobal);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kIncremental, small),
             MapperChoice::kIncremental);
-  // auto: the incremental mapper below 200 images and on sequences.
+  // auto: the incremental mapper at every size, sequence or not (see
+  // ResolveMapperChoice: the global mapper drifts on chains).
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, small),
             MapperChoice::kIncremental);
   MapperInput large;
   large.images.resize(250);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large),
-            MapperChoice::kGlobal);
+            MapperChoice::kIncremental);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large, true),
             MapperChoice::kIncremental);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kGlobal, large, true),
