@@ -101,7 +101,8 @@ std::string GlobalPositioningOptions::Check() const {
 GlobalPositioningResult PositionCamerasAndPoints(
     size_t num_cameras, size_t num_points,
     const std::vector<PositioningObservation>& observations,
-    const GlobalPositioningOptions& options) {
+    const GlobalPositioningOptions& options,
+    const std::vector<CameraDirection>& camera_directions) {
   GlobalPositioningResult result;
   // The start: uniform in a cube (its size is arbitrary: the scales absorb
   // it), drawn in a fixed order from the seed.
@@ -120,8 +121,8 @@ GlobalPositioningResult PositionCamerasAndPoints(
   if (options.use_ceres) {
     SolveWithCeres(observations, options, &result, &scales);
   } else {
-    SolvePositioning(observations, options, &result.centers, &result.points,
-                     &scales, &result);
+    SolvePositioning(observations, camera_directions, options, &result.centers,
+                     &result.points, &scales, &result);
   }
   return result;
 }

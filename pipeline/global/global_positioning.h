@@ -28,6 +28,16 @@ struct PositioningObservation {
   double weight = 1;  // scales the residual (uncertain intrinsics: < 1)
 };
 
+// A pair's relative translation as one more ray: from camera `observer`,
+// camera `target` lies along `direction` (world frame, unit), at a free
+// scale, r = d - s (c_target - c_observer).
+struct CameraDirection {
+  uint32_t observer = 0;
+  uint32_t target = 0;
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+  double weight = 1;
+};
+
 struct GlobalPositioningOptions {
   // Huber scale on |r|, a distance between unit vectors: about the sine of
   // the angle between the ray and the estimate, so 0.1 is about 6 degrees,
@@ -56,9 +66,12 @@ struct GlobalPositioningResult {
   std::string message;  // Ceres' reason for stopping
 };
 
+// `camera_directions` (ours only; the Ceres reference ignores them) add
+// the pairs' translations to the point rays.
 GlobalPositioningResult PositionCamerasAndPoints(
     size_t num_cameras, size_t num_points,
     const std::vector<PositioningObservation>& observations,
-    const GlobalPositioningOptions& options = {});
+    const GlobalPositioningOptions& options = {},
+    const std::vector<CameraDirection>& camera_directions = {});
 
 }  // namespace vantage

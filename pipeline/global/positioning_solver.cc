@@ -34,7 +34,8 @@ class CameraBlocks {
  public:
   CameraBlocks(size_t num_cameras,
                const std::vector<std::vector<size_t>>& rays_of_point,
-               const std::vector<PositioningObservation>& rays)
+               const std::vector<PositioningObservation>& rays,
+               const std::vector<CameraDirection>& directions)
       : n_(num_cameras) {
     std::vector<std::vector<uint32_t>> neighbours(n_);
     for (uint32_t i = 0; i < n_; ++i) neighbours[i].push_back(i);
@@ -45,6 +46,10 @@ class CameraBlocks {
           if (i > j) neighbours[i].push_back(j);  // lower triangle
         }
       }
+    }
+    for (const CameraDirection& d : directions) {
+      neighbours[std::max(d.observer, d.target)].push_back(
+          std::min(d.observer, d.target));
     }
     row_start_.assign(n_ + 1, 0);
     for (uint32_t i = 0; i < n_; ++i) {
@@ -112,13 +117,20 @@ class PositioningProblem {
  public:
   PositioningProblem(size_t num_cameras, size_t num_points,
                      const std::vector<PositioningObservation>& rays,
+                     const std::vector<CameraDirection>& directions,
                      const GlobalPositioningOptions& options)
       : rays_(rays),
+        directions_(directions),
         options_(options),
         rays_of_point_(num_points),
         blocks_((Group(rays, num_points, &rays_of_point_), num_cameras),
-                rays_of_point_, rays) {
+                rays_of_point_, rays, directions) {
     num_cameras_ = num_cameras;
+    direction_scales_.assign(directions.size(), 1.0);
+    for (const CameraDirection& d : directions) {
+      direction_block_.push_back(blocks_.Index(std::max(d.observer, d.target),
+                                               std::min(d.observer, d.target)));
+    }
     // Per ray pair of each point, its camera block, found once.
     pair_block_.resize(num_points);
     for (size_t p = 0; p < num_points; ++p) {
@@ -137,7 +149,7 @@ class PositioningProblem {
   void Solve(std::vector<Eigen::Vector3d>* centers,
              std::vector<Eigen::Vector3d>* points, std::vector<double>* scales,
              GlobalPositioningResult* result) {
-    double cost = Cost(*centers, *points, *scales);
+    double cost = Cost(*centers, *points, *scales, direction_scales_);
     result->initial_cost = cost;
     // The trust-region rule of Ceres' Levenberg-Marquardt (as the native
     // bundle adjuster's): lambda = 1 / radius; a step is taken when the
@@ -155,8 +167,8 @@ class PositioningProblem {
       bool accepted = false;
       while (!accepted && lambda <= 1e16) {
         std::vector<Eigen::Vector3d> dc, dx;
-        std::vector<double> ds;
-        if (!Step(lambda, &solver, &analysed, &dc, &dx, &ds)) {
+        std::vector<double> ds, dd;
+        if (!Step(lambda, &solver, &analysed, &dc, &dx, &ds, &dd)) {
           lambda *= reject_factor;
           reject_factor *= 2;
           continue;
@@ -168,14 +180,19 @@ class PositioningProblem {
         for (size_t k = 0; k < s.size(); ++k) {
           s[k] = std::max(kMinScale, s[k] + ds[k]);
         }
-        const double new_cost = Cost(c, x, s);
-        const double predicted = ModelDecrease(dc, dx, ds);
+        std::vector<double> sd = direction_scales_;
+        for (size_t k = 0; k < sd.size(); ++k) {
+          sd[k] = std::max(kMinScale, sd[k] + dd[k]);
+        }
+        const double new_cost = Cost(c, x, s, sd);
+        const double predicted = ModelDecrease(dc, dx, ds, dd);
         const double gain = predicted > 0 ? (cost - new_cost) / predicted : -1;
         if (gain > 1e-3 && new_cost < cost) {
           const double decrease = (cost - new_cost) / cost;
           *centers = std::move(c);
           *points = std::move(x);
           *scales = std::move(s);
+          direction_scales_ = std::move(sd);
           cost = new_cost;
           const double t = 2 * gain - 1;
           // Floor: the scale of the layout stays free (a null direction
@@ -213,8 +230,15 @@ class PositioningProblem {
 
   double Cost(const std::vector<Eigen::Vector3d>& c,
               const std::vector<Eigen::Vector3d>& x,
-              const std::vector<double>& s) const {
+              const std::vector<double>& s,
+              const std::vector<double>& sd) const {
     double total = 0;
+    for (size_t k = 0; k < directions_.size(); ++k) {
+      const CameraDirection& d = directions_[k];
+      const Eigen::Vector3d r =
+          d.weight * (d.direction - sd[k] * (c[d.target] - c[d.observer]));
+      total += HuberCost(r.norm(), options_.loss_scale);
+    }
     for (size_t k = 0; k < rays_.size(); ++k) {
       const PositioningObservation& o = rays_[k];
       const Eigen::Vector3d r =
@@ -228,8 +252,16 @@ class PositioningProblem {
   // 1/2 sum W (|r|^2 - |r + J delta|^2).
   double ModelDecrease(const std::vector<Eigen::Vector3d>& dc,
                        const std::vector<Eigen::Vector3d>& dx,
-                       const std::vector<double>& ds) const {
+                       const std::vector<double>& ds,
+                       const std::vector<double>& dd) const {
     double total = 0;
+    for (size_t k = 0; k < directions_.size(); ++k) {
+      const CameraDirection& d = directions_[k];
+      const Ray& l = direction_lin_[k];
+      const Eigen::Vector3d step =
+          l.a * (dc[d.observer] - dc[d.target]) - d.weight * l.v * dd[k];
+      total += l.irls * (l.r.squaredNorm() - (l.r + step).squaredNorm());
+    }
     for (size_t k = 0; k < rays_.size(); ++k) {
       const PositioningObservation& o = rays_[k];
       const Ray& l = lin_[k];
@@ -244,6 +276,15 @@ class PositioningProblem {
   void Linearise(const std::vector<Eigen::Vector3d>& c,
                  const std::vector<Eigen::Vector3d>& x,
                  const std::vector<double>& s) {
+    direction_lin_.resize(directions_.size());
+    for (size_t k = 0; k < directions_.size(); ++k) {
+      const CameraDirection& d = directions_[k];
+      Ray& l = direction_lin_[k];
+      l.v = c[d.target] - c[d.observer];
+      l.r = d.weight * (d.direction - direction_scales_[k] * l.v);
+      l.irls = HuberWeight(l.r.norm(), options_.loss_scale);
+      l.a = d.weight * direction_scales_[k];  // dr/dc_observer = a I
+    }
     lin_.resize(rays_.size());
     for (size_t k = 0; k < rays_.size(); ++k) {
       const PositioningObservation& o = rays_[k];
@@ -260,7 +301,8 @@ class PositioningProblem {
   bool Step(double lambda,
             Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>* solver,
             bool* analysed, std::vector<Eigen::Vector3d>* dc,
-            std::vector<Eigen::Vector3d>* dx, std::vector<double>* ds) {
+            std::vector<Eigen::Vector3d>* dx, std::vector<double>* ds,
+            std::vector<double>* dd) {
     const size_t np = rays_of_point_.size();
     // Damping as Ceres' (README "The maths"): lambda (1 + |column|)^2 per
     // coordinate, i.e. lambda times the identity in Jacobi-scaled
@@ -274,8 +316,49 @@ class PositioningProblem {
     for (size_t k = 0; k < rays_.size(); ++k) {
       camera_column_sq[rays_[k].camera] += lin_[k].irls * lin_[k].a * lin_[k].a;
     }
+    for (size_t k = 0; k < directions_.size(); ++k) {
+      const Ray& l = direction_lin_[k];
+      const double a2 = l.irls * l.a * l.a;
+      camera_column_sq[directions_[k].observer] += a2;
+      camera_column_sq[directions_[k].target] += a2;
+    }
     blocks_.Zero();
     std::vector<Eigen::Vector3d> bc(num_cameras_, Eigen::Vector3d::Zero());
+    // The camera directions: r = w (d - s (c_t - c_o)), so dr/dc_o = a I,
+    // dr/dc_t = -a I, dr/ds = -w v; the scale eliminated as a ray's.
+    const size_t nd = directions_.size();
+    std::vector<double> d_inv(nd), d_bs(nd);
+    std::vector<Eigen::Vector3d> d_ho(nd), d_ht(nd);
+    for (size_t k = 0; k < nd; ++k) {
+      const CameraDirection& d = directions_[k];
+      const Ray& l = direction_lin_[k];
+      const double w = l.irls;
+      const double a2 = w * l.a * l.a;
+      const Eigen::Vector3d wv = d.weight * l.v;
+      const double hss_plain = w * wv.squaredNorm();
+      d_inv[k] = 1.0 / (hss_plain + damping(hss_plain));
+      d_ho[k] = -w * l.a * wv;  // J_o^T W J_s
+      d_ht[k] = w * l.a * wv;   // J_t^T W J_s
+      d_bs[k] = w * wv.dot(l.r);
+      const uint32_t o = d.observer, t = d.target;
+      blocks_.Block(blocks_.DiagonalIndex(o)) +=
+          a2 * Eigen::Matrix3d::Identity() -
+          d_ho[k] * d_ho[k].transpose() * d_inv[k];
+      blocks_.Block(blocks_.DiagonalIndex(t)) +=
+          a2 * Eigen::Matrix3d::Identity() -
+          d_ht[k] * d_ht[k].transpose() * d_inv[k];
+      // Block (o, t) of S: J_o^T W J_t = -a^2 I, minus the scale's share.
+      const Eigen::Matrix3d ot = -a2 * Eigen::Matrix3d::Identity() -
+                                 d_ho[k] * d_ht[k].transpose() * d_inv[k];
+      Eigen::Matrix3d& block = blocks_.Block(direction_block_[k]);
+      if (o > t) {
+        block += ot;
+      } else {
+        block += ot.transpose();
+      }
+      bc[o] += -w * l.a * l.r - d_ho[k] * d_inv[k] * d_bs[k];
+      bc[t] += w * l.a * l.r - d_ht[k] * d_inv[k] * d_bs[k];
+    }
     // Per ray after eliminating its scale: E (camera-point block, 3x3 as
     // a I minus a rank-one term), and what the back-substitution needs.
     std::vector<Eigen::Matrix3d> e(rays_.size());
@@ -377,6 +460,12 @@ class PositioningProblem {
                                 h_xs[k].dot((*dx)[p]));
       }
     }
+    dd->assign(nd, 0);
+    for (size_t k = 0; k < nd; ++k) {
+      (*dd)[k] =
+          d_inv[k] * (d_bs[k] - d_ho[k].dot((*dc)[directions_[k].observer]) -
+                      d_ht[k].dot((*dc)[directions_[k].target]));
+    }
     return true;
   }
 
@@ -388,23 +477,29 @@ class PositioningProblem {
   };
 
   const std::vector<PositioningObservation>& rays_;
+  const std::vector<CameraDirection>& directions_;
   const GlobalPositioningOptions& options_;
   std::vector<std::vector<size_t>> rays_of_point_;
   CameraBlocks blocks_;
   size_t num_cameras_ = 0;
   std::vector<std::vector<size_t>> pair_block_;
   std::vector<Ray> lin_;
+  std::vector<double> direction_scales_;  // one per camera direction
+  std::vector<size_t> direction_block_;   // its block (o, t) of S
+  std::vector<Ray> direction_lin_;
 };
 
 }  // namespace
 
 void SolvePositioning(const std::vector<PositioningObservation>& rays,
+                      const std::vector<CameraDirection>& camera_directions,
                       const GlobalPositioningOptions& options,
                       std::vector<Eigen::Vector3d>* centers,
                       std::vector<Eigen::Vector3d>* points,
                       std::vector<double>* scales,
                       GlobalPositioningResult* result) {
-  PositioningProblem problem(centers->size(), points->size(), rays, options);
+  PositioningProblem problem(centers->size(), points->size(), rays,
+                             camera_directions, options);
   problem.Solve(centers, points, scales, result);
 }
 

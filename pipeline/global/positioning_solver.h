@@ -12,6 +12,7 @@ namespace vantage {
 // per track, one scale per ray); fills the result's iteration count,
 // costs, usability and stopping reason.
 void SolvePositioning(const std::vector<PositioningObservation>& rays,
+                      const std::vector<CameraDirection>& camera_directions,
                       const GlobalPositioningOptions& options,
                       std::vector<Eigen::Vector3d>* centers,
                       std::vector<Eigen::Vector3d>* points,

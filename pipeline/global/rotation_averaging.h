@@ -39,6 +39,9 @@ struct RelativeRotation {
   ImageId image2 = 0;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   double weight = 1;  // preference in the spanning tree (inlier count)
+  // The pair's translation direction t (unit; zero when unknown), which
+  // rotation averaging ignores and global positioning may use.
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 };
 
 struct RotationAveragingOptions {

@@ -200,6 +200,7 @@ class ComponentPlacer {
       }
     }
     removed_ = edges.size() - agreeing.size();
+    agreeing_ = agreeing;
     if (removed_ == 0) return first.rotations;
     return AverageRotations(agreeing, global_.rotation).rotations;
   }
@@ -282,8 +283,26 @@ class ComponentPlacer {
     GlobalPositioningOptions positioning = global_.positioning;
     positioning.seed = static_cast<uint32_t>(options_.seed);
     positioning.threads = global_.threads;
+    // The pairs' translations as camera-to-camera rays: c1 - c2 lies along
+    // R2^T t (x2 = R x1 + t, t = R2 (c1 - c2)).
+    std::vector<CameraDirection> directions;
+    if (global_.pair_direction_weight > 0) {
+      for (const RelativeRotation& e : agreeing_) {
+        auto i1 = camera_index.find(e.image1), i2 = camera_index.find(e.image2);
+        if (i1 == camera_index.end() || i2 == camera_index.end() ||
+            e.translation.squaredNorm() < 0.5) {
+          continue;
+        }
+        CameraDirection d;
+        d.observer = i2->second;
+        d.target = i1->second;
+        d.direction = rotations.at(e.image2).transpose() * e.translation;
+        d.weight = global_.pair_direction_weight;
+        directions.push_back(d);
+      }
+    }
     const GlobalPositioningResult solved = PositionCamerasAndPoints(
-        camera_index.size(), chosen.size(), rays, positioning);
+        camera_index.size(), chosen.size(), rays, positioning, directions);
     char text[240];
     std::snprintf(text, sizeof text,
                   "global mapper: positioning: %zu tracks, %zu rays, %d "
@@ -327,6 +346,7 @@ class ComponentPlacer {
   const MapperCallbacks& callbacks_;
   std::map<CameraId, Camera> cameras_;
   std::unordered_map<ImageId, const MapperImage*> images_;
+  std::vector<RelativeRotation> agreeing_;  // pairs kept by averaging
   size_t removed_ = 0;
   size_t positioning_tracks_ = 0;
   size_t positioning_rays_ = 0;

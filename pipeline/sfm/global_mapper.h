@@ -53,6 +53,15 @@ struct GlobalMapperOptions {
   // took 3 times the iterations. Positioning is then the mapper's largest
   // cost (Ceres: about 2 us per ray and iteration).
   int positioning_tracks_per_image = 400;
+  // Weight of each verified pair's translation direction as a camera-to-
+  // camera ray in positioning (0: points only, GLOMAP's default). Measured
+  // on the synthetic street of 300 images: weight 1 takes positioning from
+  // 133 to 38 iterations and the median position error from 0.73% to 0.16%
+  // of the extent, but the largest rotation error from 1.7 to 3.8 deg
+  // (weight 5: worse everywhere); at 1,000 images it leaves the drift as it
+  // is (18%). Off until the pairs' directions are weighted by how well
+  // each is determined.
+  double pair_direction_weight = 0;
   // An image with fewer positioning observations is left to PnP
   // registration afterwards (its centre would rest on too few rays).
   int min_positioning_observations = 12;

@@ -139,6 +139,10 @@ ViewGraphEdges RelativeRotationsOf(const MapperInput& input,
     r.image1 = pair.image_id1;
     r.image2 = pair.image_id2;
     r.rotation = poses[p]->rotation;
+    // A panorama's translation is noise (no baseline).
+    if (pair.geometry.type != TwoViewGeometryType::kPanoramic) {
+      r.translation = poses[p]->translation;
+    }
     r.weight = static_cast<double>(pair.geometry.inlier_matches.size());
     edges.rotations.push_back(r);
     edges.pair_index.push_back(p);

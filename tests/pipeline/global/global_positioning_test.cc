@@ -113,6 +113,30 @@ TEST(GlobalPositioning, NativeSolverReachesCeresMinimum) {
   EXPECT_LT(RelativeError(l, reference), 0.01);
 }
 
+// The cameras' mutual directions (a pair's translation) as extra rays:
+// exact ones keep the layout exact and the solve converges.
+TEST(GlobalPositioning, CameraDirectionsJoinThePointRays) {
+  const Layout l = MakeLayout(30, 400, 0.05, 0.0, 6);
+  std::vector<CameraDirection> directions;
+  for (uint32_t i = 0; i + 1 < l.centers.size(); ++i) {
+    CameraDirection d;
+    d.observer = i + 1;
+    d.target = i;
+    d.direction = (l.centers[i] - l.centers[i + 1]).normalized();
+    directions.push_back(d);
+  }
+  const GlobalPositioningResult r = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations, {}, directions);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(r.final_cost, 1e-3 * r.initial_cost);
+  EXPECT_LT(RelativeError(l, r), 0.005);
+  // Wrong directions (pointing the other way) cost more: they are used.
+  for (CameraDirection& d : directions) d.direction = -d.direction;
+  const GlobalPositioningResult wrong = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations, {}, directions);
+  EXPECT_GT(wrong.final_cost, r.final_cost + 1.0);
+}
+
 TEST(GlobalPositioning, IsDeterministicForASeed) {
   const Layout l = MakeLayout(12, 100, 0.05, 0.0, 4);
   const auto a = PositionCamerasAndPoints(12, 100, l.observations);
