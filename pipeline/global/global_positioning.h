@@ -48,8 +48,8 @@ struct GlobalPositioningOptions {
   double function_tolerance = 1e-6;  // relative cost decrease to stop
   uint32_t seed = 0;  // the random start; the same seed, the same result
   // Threads of the Ceres reference's residual evaluation (each writes its
-  // own rows: the same bits on any count). Our solver runs on one: 0.026 s
-  // an iteration for 128k rays, a few seconds in all on bonsai.
+  // own rows: the same bits on any count). Our solver runs on one (its
+  // cost per iteration is linear in the rays: README "Mappers").
   int threads = 1;
   // Ceres' Levenberg-Marquardt instead of ours (the reference, for tests).
   bool use_ceres = false;

@@ -43,37 +43,29 @@ struct GlobalMapperOptions {
   // such pairs' pull away.
   double max_rotation_residual_px = 12;
   // Tracks for positioning: each image's longest this many (with at
-  // least three placed views), all their rays, so that the problem grows with
-  // the images, not with the features. Measured on the synthetic street of
-  // 300 images (tools/bench-large): 40 or 100 tracks an image leave the
-  // positions too rough for the adjustment to recover everywhere (median
-  // rotation error 0.7 and 0.03 deg), every track 0.024 deg; a coarse
-  // solve on 40 tracks an image as the start of the full one fell into a
-  // wrong layout (1.5 deg), and a scrambled order instead of longest first
-  // took 3 times the iterations. Positioning is then the mapper's largest
-  // cost (Ceres: about 2 us per ray and iteration).
+  // least three placed views), all their rays, so that the problem grows
+  // with the images, not with the features. A count of tracks, the same at
+  // any resolution; large because positioning must pin the layout's shape
+  // (a bend of the chain of cameras) well enough for the adjustment after
+  // it, and a sample that small fails first where tracks are short.
+  // Measurements: README "Mappers".
   int positioning_tracks_per_image = 400;
   // Weight of each verified pair's translation direction as a camera-to-
-  // camera ray in positioning (0: points only, GLOMAP's default). Measured
-  // on the synthetic street of 300 images: weight 1 takes positioning from
-  // 133 to 38 iterations and the median position error from 0.73% to 0.16%
-  // of the extent, but the largest rotation error from 1.7 to 3.8 deg
-  // (weight 5: worse everywhere); at 1,000 images it leaves the drift as it
-  // is (18%). Off until the pairs' directions are weighted by how well
-  // each is determined.
+  // camera ray in positioning (0: points only, GLOMAP's default). Off
+  // until each pair's direction is weighted by how well it is determined:
+  // at one weight for all, wrong directions of short baselines bend the
+  // layout as much as right ones straighten it (README "Mappers").
   double pair_direction_weight = 0;
   // An image with fewer positioning observations is left to PnP
   // registration afterwards (its centre would rest on too few rays).
   int min_positioning_observations = 12;
   // Gates (triangulation, filtering, Huber scale) of the refinement rounds
-  // before the incremental mapper's own, as multiples of them: the
-  // positioned cameras are a few to tens of pixels off, so the first round
-  // must let those observations in to pull the poses right; the last
-  // brings them within the normal gates.
-  // Measured on bonsai (292 images): {16, 4} at 20 iterations each, {16, 4}
-  // at 10, {8} at 20 and {8} at 10 give the same model (292 images, mean
-  // error 0.416-0.417 px, loop pairs 0.080 deg) in 66.6, 60.1, 55.2 and
-  // 51.6 s of mapping.
+  // before the incremental mapper's own, as multiples of them (so in
+  // pixels at the image, like them): the positioned cameras are a few to
+  // tens of pixels off, so a round must let those observations in to pull
+  // the poses right; one round at 8x (32 px) and 10 iterations brings
+  // them within the normal gates as well as several longer rounds did
+  // (README "Mappers").
   std::vector<double> refinement_gate_factors = {8};
   int refinement_max_iterations = 10;  // LM iterations per round
   int threads = 1;  // relative rotations estimated here (same result)

@@ -80,11 +80,10 @@ struct MapperOptions {
   double loss_scale_px = 1.0;         // Huber scale in every BA
   int global_ba_max_iterations = 50;  // LM iterations of a whole-model BA
   // Relative cost change at which a whole-model BA other than the final
-  // one stops (the final one, with covariance, stops at 1e-6). Measured on
-  // bonsai (292 images, global mapper): 1e-5 instead of 1e-6 cut the two
-  // refinement adjustments from 48 and 35 iterations to 18 and 8 and the
-  // mapping from 51.6 to 37.9 s, with the same mean error (0.417 px) and
-  // loop agreement (0.080 deg).
+  // one stops (the final one, with covariance, stops at 1e-6): filtering
+  // and re-triangulation change each earlier problem right after it, so
+  // its last digits are wasted work. A ratio, the same at any resolution
+  // (README "Mappers" has the iterations and times it saved).
   double intermediate_ba_function_tolerance = 1e-5;
   // Threads of every BA: the native solver's sums are split the same way
   // on any thread count, so the model's bits do not depend on it.

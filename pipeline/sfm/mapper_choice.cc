@@ -22,30 +22,21 @@ std::optional<MapperChoice> ParseMapperChoice(const std::string& text) {
   return std::nullopt;
 }
 
-MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input,
-                                 bool sequence) {
+MapperChoice ResolveMapperChoice(MapperChoice choice,
+                                 const MapperInput& /*input*/,
+                                 bool /*sequence*/) {
   if (choice != MapperChoice::kAuto) return choice;
-  // Measured (2 cores, the defaults, mapping time and mean error):
-  //  - fountain-P11 / Herz-Jesus-P8 (11 / 8 images, K given): global and
-  //    incremental agree to 1.02x in median rotation and position error;
-  //    mapping 0.8 / 0.4 s against 1.8 / 0.8 s: seconds either way;
-  //  - bonsai (292 images round an object): both all 292 in one model, the
-  //    loop closed (loop pairs 0.080 / 0.082 deg median), global 39 s at
-  //    0.417 px, incremental 130 s at 0.403 px;
-  //  - beer-can video (100 frames, sequential pairs: a chain): both 100 in
-  //    one model, global 7.9 s at 0.712 px, incremental 4.8 s at 0.667 px;
-  //  - synthetic streets (tools/bench-large: a chain of short tracks):
-  //    at 300 images global 0.028 deg / 0.73% of the extent median errors
-  //    against the incremental's 0.026 deg / 0.026%; at 1,000 images
-  //    global 1.6 deg / 17.9%: its positions drift along a chain.
-  // The global mapper is the faster on a well-connected folder, but a
-  // chain (a street, a corridor, a video) is not told from the view graph
-  // reliably yet, and there it is wrong, not just slower. So `auto` keeps
-  // the incremental mapper everywhere until the global mapper can check
-  // its own layout (e.g. the pairs' translation directions against the
-  // model's); `--mapper global` is there to choose it.
-  (void)input;
-  (void)sequence;
+  // The principle: the global mapper places every camera at once from the
+  // pairs, so its positions are as good as the view graph is rigid. On a
+  // well-connected folder (an object walked round, a dense collection) it
+  // is as accurate as the incremental mapper and several times faster;
+  // along a chain (a street, a corridor, a video) its positions drift,
+  // which is a wrong model, not a slower one. A chain is not yet told from
+  // the view graph reliably (the pair selection says "sequence" only for
+  // videos and --matcher sequential), so `auto` keeps the incremental
+  // mapper until the global mapper can check its own layout (e.g. the
+  // pairs' translation directions against the model's). The measurements
+  // behind this are in README "Mappers"; --mapper global chooses it.
   return MapperChoice::kIncremental;
 }
 

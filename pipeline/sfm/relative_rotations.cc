@@ -145,7 +145,6 @@ ViewGraphEdges RelativeRotationsOf(const MapperInput& input,
     }
     r.weight = static_cast<double>(pair.geometry.inlier_matches.size());
     edges.rotations.push_back(r);
-    edges.pair_index.push_back(p);
     const Camera& c1 = input.cameras.at(images.at(pair.image_id1)->camera_id);
     const Camera& c2 = input.cameras.at(images.at(pair.image_id2)->camera_id);
     edges.focal_px.push_back(0.5 * (MeanFocal(c1) + MeanFocal(c2)));

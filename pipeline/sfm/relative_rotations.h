@@ -13,7 +13,6 @@ namespace vantage {
 
 struct ViewGraphEdges {
   std::vector<RelativeRotation> rotations;  // weight: the inlier count
-  std::vector<size_t> pair_index;           // into MapperInput::pairs
   // Per edge, the mean focal length of its two cameras in pixels: turns a
   // gate in pixels at the image into the angle it means for this pair.
   std::vector<double> focal_px;
