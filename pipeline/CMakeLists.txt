@@ -23,6 +23,7 @@ add_library(vantage_global
   global/cycle_check.cc
   global/global_positioning.cc
   global/positioning_solver.cc
+  global/tree_positions.cc
   global/rotation_averaging.cc)
 target_include_directories(vantage_global PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_global

@@ -4,6 +4,9 @@
 
 #include "pipeline/global/positioning_solver.h"
 
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace vantage {
@@ -86,6 +89,59 @@ void SolveWithCeres(const std::vector<PositioningObservation>& observations,
   result->message = summary.message;
 }
 
+// Points where their rays pass closest, scales 1 / depth (see the header).
+void StartPointsFromCenters(
+    const std::vector<PositioningObservation>& observations,
+    const std::vector<Eigen::Vector3d>& centers,
+    std::vector<Eigen::Vector3d>* points, std::vector<double>* scales) {
+  // Rays within a degree of parallel fix the depth to no better than the
+  // baseline over the angle (57 baselines at one degree): no intersection.
+  const double min_parallax_sin2 = std::pow(std::sin(M_PI / 180), 2);
+  const size_t n = points->size();
+  std::vector<Eigen::Matrix3d> a(n, Eigen::Matrix3d::Zero());
+  std::vector<Eigen::Vector3d> b(n, Eigen::Vector3d::Zero());
+  for (const PositioningObservation& o : observations) {
+    const Eigen::Matrix3d p =
+        Eigen::Matrix3d::Identity() - o.direction * o.direction.transpose();
+    a[o.point] += p;
+    b[o.point] += p * centers[o.camera];
+  }
+  std::vector<bool> placed(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+    eigen.computeDirect(a[i], Eigen::EigenvaluesOnly);
+    const Eigen::Vector3d values = eigen.eigenvalues();
+    if (values(2) > 0 && values(0) >= min_parallax_sin2 * values(2)) {
+      (*points)[i] = a[i].ldlt().solve(b[i]);
+      placed[i] = true;
+    }
+  }
+  std::vector<double> depths;
+  for (const PositioningObservation& o : observations) {
+    if (placed[o.point]) {
+      depths.push_back(o.direction.dot((*points)[o.point] - centers[o.camera]));
+    }
+  }
+  double typical = 1;
+  if (!depths.empty()) {
+    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2,
+                     depths.end());
+    typical = std::max(depths[depths.size() / 2], 1e-6);
+  }
+  std::vector<bool> started = placed;
+  for (const PositioningObservation& o : observations) {
+    if (started[o.point]) continue;
+    (*points)[o.point] = centers[o.camera] + typical * o.direction;
+    started[o.point] = true;
+  }
+  for (size_t k = 0; k < observations.size(); ++k) {
+    const PositioningObservation& o = observations[k];
+    const Eigen::Vector3d v = (*points)[o.point] - centers[o.camera];
+    const double norm2 = v.squaredNorm();
+    (*scales)[k] = norm2 > 0 ? std::max(1e-5, o.direction.dot(v) / norm2) : 1.0;
+  }
+}
+
 }  // namespace
 
 std::string GlobalPositioningOptions::Check() const {
@@ -102,7 +158,8 @@ GlobalPositioningResult PositionCamerasAndPoints(
     size_t num_cameras, size_t num_points,
     const std::vector<PositioningObservation>& observations,
     const GlobalPositioningOptions& options,
-    const std::vector<CameraDirection>& camera_directions) {
+    const std::vector<CameraDirection>& camera_directions,
+    const std::vector<Eigen::Vector3d>& initial_centers) {
   GlobalPositioningResult result;
   // The start: uniform in a cube (its size is arbitrary: the scales absorb
   // it), drawn in a fixed order from the seed.
@@ -118,6 +175,11 @@ GlobalPositioningResult PositionCamerasAndPoints(
   for (Eigen::Vector3d& p : result.points) p = random_vector();
   std::vector<double> scales(observations.size(), 1.0);
   if (observations.empty()) return result;
+  if (initial_centers.size() == num_cameras) {
+    result.centers = initial_centers;
+    StartPointsFromCenters(observations, result.centers, &result.points,
+                           &scales);
+  }
   if (options.use_ceres) {
     SolveWithCeres(observations, options, &result, &scales);
   } else {

@@ -67,11 +67,16 @@ struct GlobalPositioningResult {
 };
 
 // `camera_directions` (ours only; the Ceres reference ignores them) add
-// the pairs' translations to the point rays.
+// the pairs' translations to the point rays. `initial_centers` (one per
+// camera, or empty for GLOMAP's uniform random start) is where the centres
+// start (e.g. SpanningTreeCenters); the points then start where their rays
+// pass closest (a point whose rays are within a degree of parallel: along
+// its first ray at the median depth) and each scale at 1 / the ray's depth.
 GlobalPositioningResult PositionCamerasAndPoints(
     size_t num_cameras, size_t num_points,
     const std::vector<PositioningObservation>& observations,
     const GlobalPositioningOptions& options = {},
-    const std::vector<CameraDirection>& camera_directions = {});
+    const std::vector<CameraDirection>& camera_directions = {},
+    const std::vector<Eigen::Vector3d>& initial_centers = {});
 
 }  // namespace vantage

@@ -7,6 +7,8 @@
 // Huber by iteratively reweighted least squares (weights rho'(|r|^2)).
 #include "pipeline/global/positioning_solver.h"
 
+#include "pipeline/global/camera_blocks.h"
+
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -18,6 +20,8 @@ namespace vantage {
 
 namespace {
 
+using internal::CameraBlocks;
+
 constexpr double kMinScale = 1e-5;  // a ray cannot point away from its point
 
 // Huber's rho(|r|^2) and its derivative, the IRLS weight.
@@ -27,91 +31,6 @@ double HuberCost(double norm, double delta) {
 double HuberWeight(double norm, double delta) {
   return norm <= delta ? 1.0 : delta / norm;
 }
-
-// The reduced camera system's block pattern: one 3x3 block per pair of
-// cameras that see a common point (and each camera with itself).
-class CameraBlocks {
- public:
-  CameraBlocks(size_t num_cameras,
-               const std::vector<std::vector<size_t>>& rays_of_point,
-               const std::vector<PositioningObservation>& rays,
-               const std::vector<CameraDirection>& directions)
-      : n_(num_cameras) {
-    std::vector<std::vector<uint32_t>> neighbours(n_);
-    for (uint32_t i = 0; i < n_; ++i) neighbours[i].push_back(i);
-    for (const std::vector<size_t>& list : rays_of_point) {
-      for (size_t a : list) {
-        for (size_t b : list) {
-          const uint32_t i = rays[a].camera, j = rays[b].camera;
-          if (i > j) neighbours[i].push_back(j);  // lower triangle
-        }
-      }
-    }
-    for (const CameraDirection& d : directions) {
-      neighbours[std::max(d.observer, d.target)].push_back(
-          std::min(d.observer, d.target));
-    }
-    row_start_.assign(n_ + 1, 0);
-    for (uint32_t i = 0; i < n_; ++i) {
-      std::sort(neighbours[i].begin(), neighbours[i].end());
-      neighbours[i].erase(
-          std::unique(neighbours[i].begin(), neighbours[i].end()),
-          neighbours[i].end());
-      row_start_[i + 1] = row_start_[i] + neighbours[i].size();
-      for (uint32_t j : neighbours[i]) columns_.push_back(j);
-    }
-    blocks_.resize(columns_.size());
-  }
-
-  // Index of block (i, j), i >= j.
-  size_t Index(uint32_t i, uint32_t j) const {
-    const auto begin = columns_.begin() + row_start_[i];
-    const auto end = columns_.begin() + row_start_[i + 1];
-    return static_cast<size_t>(std::lower_bound(begin, end, j) -
-                               columns_.begin());
-  }
-  void Zero() {
-    for (Eigen::Matrix3d& b : blocks_) b.setZero();
-  }
-  Eigen::Matrix3d& Block(size_t index) { return blocks_[index]; }
-  size_t DiagonalIndex(uint32_t i) const { return Index(i, i); }
-
-  // Holds camera c (the gauge's translation): its row and column of S
-  // zero, its diagonal block the identity, so its step is zero.
-  void Hold(uint32_t c) {
-    for (uint32_t i = 0; i < n_; ++i) {
-      for (size_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
-        if (i == c || columns_[k] == c) blocks_[k].setZero();
-      }
-    }
-    blocks_[DiagonalIndex(c)].setIdentity();
-  }
-
-  Eigen::SparseMatrix<double> Matrix() const {
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(blocks_.size() * 9);
-    for (uint32_t i = 0; i < n_; ++i) {
-      for (size_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
-        const uint32_t j = columns_[k];
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) {
-            if (i == j && c > r) continue;  // lower triangle only
-            t.emplace_back(3 * i + r, 3 * j + c, blocks_[k](r, c));
-          }
-        }
-      }
-    }
-    Eigen::SparseMatrix<double> m(3 * n_, 3 * n_);
-    m.setFromTriplets(t.begin(), t.end());
-    return m;
-  }
-
- private:
-  size_t n_;
-  std::vector<size_t> row_start_;
-  std::vector<uint32_t> columns_;
-  std::vector<Eigen::Matrix3d> blocks_;
-};
 
 class PositioningProblem {
  public:
@@ -173,18 +92,23 @@ class PositioningProblem {
           reject_factor *= 2;
           continue;
         }
-        std::vector<Eigen::Vector3d> c = *centers, x = *points;
-        std::vector<double> s = *scales;
-        for (size_t i = 0; i < c.size(); ++i) c[i] += dc[i];
-        for (size_t p = 0; p < x.size(); ++p) x[p] += dx[p];
-        for (size_t k = 0; k < s.size(); ++k) {
-          s[k] = std::max(kMinScale, s[k] + ds[k]);
+        // The candidate along the step projected onto the bounds (scales
+        // >= kMinScale), backtracked while the cost falls short of
+        // Armijo's decrease: what Ceres does for a problem with bounds
+        // (Coleman & Li's projected line search). Without it a step that
+        // pushes a few scales through zero overshoots and is rejected, and
+        // the damping climbs until progress stalls (measured on long
+        // chains of images: README "Mappers").
+        const double slope = -DirectionalDecrease(dc, dx, ds, dd);
+        std::vector<Eigen::Vector3d> c, x;
+        std::vector<double> s, sd;
+        double new_cost = 0;
+        for (double t = 1; t > 1e-6; t *= 0.5) {
+          Candidate(*centers, *points, *scales, dc, dx, ds, dd, t, &c, &x, &s,
+                    &sd);
+          new_cost = Cost(c, x, s, sd);
+          if (new_cost <= cost + 1e-4 * t * slope) break;
         }
-        std::vector<double> sd = direction_scales_;
-        for (size_t k = 0; k < sd.size(); ++k) {
-          sd[k] = std::max(kMinScale, sd[k] + dd[k]);
-        }
-        const double new_cost = Cost(c, x, s, sd);
         const double predicted = ModelDecrease(dc, dx, ds, dd);
         const double gain = predicted > 0 ? (cost - new_cost) / predicted : -1;
         if (gain > 1e-3 && new_cost < cost) {
@@ -248,6 +172,52 @@ class PositioningProblem {
     return 0.5 * total;
   }
 
+  // The point x + t delta with the scales projected onto their bound.
+  void Candidate(const std::vector<Eigen::Vector3d>& c0,
+                 const std::vector<Eigen::Vector3d>& x0,
+                 const std::vector<double>& s0,
+                 const std::vector<Eigen::Vector3d>& dc,
+                 const std::vector<Eigen::Vector3d>& dx,
+                 const std::vector<double>& ds, const std::vector<double>& dd,
+                 double t, std::vector<Eigen::Vector3d>* c,
+                 std::vector<Eigen::Vector3d>* x, std::vector<double>* s,
+                 std::vector<double>* sd) const {
+    *c = c0;
+    *x = x0;
+    *s = s0;
+    *sd = direction_scales_;
+    for (size_t i = 0; i < c->size(); ++i) (*c)[i] += t * dc[i];
+    for (size_t p = 0; p < x->size(); ++p) (*x)[p] += t * dx[p];
+    for (size_t k = 0; k < s->size(); ++k) {
+      (*s)[k] = std::max(kMinScale, (*s)[k] + t * ds[k]);
+    }
+    for (size_t k = 0; k < sd->size(); ++k) {
+      (*sd)[k] = std::max(kMinScale, (*sd)[k] + t * dd[k]);
+    }
+  }
+
+  // -g.delta, the first-order decrease along a step (g the IRLS-weighted
+  // gradient): sum W r.(J delta) with the sign flipped.
+  double DirectionalDecrease(const std::vector<Eigen::Vector3d>& dc,
+                             const std::vector<Eigen::Vector3d>& dx,
+                             const std::vector<double>& ds,
+                             const std::vector<double>& dd) const {
+    double total = 0;
+    for (size_t k = 0; k < directions_.size(); ++k) {
+      const CameraDirection& d = directions_[k];
+      const Ray& l = direction_lin_[k];
+      total -= l.irls * l.r.dot(l.a * (dc[d.observer] - dc[d.target]) -
+                                d.weight * l.v * dd[k]);
+    }
+    for (size_t k = 0; k < rays_.size(); ++k) {
+      const PositioningObservation& o = rays_[k];
+      const Ray& l = lin_[k];
+      total -= l.irls * l.r.dot(l.a * (dc[o.camera] - dx[o.point]) -
+                                o.weight * l.v * ds[k]);
+    }
+    return total;
+  }
+
   // The decrease the linearised (IRLS-weighted) model predicts for a step:
   // 1/2 sum W (|r|^2 - |r + J delta|^2).
   double ModelDecrease(const std::vector<Eigen::Vector3d>& dc,
@@ -304,13 +274,16 @@ class PositioningProblem {
             std::vector<Eigen::Vector3d>* dx, std::vector<double>* ds,
             std::vector<double>* dd) {
     const size_t np = rays_of_point_.size();
-    // Damping as Ceres' (README "The maths"): lambda (1 + |column|)^2 per
-    // coordinate, i.e. lambda times the identity in Jacobi-scaled
-    // coordinates, so that a coordinate with a tiny column (a scale whose
-    // ray starts at its point) still takes a damped step.
+    // Damping as Ceres' Levenberg-Marquardt with Jacobi scaling (README
+    // "The maths"): lambda times the coordinate's diagonal |column|^2, that
+    // diagonal floored at 1e-6 in the Jacobi-scaled coordinates (column
+    // over 1 + |column|), so that a coordinate with no column still takes
+    // a damped step. Proportional to the diagonal, it does not depend on
+    // the layout's scale: a layout that grows or shrinks while it unfolds
+    // (the scales shrink or grow with it) is damped alike.
     auto damping = [lambda](double column_sq) {
       const double d = 1 + std::sqrt(column_sq);
-      return lambda * d * d;
+      return lambda * std::max(column_sq, 1e-6 * d * d);
     };
     std::vector<double> camera_column_sq(num_cameras_, 0);
     for (size_t k = 0; k < rays_.size(); ++k) {
@@ -431,8 +404,6 @@ class PositioningProblem {
       blocks_.Block(blocks_.DiagonalIndex(i)) +=
           damping(camera_column_sq[i]) * Eigen::Matrix3d::Identity();
     }
-    blocks_.Hold(0);
-    bc[0].setZero();
     const Eigen::SparseMatrix<double> s = blocks_.Matrix();
     if (!*analysed) {
       solver->analyzePattern(s);

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
 #include <set>
 #include <unordered_map>
 
 #include "pipeline/base/stopwatch.h"
 #include "pipeline/global/cycle_check.h"
+#include "pipeline/global/tree_positions.h"
 #include "pipeline/sfm/model_builder.h"
 #include "pipeline/sfm/model_growth.h"
 #include "pipeline/sfm/relative_rotations.h"
@@ -302,7 +304,8 @@ class ComponentPlacer {
       }
     }
     const GlobalPositioningResult solved = PositionCamerasAndPoints(
-        camera_index.size(), chosen.size(), rays, positioning, directions);
+        camera_index.size(), chosen.size(), rays, positioning, directions,
+        StartCenters(rotations, camera_index));
     char text[240];
     std::snprintf(text, sizeof text,
                   "global mapper: positioning: %zu tracks, %zu rays, %d "
@@ -313,6 +316,37 @@ class ComponentPlacer {
     positioning_tracks_ = chosen.size();
     positioning_rays_ = rays.size();
     return solved;
+  }
+
+  // The centres chained along the pairs' spanning tree (tree_positions.h:
+  // a chain of images keeps its shape); an image the tree does not reach
+  // starts at a seeded random point of the others' bounding box. Empty
+  // (GLOMAP's random start) when no pair has a translation.
+  std::vector<Eigen::Vector3d> StartCenters(
+      const std::map<ImageId, Eigen::Matrix3d>& rotations,
+      const std::map<ImageId, uint32_t>& camera_index) const {
+    const std::map<ImageId, Eigen::Vector3d> tree =
+        SpanningTreeCenters(agreeing_, rotations);
+    if (tree.empty()) return {};
+    Eigen::Vector3d low = tree.begin()->second, high = low;
+    for (const auto& [id, c] : tree) {
+      low = low.cwiseMin(c);
+      high = high.cwiseMax(c);
+    }
+    std::mt19937 rng(static_cast<uint32_t>(options_.seed));
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    std::vector<Eigen::Vector3d> centers(camera_index.size());
+    for (const auto& [id, index] : camera_index) {
+      auto it = tree.find(id);
+      if (it != tree.end()) {
+        centers[index] = it->second;
+      } else {
+        const double x = uniform(rng), y = uniform(rng), z = uniform(rng);
+        centers[index] =
+            low + Eigen::Vector3d(x, y, z).cwiseProduct(high - low);
+      }
+    }
+    return centers;
   }
 
   // Camera centres and the sample of tracks from the rays, then the poses.

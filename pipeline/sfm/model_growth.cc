@@ -1,5 +1,7 @@
 #include "pipeline/sfm/model_growth.h"
 
+#include "pipeline/base/stopwatch.h"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -230,15 +232,26 @@ MapperModel GrowModel(internal::ModelBuilder& builder,
                       std::map<ImageId, std::string>* failures) {
   ModelGrower grower(builder, options, callbacks, model_index, total_images,
                      failures);
+  Stopwatch step;
   grower.Grow();
+  const double grow_seconds = step.Lap();
   // Final refinement: adjust, clean, fill in, adjust with covariance.
   const std::set<ImageId> all(builder.order().begin(), builder.order().end());
   builder.AdjustGlobally(false);
   builder.FilterPoints(all);
   builder.Retriangulate();
+  const double first_seconds = step.Lap();
   builder.AdjustGlobally(false);
   builder.FilterPoints(all);
+  const double second_seconds = step.Lap();
   builder.AdjustGlobally(true);
+  char timing[240];
+  std::snprintf(timing, sizeof timing,
+                "mapper: model %zu: growth %.1f s, final refinement %.1f + "
+                "%.1f s, last adjustment with covariance %.1f s",
+                model_index, grow_seconds, first_seconds, second_seconds,
+                step.Lap());
+  Note(callbacks, timing);
   // Images never tried had too few 2D-3D correspondences: say how few.
   for (const auto& [id, image] : builder.reconstruction().images()) {
     if (image.registered || failures->count(id)) continue;

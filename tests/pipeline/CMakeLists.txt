@@ -10,6 +10,7 @@ vantage_add_test(model_tests SOURCES model/reconstruction_test.cc
 # pipeline/global: rotation averaging, the triangle check, positioning.
 vantage_add_test(global_tests
   SOURCES global/rotation_averaging_test.cc global/global_positioning_test.cc
+    global/tree_positions_test.cc
   LIBS vantage_global)
 
 # pipeline/sfm: the mapper's steps and the whole mapper on synthetic input.

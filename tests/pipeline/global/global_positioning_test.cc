@@ -56,6 +56,37 @@ Layout MakeLayout(int cameras, int points, double noise_deg, double wrong,
   return l;
 }
 
+// Cameras along a line one unit apart, all looking the same way (a
+// street or a corridor), points 5 to 30 units in front; a point is seen
+// by the cameras within 2.5 units of it along the line (tracks of about
+// five images): a long chain with short tracks.
+Layout MakeChainLayout(int cameras, int points, uint32_t seed,
+                       double noise_deg = 0) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uniform(0, 1);
+  std::normal_distribution<double> normal(0, 1);
+  Layout l;
+  for (int i = 0; i < cameras; ++i) l.centers.emplace_back(i, 0, 0);
+  for (int p = 0; p < points; ++p) {
+    l.points.emplace_back(-2 + (cameras + 3) * uniform(rng),
+                          5 + 25 * uniform(rng), 4 * uniform(rng) - 2);
+  }
+  for (int p = 0; p < points; ++p) {
+    for (int i = 0; i < cameras; ++i) {
+      if (std::abs(l.points[p].x() - i) > 2.5) continue;
+      PositioningObservation o;
+      o.camera = i;
+      o.point = p;
+      const Eigen::Vector3d jitter(normal(rng), normal(rng), normal(rng));
+      o.direction = ((l.points[p] - l.centers[i]).normalized() +
+                     noise_deg * M_PI / 180 * jitter)
+                        .normalized();
+      l.observations.push_back(o);
+    }
+  }
+  return l;
+}
+
 // Largest camera-centre error after the best similarity, relative to the
 // layout's size (Umeyama's closed form, Eigen).
 double RelativeError(const Layout& l, const GlobalPositioningResult& r) {
@@ -73,6 +104,17 @@ double RelativeError(const Layout& l, const GlobalPositioningResult& r) {
     worst = std::max(worst, (mapped - dst.col(i)).norm());
   }
   return worst / 20.0;  // the circle's diameter
+}
+
+// The same, relative to the layout's extent (any layout).
+double ErrorOverExtent(const Layout& l, const GlobalPositioningResult& r) {
+  double extent = 0;
+  for (const Eigen::Vector3d& a : l.centers) {
+    for (const Eigen::Vector3d& b : l.centers) {
+      extent = std::max(extent, (a - b).norm());
+    }
+  }
+  return RelativeError(l, r) * 20.0 / extent;
 }
 
 TEST(GlobalPositioning, RecoversALayoutUpToSimilarityFromARandomStart) {
@@ -135,6 +177,38 @@ TEST(GlobalPositioning, CameraDirectionsJoinThePointRays) {
   const GlobalPositioningResult wrong = PositionCamerasAndPoints(
       l.centers.size(), l.points.size(), l.observations, {}, directions);
   EXPECT_GT(wrong.final_cost, r.final_cost + 1.0);
+}
+
+// A chain unfolds from a random start only if a step that pushes a few
+// scales through their bound is shortened rather than rejected (the
+// projected line search): without it the damping climbed and the layout
+// stayed folded (measured: 71% of the chain's length at 300 images, 0.3%
+// with it).
+TEST(GlobalPositioning, UnfoldsAChainFromARandomStart) {
+  const Layout l = MakeChainLayout(300, 7500, 7, 0.02);
+  const GlobalPositioningResult r = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(ErrorOverExtent(l, r), 0.01);
+}
+
+// Given centres (a spanning-tree start) with the chain's shape but
+// baselines up to 30% wrong, the points start on their rays and the
+// solve lands on the true layout.
+TEST(GlobalPositioning, StartsFromGivenCenters) {
+  const Layout l = MakeChainLayout(200, 5000, 8);
+  std::vector<Eigen::Vector3d> start;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> stretch(0.7, 1.3);
+  double x = 0;
+  for (size_t i = 0; i < l.centers.size(); ++i) {
+    start.emplace_back(x, 0, 0);
+    x += stretch(rng);
+  }
+  const GlobalPositioningResult r = PositionCamerasAndPoints(
+      l.centers.size(), l.points.size(), l.observations, {}, {}, start);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(ErrorOverExtent(l, r), 1e-4);
 }
 
 TEST(GlobalPositioning, IsDeterministicForASeed) {

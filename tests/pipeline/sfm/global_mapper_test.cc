@@ -6,6 +6,7 @@
 
 #include "datasets/synthetic_mapper_input.h"
 #include "pipeline/sfm/mapper_choice.h"
+#include "pipeline/sfm/relative_rotations.h"
 
 namespace vantage {
 namespace {
@@ -74,6 +75,31 @@ INSTANTIATE_TEST_SUITE_P(TwoResolutions, GlobalMapperAtResolution,
                          ::testing::Values(std::make_tuple(1024, 768, 800.0),
                                            std::make_tuple(4000, 3000,
                                                            3200.0)));
+
+// A long street (a chain of images with tracks of about five): the
+// positioning starts from the pairs' spanning tree, so the chain keeps its
+// shape. From GLOMAP's random start this layout drifted to 0.73% of the
+// street's length at 300 images (17.9% at 1,000) against the incremental
+// mapper's 0.03%.
+TEST(GlobalMapper, KeepsALongStreetStraight) {
+  SyntheticSceneOptions o = SceneOptions(1024, 768, 800);
+  o.num_cameras = 300;
+  o.num_points = 300 * 150;
+  o.seed = 1;
+  auto data = MakeSyntheticMapperInput(o, 0.02, 1);
+  MapperOptions options;
+  EstimateMissingRelativePoses(&data.input, options.init_max_error_px, 2, 1);
+  const MapperResult global =
+      RunGlobalMapper(data.input, options, GlobalMapperOptions());
+  ASSERT_EQ(global.models.size(), 1u);
+  EXPECT_EQ(global.models[0].reconstruction.NumRegisteredImages(), 300u);
+  const PoseEvaluation g = Evaluate(global, data);
+  std::cout << "street of 300: median " << g.median_rotation_deg
+            << " deg, position " << 100 * g.median_position / g.scene_extent
+            << "% of its length\n";
+  EXPECT_LT(g.median_rotation_deg, 0.1);
+  EXPECT_LT(g.median_position, 0.001 * g.scene_extent);
+}
 
 TEST(GlobalMapper, DisconnectedViewGraphGivesTwoModels) {
   auto first = MakeSyntheticMapperInput(SceneOptions(1024, 768, 800), 0.0);
