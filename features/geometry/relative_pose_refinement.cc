@@ -57,6 +57,33 @@ double RotationStdDeg(ceres::Problem* problem, const double* angle_axis,
   constexpr int kUnknowns = 5;
   const double kInfinity = std::numeric_limits<double>::infinity();
   if (num_residuals <= kUnknowns) return kInfinity;
+  // Rank check first, on the tangent-space Jacobian: Ceres' Covariance
+  // fails on a rank-deficient problem (a pair without parallax fixes no
+  // baseline direction) and logs an error line for each; the answer then
+  // is "unknown" (infinity) without the noise.
+  ceres::CRSMatrix jacobian;
+  if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr,
+                         nullptr, &jacobian) ||
+      jacobian.num_cols != kUnknowns) {
+    return kInfinity;
+  }
+  Eigen::Matrix<double, kUnknowns, kUnknowns> jtj =
+      Eigen::Matrix<double, kUnknowns, kUnknowns>::Zero();
+  for (int row = 0; row < jacobian.num_rows; ++row) {
+    for (int a = jacobian.rows[row]; a < jacobian.rows[row + 1]; ++a) {
+      for (int b = jacobian.rows[row]; b < jacobian.rows[row + 1]; ++b) {
+        jtj(jacobian.cols[a], jacobian.cols[b]) +=
+            jacobian.values[a] * jacobian.values[b];
+      }
+    }
+  }
+  const Eigen::Matrix<double, kUnknowns, 1> eigen =
+      Eigen::SelfAdjointEigenSolver<
+          Eigen::Matrix<double, kUnknowns, kUnknowns>>(jtj,
+                                                       Eigen::EigenvaluesOnly)
+          .eigenvalues();
+  // Ceres' own threshold (min_reciprocal_condition_number, 1e-14).
+  if (!(eigen(0) > 1e-14 * eigen(kUnknowns - 1))) return kInfinity;
   ceres::Covariance::Options options;
   options.algorithm_type = ceres::DENSE_SVD;  // 5x5: cheap, rank-revealing
   options.num_threads = 1;

@@ -22,29 +22,33 @@ std::optional<MapperChoice> ParseMapperChoice(const std::string& text) {
   return std::nullopt;
 }
 
-MapperChoice ResolveMapperChoice(MapperChoice choice,
-                                 const MapperInput& /*input*/,
-                                 bool /*sequence*/) {
+MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input,
+                                 bool sequence) {
   if (choice != MapperChoice::kAuto) return choice;
-  // The principle: the global mapper places every camera at once from the
-  // pairs, so its positions are as good as the view graph is rigid. On a
-  // well-connected folder (an object walked round, a dense collection) it
-  // is as accurate as the incremental mapper and several times faster;
-  // along a chain (a street, a corridor, a video) its positions drift,
-  // which is a wrong model, not a slower one. A chain is not yet told from
-  // the view graph reliably (the pair selection says "sequence" only for
-  // videos and --matcher sequential), so `auto` keeps the incremental
-  // mapper until the global mapper can check its own layout (e.g. the
-  // pairs' translation directions against the model's). The measurements
-  // behind this are in README "Mappers"; --mapper global chooses it.
-  return MapperChoice::kIncremental;
+  // The principle: the incremental mapper's cost per image grows with the
+  // model (each registration adjusts a neighbourhood, and the whole model
+  // is adjusted at geometric intervals), the global mapper's stays about
+  // flat, and where both are measured their poses agree (README
+  // "Mappers"). Below a hundred images the incremental mapper takes
+  // seconds and is the more proven on odd folders (few pairs per image,
+  // cameras of unknown focal length), so it keeps them. A sequence (a
+  // video, --matcher sequential) joins each image only to its neighbours
+  // in time: there the global steps see no long pairs to hold the chain
+  // (measured on a phone video: less accurate and slower), so it stays
+  // incremental too. A part of the view graph the global steps cannot
+  // place goes to the incremental mapper anyway.
+  constexpr size_t kGlobalFromImages = 100;
+  if (sequence || input.images.size() < kGlobalFromImages) {
+    return MapperChoice::kIncremental;
+  }
+  return MapperChoice::kGlobal;
 }
 
 MapperResult RunMapper(const MapperInput& input, MapperChoice choice,
                        const MapperOptions& options,
                        const GlobalMapperOptions& global,
                        const MapperCallbacks& callbacks) {
-  if (ResolveMapperChoice(choice, input, false) == MapperChoice::kGlobal) {
+  if (ResolveMapperChoice(choice, input) == MapperChoice::kGlobal) {
     return RunGlobalMapper(input, options, global, callbacks);
   }
   return RunIncrementalMapper(input, options, callbacks);

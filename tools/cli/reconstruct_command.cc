@@ -93,7 +93,12 @@ void RegisterReconstructCommand(CLI::App& app) {
   ReconstructOptions& o = args->options;
   CLI::App* cmd = app.add_subcommand(
       "reconstruct",
-      "Photos to camera poses and a coloured sparse point cloud");
+      "Photos to camera poses and a coloured sparse point cloud (alias "
+      "`map`: on an existing workspace only the mapping runs)");
+  // `vantage map IMAGES -w WORKSPACE -o OUT --mapper M`: the stages are
+  // resumable, so with a workspace that holds the features and matches
+  // this is the mapper alone (another mapper on the same matches).
+  cmd->alias("map");
   cmd->add_option("IMAGES_DIR", o.image_dir,
                   "Folder of JPEG/PNG/TIFF, or a video file (MP4, MOV, AVI, "
                   "MKV, WebM...: frames chosen by parallax and sharpness)")
@@ -123,7 +128,8 @@ void RegisterReconstructCommand(CLI::App& app) {
                   "Longest image side used for extraction, px")
       ->capture_default_str();
   cmd->add_option("--mapper", args->mapper,
-                  "auto (default: incremental for now, README \"Mappers\"), "
+                  "auto (default: global from 100 images, incremental below "
+                  "and for videos and sequences; README \"Mappers\"), "
                   "incremental or global (rotation averaging and global "
                   "positioning)");
   cmd->add_option("--video-parallax", o.video.keyframes.target_parallax,

@@ -169,16 +169,23 @@ TEST(MapperChoice, ParsesAndResolves) {
             MapperChoice::kGlobal);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kIncremental, small),
             MapperChoice::kIncremental);
-  // auto: the incremental mapper at every size, sequence or not (see
-  // ResolveMapperChoice: the global mapper drifts on chains).
+  // auto: the incremental mapper below a hundred images and on a
+  // sequence, the global one above.
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, small),
             MapperChoice::kIncremental);
   MapperInput large;
   large.images.resize(250);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large),
-            MapperChoice::kIncremental);
+            MapperChoice::kGlobal);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large, true),
             MapperChoice::kIncremental);
+  MapperInput edge;
+  edge.images.resize(99);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, edge),
+            MapperChoice::kIncremental);
+  edge.images.resize(100);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, edge),
+            MapperChoice::kGlobal);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kGlobal, large, true),
             MapperChoice::kGlobal);
 }

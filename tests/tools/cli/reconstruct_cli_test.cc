@@ -118,6 +118,19 @@ TEST(ReconstructCli, GlobalMapperOnTheSampleMatchesGroundTruth) {
   EXPECT_EQ(report["models"][0]["pair_rotation_agreement"]["all_pairs"]["count"]
                     .get<int>() > 0,
             true);
+  // `vantage map` on that workspace: the incremental mapper on the same
+  // features and matches, nothing extracted or matched again.
+  const fs::path again = dir / "again";
+  const CommandRun map =
+      RunVantage("map " + kSample + "/images -w " + out.string() +
+                 ".workspace -o " + again.string() + " --intrinsics " +
+                 SampleIntrinsics() + " --mapper incremental --quiet");
+  ASSERT_EQ(map.exit_code, 0) << map.output;
+  ExpectSampleModelMatchesGroundTruth(again);
+  std::ifstream in_again(again / "report.json");
+  const nlohmann::json again_report = nlohmann::json::parse(in_again);
+  EXPECT_EQ(again_report["options"]["mapper"]["used"], "incremental");
+  EXPECT_EQ(again_report["stages"]["features"]["images_extracted"], 0);
   // A wrong value is refused before anything runs.
   const CommandRun bad =
       RunVantage("reconstruct " + kSample + "/images -o " +
