@@ -324,6 +324,31 @@ void FinishMapperResult(const MapperInput& input, const MapperOptions& options,
       }
       continue;
     }
+    // An adjustment that collapsed (a wrong registration pulling an
+    // unknown focal length away, say) leaves images seeing almost no
+    // points: a pose that rests on fewer points than registration needs
+    // is no pose, and a model whose typical image is such is no model.
+    std::vector<int> seen;
+    for (const auto& [id, image] : model.reconstruction.images()) {
+      int linked = 0;
+      for (const Observation& obs : image.observations) {
+        linked += obs.HasPoint3D();
+      }
+      seen.push_back(linked);
+    }
+    std::nth_element(seen.begin(), seen.begin() + seen.size() / 2, seen.end());
+    const int median_seen = seen.empty() ? 0 : seen[seen.size() / 2];
+    if (median_seen < options.relaxed_registration.min_inliers) {
+      for (ImageId id : model.registration_order) {
+        failures[id] =
+            "in a model whose images see a median " +
+            std::to_string(median_seen) +
+            " points after adjustment (registration needs " +
+            std::to_string(options.relaxed_registration.min_inliers) +
+            "): discarded";
+      }
+      continue;
+    }
     result->models.push_back(std::move(model));
   }
 

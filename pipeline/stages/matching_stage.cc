@@ -261,6 +261,7 @@ nlohmann::json MatchingStageSummary::ToJson() const {
           {"pair_selection", selection},
           {"pairs_selected", pairs_selected},
           {"pairs_from_query_expansion", pairs_from_query_expansion},
+          {"pairs_from_connectivity_repair", pairs_from_repair},
           {"pairs_skipped", pairs_skipped},
           {"pairs_tried", pairs_tried},
           {"pairs_verified", pairs_verified},
@@ -338,6 +339,7 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   std::unordered_map<ImageId, double> image_seconds;
   MatchPairs(todo, options, match, &cache, &db, &image_seconds, log);
   summary.pairs_tried += static_cast<int>(todo.size());
+  IndexPairs selected_pairs = candidates.pairs;  // as indices, growing
   if (!candidates.neighbours.empty()) {
     // Query expansion: a second pass over the neighbours of solidly
     // verified images.
@@ -345,6 +347,7 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
         candidates.neighbours,
         VerifiedInliers(db.ReadPairSummaries(), candidates.pairs, by_name),
         candidates.pairs, options.retrieval);
+    selected_pairs.insert(selected_pairs.end(), more.begin(), more.end());
     if (!more.empty()) {
       std::vector<PairId> expansion;
       for (PairId id : ToPairIds(more, by_name)) {
@@ -360,6 +363,43 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
       summary.pairs_selected += static_cast<int>(more.size());
       summary.pairs_from_query_expansion = static_cast<int>(more.size());
     }
+  }
+  // Connectivity repair: more pairs only for the images outside the
+  // verified view graph's largest part (RetrievalOptions::repair_depth).
+  std::set<int> unplaced;
+  for (size_t i = 0; i < by_name.size(); ++i) {
+    if (options.unplaced_images.count(by_name[i].name)) {
+      unplaced.insert(static_cast<int>(i));
+    }
+  }
+  for (int round = 0;
+       round < options.retrieval.repair_rounds && !candidates.ranked.empty();
+       ++round) {
+    int parts = 1;
+    const IndexPairs more = ConnectivityRepairPairs(
+        static_cast<int>(by_name.size()), candidates.ranked,
+        VerifiedInliers(db.ReadPairSummaries(), selected_pairs, by_name),
+        selected_pairs, options.retrieval, unplaced, &parts);
+    if (more.empty()) break;
+    std::vector<PairId> repair;
+    for (PairId id : ToPairIds(more, by_name)) {
+      selected.push_back(id);
+      if (tried.count(id) == 0) repair.push_back(id);
+    }
+    selection_log.Info(
+        "match: connectivity repair: the verified view graph is in " +
+        std::to_string(parts) + " parts" +
+        (unplaced.empty() ? std::string()
+                          : ", " + std::to_string(unplaced.size()) +
+                                " images outside the mapper's largest model") +
+        ": " + std::to_string(more.size()) + " more pairs, " +
+        std::to_string(repair.size()) + " to match");
+    MatchPairs(repair, options, match, &cache, &db, &image_seconds, log);
+    summary.pairs_tried += static_cast<int>(repair.size());
+    summary.pairs_skipped += static_cast<int>(more.size() - repair.size());
+    summary.pairs_selected += static_cast<int>(more.size());
+    summary.pairs_from_repair += static_cast<int>(more.size());
+    selected_pairs.insert(selected_pairs.end(), more.begin(), more.end());
   }
   summary.pair_matching_seconds = matching_start.Seconds();
   const Stopwatch focal_start;

@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <set>
 #include <string>
 
 #include "features/geometry/two_view_verification.h"
@@ -27,6 +28,11 @@ struct MatchingStageOptions {
   // When set, the selected pairs are written there (one "name1 name2" line
   // each) and nothing is matched: to inspect or benchmark a selection.
   std::string list_pairs_path;
+  // Images a mapper run left outside its largest model (names): the
+  // connectivity repair (RetrievalOptions::repair_depth) treats them as
+  // outside the largest part even where the view graph links them, and
+  // pairs them first with images inside the model.
+  std::set<std::string> unplaced_images;
   MatchOptions match;
   // Its `seed` is mixed with each pair id to seed that pair's RANSAC.
   VerificationOptions verification;
@@ -49,6 +55,7 @@ struct MatchingStageSummary {
   nlohmann::json selection;  // how the pairs were selected (retrieval)
   int pairs_selected = 0;
   int pairs_from_query_expansion = 0;  // of pairs_selected
+  int pairs_from_repair = 0;           // of pairs_selected
   int pairs_skipped = 0;               // tried by an earlier run
   int pairs_tried = 0;                 // by this run
   // Over every selected pair, including those of earlier runs:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
 #include <tuple>
 
@@ -233,8 +234,13 @@ CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
   int computed = 0;
   const GlobalDescriptorMatrix descriptors = GlobalDescriptors(
       db, by_name, vocabulary, options.descriptor, num_threads, &computed);
-  result.neighbours =
-      RetrieveNearestImages(descriptors, options.k, num_threads);
+  result.ranked = RetrieveNearestImages(
+      descriptors, std::max(options.k, options.repair_depth * options.k),
+      num_threads);
+  result.neighbours = result.ranked;
+  for (std::vector<RetrievedImage>& list : result.neighbours) {
+    if (static_cast<int>(list.size()) > options.k) list.resize(options.k);
+  }
   std::set<std::pair<int, int>> pairs;
   const int from_retrieval =
       AddPairs(RetrievalPairs(result.neighbours), &pairs);
@@ -310,6 +316,9 @@ std::string RetrievalOptions::Check() const {
   if (expansion_max_per_image < 1) {
     return "query expansion pairs per image must be >= 1";
   }
+  if (repair_depth < 0) return "repair depth must be >= 0";
+  if (repair_rounds < 0) return "repair rounds must be >= 0";
+  if (link_min_inliers < 1) return "link inliers must be >= 1";
   return vocabulary.Check();
 }
 
@@ -380,6 +389,53 @@ IndexPairs QueryExpansionPairs(
     for (size_t r = 0; r < keep; ++r) {
       const int c = std::get<2>(ranked[r]);
       added.emplace(std::min(a, c), std::max(a, c));
+    }
+  }
+  return IndexPairs(added.begin(), added.end());
+}
+
+IndexPairs ConnectivityRepairPairs(
+    int num_images, const std::vector<std::vector<RetrievedImage>>& ranked,
+    const std::vector<std::tuple<int, int, int>>& inliers,
+    const IndexPairs& selected, const RetrievalOptions& options,
+    const std::set<int>& unplaced, int* parts) {
+  std::vector<int> parent(num_images);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& [i, j, count] : inliers) {
+    if (count < options.link_min_inliers) continue;
+    const int a = find(i), b = find(j);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+  std::map<int, int> size;  // root -> images
+  for (int i = 0; i < num_images; ++i) ++size[find(i)];
+  if (parts != nullptr) *parts = static_cast<int>(size.size());
+  if ((size.size() <= 1 && unplaced.empty()) || options.repair_depth <= 0) {
+    return {};
+  }
+  int largest = size.begin()->first;  // ties: the part of the lowest image
+  for (const auto& [root, count] : size) {
+    if (count > size[largest]) largest = root;
+  }
+  const std::set<std::pair<int, int>> have(selected.begin(), selected.end());
+  std::set<std::pair<int, int>> added;
+  const size_t depth = static_cast<size_t>(options.repair_depth) * options.k;
+  for (int i = 0; i < num_images && i < static_cast<int>(ranked.size()); ++i) {
+    const bool left_out = unplaced.count(i) > 0;
+    if (find(i) == largest && !left_out) continue;
+    int taken = 0;
+    for (size_t r = 0; r < ranked[i].size() && r < depth && taken < options.k;
+         ++r) {
+      const int c = ranked[i][r].image;
+      const bool elsewhere =
+          left_out ? unplaced.count(c) == 0 : find(c) != find(i);
+      if (c == i || !elsewhere) continue;
+      const std::pair<int, int> pair(std::min(i, c), std::max(i, c));
+      if (have.count(pair) || !added.insert(pair).second) continue;
+      ++taken;
     }
   }
   return IndexPairs(added.begin(), added.end());

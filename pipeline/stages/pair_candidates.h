@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,6 +59,19 @@ struct RetrievalOptions {
   // strict initial-pair evidence: pairs that solid see the same surfaces.
   int expansion_min_inliers = 0;
   int expansion_max_per_image = 5;  // expansion pairs added per image
+  // Connectivity repair: after matching, while the verified view graph is
+  // in several parts, each image outside the largest part is matched with
+  // up to k more of its retrieved neighbours that lie in other parts, from
+  // its ranking down to repair_depth x k (0: off), for up to repair_rounds
+  // rounds. Unlike photos of one place (other cameras, zooms, crops,
+  // light) rank each other below photos of their own kind, so a folder of
+  // them falls apart at any fixed k; spending pairs only where the graph
+  // is broken keeps the cost at k pairs per image everywhere else.
+  int repair_depth = 5;
+  int repair_rounds = 2;
+  // A pair that links two images for the mapper: its minimum to connect
+  // an image (MapperOptions' pair minimum, 15 inliers).
+  int link_min_inliers = 50;
 
   std::string Check() const;  // empty if valid
 };
@@ -71,8 +85,10 @@ bool AutoChoosesExhaustive(int num_images, int retrieval_k);
 struct CandidatePairs {
   PairSelection used = PairSelection::kExhaustive;  // auto resolved
   IndexPairs pairs;  // (i, j) indices into the name-sorted images, sorted
-  // Retrieval's neighbours of each image (empty unless retrieval ran).
+  // Retrieval's neighbours of each image (empty unless retrieval ran): the
+  // k nearest, and the ranking down to repair_depth x k for the repair.
   std::vector<std::vector<RetrievedImage>> neighbours;
+  std::vector<std::vector<RetrievedImage>> ranked;
   nlohmann::json report;  // what was selected and why (report.json)
 };
 
@@ -93,5 +109,19 @@ IndexPairs QueryExpansionPairs(
     const std::vector<std::vector<RetrievedImage>>& neighbours,
     const std::vector<std::tuple<int, int, int>>& inliers,
     const IndexPairs& selected, const RetrievalOptions& options);
+
+// Connectivity repair (RetrievalOptions::repair_depth): the parts of the
+// view graph of `num_images` images whose pairs have at least
+// link_min_inliers (`inliers` as above), and for each image outside the
+// largest part up to k pairs (i, j), i < j, not in `selected`, with the
+// images of other parts it ranks highest. `unplaced` (indices, may be
+// empty): images a mapper left out of its largest model, repaired as if
+// outside the largest part, with the images not unplaced. `parts`
+// (optional) receives the number of parts.
+IndexPairs ConnectivityRepairPairs(
+    int num_images, const std::vector<std::vector<RetrievedImage>>& ranked,
+    const std::vector<std::tuple<int, int, int>>& inliers,
+    const IndexPairs& selected, const RetrievalOptions& options,
+    const std::set<int>& unplaced = {}, int* parts = nullptr);
 
 }  // namespace vantage

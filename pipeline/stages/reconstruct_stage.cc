@@ -198,8 +198,47 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
            ? " (auto, for " + std::to_string(input.images.size()) + " images)"
            : std::string()));
   report["options"]["mapper"]["used"] = ToString(mapper_used);
-  const MapperResult result = RunMapper(input, mapper_used, options.mapper,
-                                        options.global_mapper, callbacks);
+  MapperResult result = RunMapper(input, mapper_used, options.mapper,
+                                  options.global_mapper, callbacks);
+  // Images the mapper left outside its largest model, when retrieval chose
+  // the pairs: match them with more of their ranked neighbours in the
+  // model (the connectivity repair) and map once more if that verified
+  // anything new. Unlike photos of one place rank each other low, so a
+  // fixed k leaves them out; the extra pairs go only to those images.
+  std::set<std::string> unplaced;
+  for (const auto& [id, why] : result.unregistered) {
+    for (const MapperImage& image : input.images) {
+      if (image.image_id == id) unplaced.insert(image.name);
+    }
+  }
+  for (size_t m = 1; m < result.models.size(); ++m) {
+    for (const auto& [id, image] : result.models[m].reconstruction.images()) {
+      unplaced.insert(image.name);
+    }
+  }
+  if (!unplaced.empty() && options.matching.retrieval.repair_depth > 0 &&
+      matching.selection_used == PairSelection::kRetrieval) {
+    MatchingStageOptions again = options.matching;
+    again.unplaced_images = unplaced;
+    const MatchingStageSummary repaired = RunMatchingStage(again, log);
+    if (repaired.pairs_from_repair > 0 && repaired.pairs_tried > 0) {
+      progress.Info("mapper: " + std::to_string(unplaced.size()) +
+                    " images outside the largest model: " +
+                    std::to_string(repaired.pairs_tried) +
+                    " more pairs matched for them; mapping again");
+      report["stages"]["matching"] = repaired.ToJson();
+      report["stages"]["matching"]["repair_for_unplaced_images"] =
+          static_cast<int>(unplaced.size());
+      {
+        WorkspaceDatabase db(options.workspace,
+                             WorkspaceDatabase::OpenMode::kExisting);
+        input = LoadMapperInput(db);
+      }
+      image_times = nlohmann::json::array();
+      result = RunMapper(input, mapper_used, options.mapper,
+                         options.global_mapper, callbacks);
+    }
+  }
   progress.Finish();
   const double mapping_seconds = mapping_start.Seconds();
 

@@ -224,5 +224,39 @@ TEST(QueryExpansionTest, SolidPartnersBringTheirNeighbours) {
                   .empty());
 }
 
+// Six images: 0-1-2 linked by strong pairs, 3-4 by another, 5 alone.
+// Images outside the largest part get pairs with their highest-ranked
+// images of other parts, k at most, no pair already selected; with one
+// part nothing is added, unless the mapper left images out.
+TEST(ConnectivityRepairTest, PairsOnlyTheImagesOutsideTheLargestPart) {
+  std::vector<std::vector<RetrievedImage>> ranked(6);
+  ranked[3] = {{4, 0.9f}, {0, 0.5f}, {1, 0.4f}, {2, 0.3f}};
+  ranked[4] = {{3, 0.9f}, {2, 0.6f}};
+  ranked[5] = {{1, 0.8f}, {3, 0.7f}, {0, 0.2f}};
+  ranked[0] = {{1, 0.9f}, {5, 0.1f}};
+  RetrievalOptions options;
+  options.k = 2;
+  options.link_min_inliers = 50;
+  const std::vector<std::tuple<int, int, int>> inliers = {
+      {0, 1, 300}, {1, 2, 80}, {3, 4, 90}, {2, 5, 20}};  // 2-5: too weak
+  const IndexPairs selected = {{0, 1}, {1, 2}, {3, 4}, {2, 5}, {0, 3}};
+  int parts = 0;
+  const IndexPairs more = ConnectivityRepairPairs(6, ranked, inliers, selected,
+                                                  options, {}, &parts);
+  EXPECT_EQ(parts, 3);
+  // 3: 0 is selected already, so 1 and 2 (k = 2); 4: 2; 5: 1 and 3.
+  EXPECT_EQ(more, (IndexPairs{{1, 3}, {1, 5}, {2, 3}, {2, 4}, {3, 5}}));
+  // Connected: nothing, unless the mapper left 4 out of its model.
+  const std::vector<std::tuple<int, int, int>> linked = {
+      {0, 1, 300}, {1, 2, 80}, {3, 4, 90}, {2, 5, 60}, {0, 3, 70}};
+  EXPECT_TRUE(
+      ConnectivityRepairPairs(6, ranked, linked, selected, options).empty());
+  EXPECT_EQ(ConnectivityRepairPairs(6, ranked, linked, selected, options, {4}),
+            (IndexPairs{{2, 4}}));  // 3 (in the model) is paired already
+  options.repair_depth = 0;         // off
+  EXPECT_TRUE(
+      ConnectivityRepairPairs(6, ranked, inliers, selected, options).empty());
+}
+
 }  // namespace
 }  // namespace vantage::testing

@@ -1,0 +1,64 @@
+// Internet photos of one landmark (ten cameras, sizes, crops and lights):
+// why a collection falls apart into several models, each cause tested.
+//  - retrieval recall on unlike photos: with few neighbours per image the
+//    photos rank each other low; the connectivity repair (more pairs for
+//    the images the view graph or the mapper left out) must bring every
+//    photo back into one model;
+//  - camera grouping: ten cameras, ten intrinsics (never one shared);
+//  - a collapsed model (images seeing almost no points) is discarded, not
+//    reported as a model.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/support/vantage_cli.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSacreCoeur =
+    std::string(VANTAGE_SHARED_DATASETS) + "/internet/sacre_coeur";
+
+nlohmann::json Reconstruct(const fs::path& dir, const std::string& extra) {
+  const fs::path out = dir / "out";
+  const testing::CommandRun run =
+      testing::RunVantage("reconstruct " + kSacreCoeur + " -o " + out.string() +
+                          " --threads 2 --quiet " + extra);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(out / "report.json");
+  return nlohmann::json::parse(in);
+}
+
+// COLMAP 3.8 (exhaustive, one camera per image) registers all ten in one
+// model at 0.34 px (the dataset's README).
+TEST(InternetPhotos, RetrievalWithFewNeighboursStillGivesOneModel) {
+  if (!fs::exists(kSacreCoeur)) {
+    GTEST_SKIP() << kSacreCoeur
+                 << " not found (the shared datasets are absent)";
+  }
+  const fs::path dir = testing::MakeTempDir("internet");
+  // Three neighbours of nine: without the repair this gave two models of
+  // three images (and one of them collapsed to a single point).
+  const nlohmann::json report =
+      Reconstruct(dir, "--matcher retrieval --retrieval-k 3");
+  ASSERT_EQ(report["models"].size(), 1u) << report["models"].dump(1);
+  EXPECT_EQ(report["models"][0]["registered_images"], 10);
+  EXPECT_LT(report["models"][0]["mean_reprojection_error_px"].get<double>(),
+            0.5);
+  EXPECT_GT(
+      report["stages"]["matching"]["pairs_from_connectivity_repair"].get<int>(),
+      0);
+  EXPECT_EQ(report["stages"]["features"]["cameras_in_workspace"], 10);
+  for (const auto& m : report["models"]) {
+    EXPECT_GE(m["points"].get<int>(), 15 * m["registered_images"].get<int>());
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vantage
