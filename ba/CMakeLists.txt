@@ -17,6 +17,10 @@ add_library(vantage_ba
   problem/ba_layout.cc
   problem/reprojection_cost.cc
   problem/pose_covariance.cc
+  problem/schur_of_points.cc
+  problem/gauge_null_space.cc
+  problem/selected_inversion.cc
+  problem/pose_block_inverse.cc
   native/thread_pool.cc
   native/robust_loss.cc
   native/native_problem.cc

@@ -2,15 +2,13 @@
 
 #include <ceres/crs_matrix.h>
 
-#include <Eigen/Dense>
-#include <unordered_map>
 #include <vector>
 
 #include "ba/ceres/reprojection_cache.h"
 
 namespace vantage::internal {
 
-PoseCovarianceResult EstimatePoseCovariance(CeresProblem& ba) {
+CeresSchur CeresSchurOfPoints(CeresProblem& ba) {
   ceres::Problem& problem = ba.problem();
   const CovarianceColumns columns = MakeCovarianceColumns(ba.layout());
 
@@ -39,50 +37,61 @@ PoseCovarianceResult EstimatePoseCovariance(CeresProblem& ba) {
   ceres::CRSMatrix jac;
   problem.Evaluate(eval, &cost, nullptr, nullptr, &jac);
 
-  // Accumulate H_cc (dense), and per point H_pp and H_cp (sparse columns).
-  Eigen::MatrixXd h_cc = Eigen::MatrixXd::Zero(n_c, n_c);
-  std::vector<Eigen::Matrix3d> h_pp(num_points, Eigen::Matrix3d::Zero());
-  std::vector<std::unordered_map<int, Eigen::Vector3d>> h_cp(num_points);
-  std::vector<std::pair<int, double>> cam;
+  // Rows by point (counting sort), each point eliminated on its own; rows
+  // that touch no point are points of their own with nothing to eliminate.
+  std::vector<int> point_of(jac.num_rows, -1);
+  std::vector<int> point_begin(num_points + 1, 0);
   for (int r = 0; r < jac.num_rows; ++r) {
+    for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) {
+      if (jac.cols[k] >= n_c) point_of[r] = (jac.cols[k] - n_c) / 3;
+    }
+    if (point_of[r] >= 0) ++point_begin[point_of[r] + 1];
+  }
+  for (int p = 0; p < num_points; ++p) point_begin[p + 1] += point_begin[p];
+  std::vector<int> rows_by_point(point_begin.back());
+  std::vector<int> fill(point_begin.begin(), point_begin.end() - 1);
+  for (int r = 0; r < jac.num_rows; ++r) {
+    if (point_of[r] >= 0) rows_by_point[fill[point_of[r]]++] = r;
+  }
+
+  CeresSchur out{columns, BlockSymmetricMatrix(columns), cost, jac.num_rows,
+                 num_points};
+  SchurOfPoints schur(columns);
+  std::vector<std::pair<int, double>> cam;
+  auto add_row = [&](int r) {
     cam.clear();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    int point = -1;
+    double b[3] = {0, 0, 0};
     for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) {
       const int col = jac.cols[k];
       if (col < n_c) {
         cam.emplace_back(col, jac.values[k]);
       } else {
-        point = (col - n_c) / 3;
         b[(col - n_c) % 3] = jac.values[k];
       }
     }
-    for (const auto& [ci, vi] : cam) {
-      for (const auto& [cj, vj] : cam) h_cc(ci, cj) += vi * vj;
-    }
-    if (point < 0) continue;
-    h_pp[point] += b * b.transpose();
-    for (const auto& [ci, vi] : cam) {
-      auto [it, inserted] =
-          h_cp[point].try_emplace(ci, Eigen::Vector3d::Zero());
-      it->second += vi * b;
-    }
-  }
-
-  // Schur complement of the points.
-  Eigen::MatrixXd s = h_cc;
+    schur.AddRow(cam, point_of[r] >= 0 ? b : nullptr);
+  };
   for (int p = 0; p < num_points; ++p) {
-    Eigen::FullPivLU<Eigen::Matrix3d> lu(h_pp[p]);
-    if (!lu.isInvertible()) continue;  // a point that constrains nothing
-    const Eigen::Matrix3d v_inv = lu.inverse();
-    for (const auto& [ci, wi] : h_cp[p]) {
-      const Eigen::RowVector3d wi_v = wi.transpose() * v_inv;
-      for (const auto& [cj, wj] : h_cp[p]) s(ci, cj) -= wi_v.dot(wj);
+    for (int i = point_begin[p]; i < point_begin[p + 1]; ++i) {
+      add_row(rows_by_point[i]);
     }
+    schur.EndPoint(true);
   }
+  for (int r = 0; r < jac.num_rows; ++r) {
+    if (point_of[r] >= 0) continue;
+    add_row(r);
+    schur.EndPoint(false);
+  }
+  out.s = schur.matrix();
+  return out;
+}
 
-  return PoseCovarianceFromSchur(ba.layout(), columns, s, cost, jac.num_rows,
-                                 num_points);
+PoseCovarianceResult EstimatePoseCovariance(CeresProblem& ba,
+                                            CovarianceSolver solver) {
+  const CeresSchur s = CeresSchurOfPoints(ba);
+  return PoseCovarianceFromSchur(ba.layout(), s.columns, s.s, s.cost,
+                                 s.num_residuals, s.num_variable_points,
+                                 solver);
 }
 
 }  // namespace vantage::internal

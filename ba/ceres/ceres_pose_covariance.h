@@ -9,6 +9,18 @@
 
 namespace vantage::internal {
 
-PoseCovarianceResult EstimatePoseCovariance(CeresProblem& ba);
+// S of Ceres' Jacobian at the current parameters, with what the
+// covariance needs beside it.
+struct CeresSchur {
+  CovarianceColumns columns;
+  BlockSymmetricMatrix s;
+  double cost = 0;
+  int num_residuals = 0;
+  int num_variable_points = 0;
+};
+CeresSchur CeresSchurOfPoints(CeresProblem& ba);
+
+PoseCovarianceResult EstimatePoseCovariance(
+    CeresProblem& ba, CovarianceSolver solver = CovarianceSolver::kAuto);
 
 }  // namespace vantage::internal

@@ -1,9 +1,9 @@
 #include "ba/native/native_covariance.h"
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 
 #include "ba/native/observation_jacobian.h"
+#include "ba/problem/schur_of_points.h"
 
 namespace vantage::internal {
 
@@ -30,58 +30,39 @@ PoseCovarianceResult EstimateNativePoseCovariance(const BaLayout& layout,
               columns.intrinsics_ambient[i]);
   }
 
-  const int n = columns.size;
-  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(n, n);
+  // Each observation gives two rows: its camera-side entries by column and
+  // its point Jacobian row.
+  SchurOfPoints schur(columns);
   const auto& obs = problem.observations();
-  // Per observation of a point: its camera Jacobian as (column, 2-vector)
-  // pairs.
-  std::vector<std::vector<std::pair<int, Eigen::Vector2d>>> per_obs;
+  std::vector<std::pair<int, double>> row[2];
   int num_points = 0;
   for (int i = 0; i < problem.num_points(); ++i) {
-    const int64_t begin = problem.point_begin(i);
-    const int64_t end = problem.point_begin(i + 1);
-    per_obs.assign(end - begin, {});
-    Eigen::Matrix3d v = Eigen::Matrix3d::Zero();
-    std::vector<Mat23> jp(end - begin);
-    for (int64_t x = begin; x < end; ++x) {
+    for (int64_t x = problem.point_begin(i); x < problem.point_begin(i + 1);
+         ++x) {
       const NativeObservation& o = obs[x];
       const double* val = problem.values(o);
-      auto& list = per_obs[x - begin];
+      row[0].clear();
+      row[1].clear();
       for (int slot = 0; slot < 2; ++slot) {
         if (o.block[slot] < 0) continue;
         const ReducedBlock& b = problem.blocks()[o.block[slot]];
         const double* jac = SlotJacobian(val, o, slot);
         for (int c = 0; c < b.size; ++c) {
           const int col = column_of[b.offset + c];
-          if (col >= 0) {
-            list.emplace_back(col, Eigen::Vector2d(jac[c], jac[b.size + c]));
-          }
+          if (col < 0) continue;
+          row[0].emplace_back(col, jac[c]);
+          row[1].emplace_back(col, jac[b.size + c]);
         }
       }
-      jp[x - begin] = Eigen::Map<const Mat23>(PointJacobian(val, o));
-      if (o.point_variable) v += jp[x - begin].transpose() * jp[x - begin];
-      for (const auto& [ci, vi] : list) {
-        for (const auto& [cj, vj] : list) s(ci, cj) += vi.dot(vj);
+      const Mat23 jp = Eigen::Map<const Mat23>(PointJacobian(val, o));
+      for (int r = 0; r < 2; ++r) {
+        schur.AddRow(row[r], o.point_variable ? jp.row(r).data() : nullptr);
       }
     }
-    if (!problem.point_variable(i)) continue;
-    ++num_points;
-    Eigen::FullPivLU<Eigen::Matrix3d> lu(v);
-    if (!lu.isInvertible()) continue;  // a point that constrains nothing
-    const Eigen::Matrix3d v_inv = lu.inverse();
-    // W_c = sum over observations of J_c^T J_p, per column.
-    std::vector<std::pair<int, Eigen::Vector3d>> w;
-    for (size_t a = 0; a < per_obs.size(); ++a) {
-      for (const auto& [col, jc] : per_obs[a]) {
-        w.emplace_back(col, jp[a].transpose() * jc);
-      }
-    }
-    for (const auto& [ci, wi] : w) {
-      const Eigen::RowVector3d wi_v = wi.transpose() * v_inv;
-      for (const auto& [cj, wj] : w) s(ci, cj) -= wi_v.dot(wj);
-    }
+    schur.EndPoint(problem.point_variable(i));
+    if (problem.point_variable(i)) ++num_points;
   }
-  return PoseCovarianceFromSchur(layout, columns, s, cost,
+  return PoseCovarianceFromSchur(layout, columns, schur.matrix(), cost,
                                  2 * static_cast<int>(obs.size()), num_points);
 }
 

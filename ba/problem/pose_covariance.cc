@@ -2,11 +2,11 @@
 
 #include <algorithm>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "ba/problem/pose_block_inverse.h"
 #include "ba/problem/rotation_jacobian.h"
 
 namespace vantage::internal {
@@ -19,22 +19,6 @@ std::vector<int> TangentToAmbient(int size, const std::vector<int>& held) {
     if (std::find(held.begin(), held.end(), i) == held.end()) map.push_back(i);
   }
   return map;
-}
-
-// Eigenvalues of S below this share of the largest are taken as zero: the
-// free gauge's seven null directions, which are zero but for round-off.
-constexpr double kNullEigenvalue = 1e-10;
-
-// Moore-Penrose inverse, for a gauge left free (seven null directions).
-Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& s) {
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(s);
-  const Eigen::VectorXd& values = eig.eigenvalues();
-  const double cutoff = values.cwiseAbs().maxCoeff() * kNullEigenvalue;
-  Eigen::VectorXd inv = Eigen::VectorXd::Zero(values.size());
-  for (int i = 0; i < values.size(); ++i) {
-    if (values[i] > cutoff) inv[i] = 1.0 / values[i];
-  }
-  return eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
 }
 
 }  // namespace
@@ -67,23 +51,19 @@ CovarianceColumns MakeCovarianceColumns(const BaLayout& layout) {
 
 PoseCovarianceResult PoseCovarianceFromSchur(const BaLayout& layout,
                                              const CovarianceColumns& columns,
-                                             const Eigen::MatrixXd& s,
+                                             const BlockSymmetricMatrix& s,
                                              double cost, int num_residuals,
-                                             int num_variable_points) {
+                                             int num_variable_points,
+                                             CovarianceSolver solver) {
   PoseCovarianceResult result;
   const int n_c = columns.size;
   const int gauge_dof = columns.any_pose_held ? 0 : 7;
   const int dof = num_residuals - (n_c + 3 * num_variable_points - gauge_dof);
   result.sigma2 = dof > 0 ? 2.0 * cost / dof : 0.0;
 
-  Eigen::MatrixXd cov;
-  Eigen::LLT<Eigen::MatrixXd> llt(s);
-  if (n_c > 0 && llt.info() == Eigen::Success && gauge_dof == 0) {
-    cov = llt.solve(Eigen::MatrixXd::Identity(n_c, n_c));
-  } else if (n_c > 0) {
-    cov = PseudoInverse(s);
-  }
-  cov *= result.sigma2;
+  const std::vector<Eigen::MatrixXd> blocks =
+      PoseBlockInverse(layout, columns, s, &solver);
+  result.solver = solver;
 
   for (size_t i = 0; i < layout.pose_blocks().size(); ++i) {
     const PoseBlock& b = layout.pose_blocks()[i];
@@ -93,11 +73,10 @@ PoseCovarianceResult PoseCovarianceFromSchur(const BaLayout& layout,
       Eigen::Matrix<double, 6, 6> pose_cov =
           Eigen::Matrix<double, 6, 6>::Zero();
       const auto& ambient = columns.pose_ambient[i];
-      const int offset = columns.pose_offset[i];
       for (size_t a = 0; a < ambient.size(); ++a) {
         for (size_t c = 0; c < ambient.size(); ++c) {
           if (ambient[a] < 6 && ambient[c] < 6) {
-            pose_cov(ambient[a], ambient[c]) = cov(offset + a, offset + c);
+            pose_cov(ambient[a], ambient[c]) = result.sigma2 * blocks[i](a, c);
           }
         }
       }

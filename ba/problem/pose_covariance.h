@@ -1,10 +1,12 @@
 // Internal to ba/: per-image pose covariance sigma^2 (J^T J)^-1 restricted
 // to the pose blocks, computed through the Schur complement of the points:
 //   S = H_cc - sum_points H_cp H_pp^-1 H_pc,   Cov(cameras) = sigma^2 S^-1,
-// so only the (small) camera system is ever inverted. Both backends build S
-// over the same columns (CovarianceColumns) and share the rest, which is
-// here; each builds its S from its own Jacobians (ba/native/
-// native_covariance.h, ba/ceres/ceres_pose_covariance.h).
+// (S^+, the minimum-norm gauge, when no pose is held), so only the camera
+// system is ever inverted, and of it only the pose blocks on the diagonal.
+// Both backends build S over the same columns (CovarianceColumns) through
+// SchurOfPoints (ba/problem/schur_of_points.h) and share the rest, which is
+// here; each feeds it its own Jacobians (ba/native/native_covariance.h,
+// ba/ceres/ceres_pose_covariance.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -13,6 +15,7 @@
 
 #include "ba/problem/ba_layout.h"
 #include "ba/problem/bundle_adjustment_summary.h"
+#include "ba/problem/schur_of_points.h"
 
 namespace vantage::internal {
 
@@ -28,17 +31,26 @@ struct CovarianceColumns {
 };
 CovarianceColumns MakeCovarianceColumns(const BaLayout& layout);
 
+// How the pose blocks of S^-1 (S^+) are found. kDense: S dense, inverted
+// whole (LLT, or an eigen-decomposition for the free gauge), n^3 in time
+// and n^2 in memory. kSparse: a sparse LDL^T with selected inversion
+// (ba/problem/selected_inversion.h), and for the free gauge the exact move
+// to the minimum-norm gauge (ba/problem/gauge_null_space.h); it falls back
+// to kDense where S is not as expected (more null directions than the
+// gauge's). kAuto: dense below a size, sparse above.
+enum class CovarianceSolver { kAuto, kDense, kSparse };
+
 struct PoseCovarianceResult {
   double sigma2 = 0;  // observation variance estimated from the residuals
   std::map<ImageId, PoseUncertainty> per_image;
+  CovarianceSolver solver = CovarianceSolver::kAuto;  // the one that ran
 };
 
 // From S over `columns`, the robust cost at the solution and the counts
 // that give the degrees of freedom.
-PoseCovarianceResult PoseCovarianceFromSchur(const BaLayout& layout,
-                                             const CovarianceColumns& columns,
-                                             const Eigen::MatrixXd& s,
-                                             double cost, int num_residuals,
-                                             int num_variable_points);
+PoseCovarianceResult PoseCovarianceFromSchur(
+    const BaLayout& layout, const CovarianceColumns& columns,
+    const BlockSymmetricMatrix& s, double cost, int num_residuals,
+    int num_variable_points, CovarianceSolver solver = CovarianceSolver::kAuto);
 
 }  // namespace vantage::internal
