@@ -241,6 +241,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   }
   progress.Finish();
   const double mapping_seconds = mapping_start.Seconds();
+  // The process's peak so far: the stages run one after another, so this
+  // is the mapping stage's unless an earlier stage peaked higher.
+  const double mapping_peak_mb = PeakMemoryBytes() / 1048576.0;
 
   nlohmann::json unregistered = nlohmann::json::array();
   for (const auto& [id, mapper_why] : result.unregistered) {
@@ -300,6 +303,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
       {"seconds", mapping_seconds},
       {"seconds_per_registered_image",
        registered_all > 0 ? mapping_seconds / registered_all : 0.0},
+      {"peak_memory_mb", mapping_peak_mb},
       {"images", image_times}};
   report["stages"]["features"]["seconds_per_image"] =
       features.images_extracted > 0
