@@ -21,6 +21,9 @@ AbsolutePoseOptions RelaxedRegistrationOptions() {
 }
 
 std::string MapperOptions::Check() const {
+  if (!(local_ba_function_tolerance > 0 && local_ba_function_tolerance < 1)) {
+    return "mapper: local BA function tolerance must be in (0, 1)";
+  }
   if (std::string why = triangulation.Check(); !why.empty()) return why;
   if (std::string why = registration.Check(); !why.empty()) return why;
   if (std::string why = relaxed_registration.Check(); !why.empty()) {

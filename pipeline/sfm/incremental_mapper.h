@@ -58,7 +58,12 @@ struct MapperOptions {
   int init_min_points = 50;        // triangulated by the initial pair
   double filter_max_reprojection_px = 4.0;
   double filter_min_angle_deg = 1.5;
-  int local_ba_images = 6;        // the new image and its best neighbours
+  int local_ba_images = 6;  // the new image and its best neighbours
+  // Relative cost change at which a local adjustment stops (model_builder:
+  // measured on 100 photos round an object, 1e-6 -> 1e-4 with the shared
+  // camera held took mapping from 46.7 to about 24 s, the same model and
+  // mean error to 0.0003 px: README "Mappers").
+  double local_ba_function_tolerance = 1e-4;
   double global_ba_growth = 0.1;  // global BA after this relative growth
   int min_model_images = 3;  // smaller models are discarded (after merging)
   int max_models = 20;

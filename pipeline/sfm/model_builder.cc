@@ -482,8 +482,25 @@ void ModelBuilder::AdjustLocally(ImageId image_id) {
     }
   }
   config.constant_cameras = HeldCameras();
+  // A camera that also took registered images outside the window is held:
+  // six images and their points would pull the intrinsics of the whole
+  // folder's camera towards their own corner, and each step would cost
+  // the coupling of that camera with every observation; the whole-model
+  // adjustments refine it. A camera of the window's images only (a photo
+  // of its own camera) is refined here, as it must be before the next
+  // registration leans on it.
+  for (const auto& [id, image] : rec_.images()) {
+    if (image.registered && !local.count(id)) {
+      config.constant_cameras.insert(image.camera_id);
+    }
+  }
   BundleAdjustmentOptions ba = BaOptions();
-  ba.max_iterations = 25;  // a local refinement; global BA follows anyway
+  // A local refinement: it need only bring the window close enough for
+  // filtering and the next registration (whole-model adjustments follow
+  // at geometric intervals, the last to 1e-6), so it stops once an
+  // iteration gains less than 1e-4 of the cost, at most 25 iterations.
+  ba.max_iterations = 25;
+  ba.function_tolerance = options_.local_ba_function_tolerance;
   AdjustBundle(config, ba, &rec_);
   FilterPoints(local);
 }
