@@ -252,12 +252,13 @@ bool ModelBuilder::InitializeFromPair(const MapperPair& pair,
                std::to_string(angles.size()) + " points with median angle " +
                std::to_string(median_angle) + " deg";
     // Undo: back to an empty model.
-    for (const auto& [pid, tid] : point_track_) track_point_[tid] = kNoPoint3D;
+    for (const auto& [pid, tid] : point_track_) SetTrackPoint(tid, kNoPoint3D);
     point_track_.clear();
     std::vector<Point3DId> ids;
     for (const auto& [pid, p] : rec_.points()) ids.push_back(pid);
     for (Point3DId pid : ids) rec_.DeletePoint(pid);
     for (ImageId id : order_) rec_.mutable_images().at(id).registered = false;
+    registered_per_camera_.clear();
     order_.clear();
     return false;
   }
@@ -279,12 +280,29 @@ void ModelBuilder::Register(ImageId image_id, const Pose& pose) {
   image.pose = pose;
   image.registered = true;
   order_.push_back(image_id);
+  ++registered_per_camera_[image.camera_id];
+}
+
+void ModelBuilder::SetTrackPoint(TrackId track, Point3DId point) {
+  const bool had = track_point_[track] != kNoPoint3D;
+  const bool has = point != kNoPoint3D;
+  track_point_[track] = point;
+  if (had == has) return;
+  for (const TrackElement& el : tracks_.tracks[track]) {
+    visible_count_[el.image_id] += has ? 1 : -1;
+  }
 }
 
 std::vector<ImageId> ModelBuilder::NextImages(int min_visible) const {
   std::vector<std::pair<double, ImageId>> ranked;
   for (const auto& [id, image] : rec_.images()) {
     if (image.registered) continue;
+    // The count kept up to date as points come and go: most images of a
+    // large folder see nothing of the model yet, and scanning each one's
+    // observations at every registration made the mapper's cost per
+    // image grow with the folder.
+    const auto count = visible_count_.find(id);
+    if (count == visible_count_.end() || count->second < min_visible) continue;
     const std::vector<Eigen::Vector2d> seen = VisiblePoints(id);
     if (static_cast<int>(seen.size()) < min_visible) continue;
     // An image linked to the model only through risky pairs goes after
@@ -402,7 +420,7 @@ bool ModelBuilder::TriangulateTrackInto(TrackId track) {
   for (size_t i : tri->accepted) {
     rec_.AddTrackElement(id, elements[i].image_id, elements[i].point2d_idx);
   }
-  track_point_[track] = id;
+  SetTrackPoint(track, id);
   point_track_[id] = track;
   return true;
 }
@@ -489,9 +507,11 @@ void ModelBuilder::AdjustLocally(ImageId image_id) {
   // adjustments refine it. A camera of the window's images only (a photo
   // of its own camera) is refined here, as it must be before the next
   // registration leans on it.
-  for (const auto& [id, image] : rec_.images()) {
-    if (image.registered && !local.count(id)) {
-      config.constant_cameras.insert(image.camera_id);
+  std::map<CameraId, int> in_window;
+  for (ImageId id : local) ++in_window[rec_.image(id).camera_id];
+  for (const auto& [camera, count] : in_window) {
+    if (registered_per_camera_.at(camera) > count) {
+      config.constant_cameras.insert(camera);
     }
   }
   BundleAdjustmentOptions ba = BaOptions();
@@ -525,7 +545,7 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
 void ModelBuilder::UnlinkObservation(ImageId image_id, Point2DIdx idx) {
   const Point3DId pid = rec_.image(image_id).observations[idx].point3d_id;
   if (rec_.DeleteTrackElement(image_id, idx)) {
-    track_point_[point_track_.at(pid)] = kNoPoint3D;
+    SetTrackPoint(point_track_.at(pid), kNoPoint3D);
     point_track_.erase(pid);
   }
 }
@@ -556,7 +576,7 @@ size_t ModelBuilder::FilterPoints(const std::set<ImageId>& images) {
     }
     if (MaxTriangulationAngleDeg(centers, it->second.xyz) <
         options_.filter_min_angle_deg) {
-      track_point_[point_track_.at(pid)] = kNoPoint3D;
+      SetTrackPoint(point_track_.at(pid), kNoPoint3D);
       point_track_.erase(pid);
       rec_.DeletePoint(pid);
       ++removed;

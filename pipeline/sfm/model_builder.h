@@ -3,6 +3,7 @@
 // pipeline/ (RunIncrementalMapper drives it).
 #pragma once
 
+#include <map>
 #include <optional>
 #include <set>
 #include <unordered_map>
@@ -96,7 +97,14 @@ class ModelBuilder {
   std::set<ImageId> allowed_;
   std::unordered_map<ImageId, const MapperImage*> input_image_;
   Reconstruction rec_;
+  // Sets track_point_[track], keeping visible_count_ in step.
+  void SetTrackPoint(TrackId track, Point3DId point);
+
   std::vector<Point3DId> track_point_;  // per track, kNoPoint3D if none
+  // Per image, its observations whose track has a point (VisiblePoints'
+  // size), kept as points are added and removed.
+  std::unordered_map<ImageId, int> visible_count_;
+  std::map<CameraId, int> registered_per_camera_;  // registered images
   std::unordered_map<Point3DId, TrackId> point_track_;
   std::vector<ImageId> order_;
   BundleAdjustmentSummary last_ba_;
