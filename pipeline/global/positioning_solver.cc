@@ -196,25 +196,37 @@ class PositioningProblem {
     }
   }
 
+  // f(linearisation, J delta) for every residual (camera directions, then
+  // rays): the linearised change of each residual along a step.
+  template <class F>
+  void ForEachStep(const std::vector<Eigen::Vector3d>& dc,
+                   const std::vector<Eigen::Vector3d>& dx,
+                   const std::vector<double>& ds, const std::vector<double>& dd,
+                   F&& f) const {
+    for (size_t k = 0; k < directions_.size(); ++k) {
+      const CameraDirection& d = directions_[k];
+      const Ray& l = direction_lin_[k];
+      f(l, Eigen::Vector3d(l.a * (dc[d.observer] - dc[d.target]) -
+                           d.weight * l.v * dd[k]));
+    }
+    for (size_t k = 0; k < rays_.size(); ++k) {
+      const PositioningObservation& o = rays_[k];
+      const Ray& l = lin_[k];
+      f(l, Eigen::Vector3d(l.a * (dc[o.camera] - dx[o.point]) -
+                           o.weight * l.v * ds[k]));
+    }
+  }
+
   // -g.delta, the first-order decrease along a step (g the IRLS-weighted
-  // gradient): sum W r.(J delta) with the sign flipped.
+  // gradient): -sum W r.(J delta).
   double DirectionalDecrease(const std::vector<Eigen::Vector3d>& dc,
                              const std::vector<Eigen::Vector3d>& dx,
                              const std::vector<double>& ds,
                              const std::vector<double>& dd) const {
     double total = 0;
-    for (size_t k = 0; k < directions_.size(); ++k) {
-      const CameraDirection& d = directions_[k];
-      const Ray& l = direction_lin_[k];
-      total -= l.irls * l.r.dot(l.a * (dc[d.observer] - dc[d.target]) -
-                                d.weight * l.v * dd[k]);
-    }
-    for (size_t k = 0; k < rays_.size(); ++k) {
-      const PositioningObservation& o = rays_[k];
-      const Ray& l = lin_[k];
-      total -= l.irls * l.r.dot(l.a * (dc[o.camera] - dx[o.point]) -
-                                o.weight * l.v * ds[k]);
-    }
+    ForEachStep(dc, dx, ds, dd, [&](const Ray& l, const Eigen::Vector3d& step) {
+      total -= l.irls * l.r.dot(step);
+    });
     return total;
   }
 
@@ -225,20 +237,9 @@ class PositioningProblem {
                        const std::vector<double>& ds,
                        const std::vector<double>& dd) const {
     double total = 0;
-    for (size_t k = 0; k < directions_.size(); ++k) {
-      const CameraDirection& d = directions_[k];
-      const Ray& l = direction_lin_[k];
-      const Eigen::Vector3d step =
-          l.a * (dc[d.observer] - dc[d.target]) - d.weight * l.v * dd[k];
+    ForEachStep(dc, dx, ds, dd, [&](const Ray& l, const Eigen::Vector3d& step) {
       total += l.irls * (l.r.squaredNorm() - (l.r + step).squaredNorm());
-    }
-    for (size_t k = 0; k < rays_.size(); ++k) {
-      const PositioningObservation& o = rays_[k];
-      const Ray& l = lin_[k];
-      const Eigen::Vector3d step =
-          l.a * (dc[o.camera] - dx[o.point]) - o.weight * l.v * ds[k];
-      total += l.irls * (l.r.squaredNorm() - (l.r + step).squaredNorm());
-    }
+    });
     return 0.5 * total;
   }
 
