@@ -27,6 +27,12 @@ void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
                   "match each other's neighbours (0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--repair-depth", r.repair_depth,
+                  "retrieval: images left outside the largest part of the "
+                  "view graph (or of the model) are matched with more of "
+                  "their ranked neighbours, down to N x K (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("!--no-metadata-neighbours", r.metadata_neighbours,
                 "retrieval: do not add GPS and file-name/capture-time "
                 "sequence neighbours");

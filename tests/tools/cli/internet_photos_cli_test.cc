@@ -57,6 +57,17 @@ TEST(InternetPhotos, RetrievalWithFewNeighboursStillGivesOneModel) {
   for (const auto& m : report["models"]) {
     EXPECT_GE(m["points"].get<int>(), 15 * m["registered_images"].get<int>());
   }
+  // With the repair off (--repair-depth 0) the same selection leaves the
+  // collection in pieces: the cause, shown. No model of a collapsed
+  // adjustment is reported either way.
+  const nlohmann::json off = Reconstruct(
+      dir / "off", "--matcher retrieval --retrieval-k 3 --repair-depth 0");
+  EXPECT_EQ(off["stages"]["matching"]["pairs_from_connectivity_repair"], 0);
+  ASSERT_FALSE(off["models"].empty());
+  EXPECT_LT(off["models"][0]["registered_images"].get<int>(), 10);
+  for (const auto& m : off["models"]) {
+    EXPECT_GE(m["points"].get<int>(), 15 * m["registered_images"].get<int>());
+  }
   fs::remove_all(dir);
 }
 
