@@ -15,6 +15,7 @@ add_library(vantage_cli STATIC
   cli/bench_ba_command.cc
   cli/synth_ba_command.cc
   cli/bench_mapper_command.cc
+  cli/bench_retrieval_command.cc
   cli/features_command.cc
   cli/match_command.cc
   cli/evaluate_command.cc

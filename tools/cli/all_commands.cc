@@ -7,6 +7,7 @@ void RegisterAllCommands(CLI::App& app) {
   RegisterBenchBaCommand(app);
   RegisterSynthBaCommand(app);
   RegisterBenchMapperCommand(app);
+  RegisterBenchRetrievalCommand(app);
   RegisterFeaturesCommand(app);
   RegisterMatchCommand(app);
   RegisterReconstructCommand(app);

@@ -10,6 +10,7 @@ void RegisterBaCommand(CLI::App& app);
 void RegisterBenchBaCommand(CLI::App& app);
 void RegisterSynthBaCommand(CLI::App& app);
 void RegisterBenchMapperCommand(CLI::App& app);
+void RegisterBenchRetrievalCommand(CLI::App& app);
 void RegisterFeaturesCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);

@@ -1,0 +1,44 @@
+// The scaling benchmarks' subcommands: `vantage bench-mapper` maps a
+// synthetic street and reports its pose errors, `vantage bench-retrieval`
+// times the exact nearest-image search; bad sizes are one-line errors.
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <string>
+
+#include "tests/support/vantage_cli.h"
+
+namespace vantage {
+namespace {
+
+double Field(const std::string& output, const std::string& key) {
+  const std::regex re(key + "=([0-9.e+-]+)");
+  std::smatch m;
+  if (!std::regex_search(output, m, re)) return -1;
+  return std::stod(m[1]);
+}
+
+TEST(BenchCommands, BenchMapperMapsTheStreetToTheTruth) {
+  const testing::CommandRun run = testing::RunVantage(
+      "bench-mapper --images 40 --mapper global 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(Field(run.output, "registered"), 40);
+  EXPECT_LT(Field(run.output, "median_rotation_deg"), 0.1);
+  EXPECT_GT(Field(run.output, "mapping_seconds"), 0);
+}
+
+TEST(BenchCommands, BenchRetrievalTimesTheSearchAndRefusesBadSizes) {
+  const testing::CommandRun run =
+      testing::RunVantage("bench-retrieval --images 300 --dims 512");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(Field(run.output, "images"), 300);
+  EXPECT_NEAR(Field(run.output, "rows_mb"), 300 * 512 * 4 / 1048576.0, 1e-3);
+  EXPECT_GT(Field(run.output, "seconds"), 0);
+  const testing::CommandRun bad =
+      testing::RunVantage("bench-retrieval --images 1");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--images"), std::string::npos) << bad.output;
+}
+
+}  // namespace
+}  // namespace vantage
