@@ -28,6 +28,7 @@ add_library(vantage_cli STATIC
 target_include_directories(vantage_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_cli PUBLIC
   vantage_stages vantage_sfm vantage_ba vantage_datasets vantage_undistort
+  vantage_features
   vantage_inspect vantage_render vantage_export vantage_bench
   vantage_workspace vantage_io vantage_model vantage_base
   CLI11::CLI11 nlohmann_json::nlohmann_json)
