@@ -50,25 +50,23 @@ struct SampsonCost {
 };
 
 // See RefineRelativePose. Five unknowns: three for R, two for t on the
-// sphere.
-double RotationStdDeg(ceres::Problem* problem, const double* angle_axis,
-                      const double* translation, double final_cost,
+// sphere. The covariance is (J^T J)^-1 of the robustified tangent-space
+// Jacobian (what Ceres' Covariance would compute), from one eigen
+// decomposition of the 5x5 matrix; a rank-deficient problem (a pair
+// without parallax fixes no baseline direction) has no answer: infinity.
+double RotationStdDeg(ceres::Problem* problem, double final_cost,
                       size_t num_residuals) {
   constexpr int kUnknowns = 5;
+  using Matrix5d = Eigen::Matrix<double, kUnknowns, kUnknowns>;
   const double kInfinity = std::numeric_limits<double>::infinity();
   if (num_residuals <= kUnknowns) return kInfinity;
-  // Rank check first, on the tangent-space Jacobian: Ceres' Covariance
-  // fails on a rank-deficient problem (a pair without parallax fixes no
-  // baseline direction) and logs an error line for each; the answer then
-  // is "unknown" (infinity) without the noise.
   ceres::CRSMatrix jacobian;
   if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr,
                          nullptr, &jacobian) ||
       jacobian.num_cols != kUnknowns) {
     return kInfinity;
   }
-  Eigen::Matrix<double, kUnknowns, kUnknowns> jtj =
-      Eigen::Matrix<double, kUnknowns, kUnknowns>::Zero();
+  Matrix5d jtj = Matrix5d::Zero();
   for (int row = 0; row < jacobian.num_rows; ++row) {
     for (int a = jacobian.rows[row]; a < jacobian.rows[row + 1]; ++a) {
       for (int b = jacobian.rows[row]; b < jacobian.rows[row + 1]; ++b) {
@@ -77,22 +75,15 @@ double RotationStdDeg(ceres::Problem* problem, const double* angle_axis,
       }
     }
   }
-  const Eigen::Matrix<double, kUnknowns, 1> eigen =
-      Eigen::SelfAdjointEigenSolver<
-          Eigen::Matrix<double, kUnknowns, kUnknowns>>(jtj,
-                                                       Eigen::EigenvaluesOnly)
-          .eigenvalues();
-  // Ceres' own threshold (min_reciprocal_condition_number, 1e-14).
-  if (!(eigen(0) > 1e-14 * eigen(kUnknowns - 1))) return kInfinity;
-  ceres::Covariance::Options options;
-  options.algorithm_type = ceres::DENSE_SVD;  // 5x5: cheap, rank-revealing
-  options.num_threads = 1;
-  ceres::Covariance covariance(options);
-  const std::vector<std::pair<const double*, const double*>> blocks = {
-      {angle_axis, angle_axis}, {translation, translation}};
-  if (!covariance.Compute(blocks, problem)) return kInfinity;
-  Eigen::Matrix3d rotation_block;
-  covariance.GetCovarianceBlock(angle_axis, angle_axis, rotation_block.data());
+  const Eigen::SelfAdjointEigenSolver<Matrix5d> eigen(jtj);
+  const Eigen::Matrix<double, kUnknowns, 1>& values = eigen.eigenvalues();
+  // Ceres' threshold for rank deficiency (min_reciprocal_condition_number).
+  if (!(values(0) > 1e-14 * values(kUnknowns - 1))) return kInfinity;
+  const Matrix5d covariance = eigen.eigenvectors() *
+                              values.cwiseInverse().asDiagonal() *
+                              eigen.eigenvectors().transpose();
+  // The angle-axis block comes first (the residuals' first parameter).
+  const Eigen::Matrix3d rotation_block = covariance.topLeftCorner<3, 3>();
   // Ceres' cost is half the sum of (robustified) squares.
   const double sigma_sq = 2.0 * final_cost / (num_residuals - kUnknowns);
   const double largest =
@@ -151,8 +142,8 @@ void RefineRelativePose(const std::vector<Eigen::Vector2d>& points1,
                                    ceres::ColumnMajorAdapter3x3(R->data()));
   *t = translation.normalized();
   if (rotation_std_deg != nullptr) {
-    *rotation_std_deg = RotationStdDeg(&problem, angle_axis, translation.data(),
-                                       summary.final_cost, points1.size());
+    *rotation_std_deg =
+        RotationStdDeg(&problem, summary.final_cost, points1.size());
   }
 }
 

@@ -65,6 +65,14 @@ struct Image {
   std::vector<Observation> observations;
 };
 
+// How many of the image's features observe a 3D point: the points its
+// pose rests on.
+inline int NumPointsSeen(const Image& image) {
+  int seen = 0;
+  for (const Observation& obs : image.observations) seen += obs.HasPoint3D();
+  return seen;
+}
+
 struct TrackElement {
   ImageId image_id = 0;
   Point2DIdx point2d_idx = 0;  // index into Image::observations

@@ -90,12 +90,9 @@ std::map<ImageId, Pose> SupportedPoses(const internal::ModelBuilder& builder,
                                        int min_points) {
   std::map<ImageId, Pose> poses;
   for (const auto& [id, image] : builder.reconstruction().images()) {
-    if (!image.registered) continue;
-    int linked = 0;
-    for (const Observation& obs : image.observations) {
-      linked += obs.HasPoint3D();
+    if (image.registered && NumPointsSeen(image) >= min_points) {
+      poses[id] = image.pose;
     }
-    if (linked >= min_points) poses[id] = image.pose;
   }
   return poses;
 }

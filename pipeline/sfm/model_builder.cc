@@ -304,7 +304,6 @@ std::vector<ImageId> ModelBuilder::NextImages(int min_visible) const {
     const auto count = visible_count_.find(id);
     if (count == visible_count_.end() || count->second < min_visible) continue;
     const std::vector<Eigen::Vector2d> seen = VisiblePoints(id);
-    if (static_cast<int>(seen.size()) < min_visible) continue;
     // An image linked to the model only through risky pairs goes after
     // those with a solid link.
     double link = 0;

@@ -330,11 +330,7 @@ void FinishMapperResult(const MapperInput& input, const MapperOptions& options,
     // is no pose, and a model whose typical image is such is no model.
     std::vector<int> seen;
     for (const auto& [id, image] : model.reconstruction.images()) {
-      int linked = 0;
-      for (const Observation& obs : image.observations) {
-        linked += obs.HasPoint3D();
-      }
-      seen.push_back(linked);
+      seen.push_back(NumPointsSeen(image));
     }
     std::nth_element(seen.begin(), seen.begin() + seen.size() / 2, seen.end());
     const int median_seen = seen.empty() ? 0 : seen[seen.size() / 2];

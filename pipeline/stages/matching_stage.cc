@@ -340,6 +340,23 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   MatchPairs(todo, options, match, &cache, &db, &image_seconds, log);
   summary.pairs_tried += static_cast<int>(todo.size());
   IndexPairs selected_pairs = candidates.pairs;  // as indices, growing
+  // A later pass's pairs: selected, matched where not tried yet, counted;
+  // returns how many were matched.
+  auto match_more = [&](const IndexPairs& more, const std::string& what) {
+    std::vector<PairId> to_match;
+    for (PairId id : ToPairIds(more, by_name)) {
+      selected.push_back(id);
+      if (tried.count(id) == 0) to_match.push_back(id);
+    }
+    selected_pairs.insert(selected_pairs.end(), more.begin(), more.end());
+    selection_log.Info("match: " + what + ": " + std::to_string(more.size()) +
+                       " more pairs, " + std::to_string(to_match.size()) +
+                       " to match");
+    MatchPairs(to_match, options, match, &cache, &db, &image_seconds, log);
+    summary.pairs_tried += static_cast<int>(to_match.size());
+    summary.pairs_skipped += static_cast<int>(more.size() - to_match.size());
+    summary.pairs_selected += static_cast<int>(more.size());
+  };
   if (!candidates.neighbours.empty()) {
     // Query expansion: a second pass over the neighbours of solidly
     // verified images.
@@ -347,20 +364,8 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
         candidates.neighbours,
         VerifiedInliers(db.ReadPairSummaries(), candidates.pairs, by_name),
         candidates.pairs, options.retrieval);
-    selected_pairs.insert(selected_pairs.end(), more.begin(), more.end());
     if (!more.empty()) {
-      std::vector<PairId> expansion;
-      for (PairId id : ToPairIds(more, by_name)) {
-        selected.push_back(id);
-        if (tried.count(id) == 0) expansion.push_back(id);
-      }
-      selection_log.Info(
-          "match: query expansion: " + std::to_string(more.size()) +
-          " more pairs, " + std::to_string(expansion.size()) + " to match");
-      MatchPairs(expansion, options, match, &cache, &db, &image_seconds, log);
-      summary.pairs_tried += static_cast<int>(expansion.size());
-      summary.pairs_skipped += static_cast<int>(more.size() - expansion.size());
-      summary.pairs_selected += static_cast<int>(more.size());
+      match_more(more, "query expansion");
       summary.pairs_from_query_expansion = static_cast<int>(more.size());
     }
   }
@@ -381,25 +386,14 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
         VerifiedInliers(db.ReadPairSummaries(), selected_pairs, by_name),
         selected_pairs, options.retrieval, unplaced, &parts);
     if (more.empty()) break;
-    std::vector<PairId> repair;
-    for (PairId id : ToPairIds(more, by_name)) {
-      selected.push_back(id);
-      if (tried.count(id) == 0) repair.push_back(id);
-    }
-    selection_log.Info(
-        "match: connectivity repair: the verified view graph is in " +
-        std::to_string(parts) + " parts" +
-        (unplaced.empty() ? std::string()
-                          : ", " + std::to_string(unplaced.size()) +
-                                " images outside the mapper's largest model") +
-        ": " + std::to_string(more.size()) + " more pairs, " +
-        std::to_string(repair.size()) + " to match");
-    MatchPairs(repair, options, match, &cache, &db, &image_seconds, log);
-    summary.pairs_tried += static_cast<int>(repair.size());
-    summary.pairs_skipped += static_cast<int>(more.size() - repair.size());
-    summary.pairs_selected += static_cast<int>(more.size());
+    match_more(more,
+               "connectivity repair: the verified view graph is in " +
+                   std::to_string(parts) + " parts" +
+                   (unplaced.empty()
+                        ? std::string()
+                        : ", " + std::to_string(unplaced.size()) +
+                              " images outside the mapper's largest model"));
     summary.pairs_from_repair += static_cast<int>(more.size());
-    selected_pairs.insert(selected_pairs.end(), more.begin(), more.end());
   }
   summary.pair_matching_seconds = matching_start.Seconds();
   const Stopwatch focal_start;

@@ -1,6 +1,8 @@
 #include "pipeline/stages/reconstruct_stage.h"
 
 #include <cstdio>
+#include <set>
+#include <unordered_map>
 
 #include "io/files/atomic_write.h"
 #include "io/files/staged_output_folder.h"
@@ -59,6 +61,15 @@ std::string WhyImagesFailed(const FeatureStageSummary& features) {
          (more > 0 ? "; and " + std::to_string(more) + " more, listed above"
                    : "") +
          ")";
+}
+
+// Each input image's name by id.
+std::unordered_map<ImageId, std::string> NamesById(const MapperInput& input) {
+  std::unordered_map<ImageId, std::string> names;
+  for (const MapperImage& image : input.images) {
+    names[image.image_id] = image.name;
+  }
+  return names;
 }
 
 // The matching stage's diagnosis of an image (a copy, a panorama) says more
@@ -206,11 +217,10 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   // model (the connectivity repair) and map once more if that verified
   // anything new. Unlike photos of one place rank each other low, so a
   // fixed k leaves them out; the extra pairs go only to those images.
+  std::unordered_map<ImageId, std::string> name_of = NamesById(input);
   std::set<std::string> unplaced;
   for (const auto& [id, why] : result.unregistered) {
-    for (const MapperImage& image : input.images) {
-      if (image.image_id == id) unplaced.insert(image.name);
-    }
+    unplaced.insert(name_of[id]);
   }
   for (size_t m = 1; m < result.models.size(); ++m) {
     for (const auto& [id, image] : result.models[m].reconstruction.images()) {
@@ -235,6 +245,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
                              WorkspaceDatabase::OpenMode::kExisting);
         input = LoadMapperInput(db);
       }
+      name_of = NamesById(input);
       image_times = nlohmann::json::array();
       result = RunMapper(input, mapper_used, options.mapper,
                          options.global_mapper, callbacks);
@@ -249,10 +260,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   nlohmann::json unregistered = nlohmann::json::array();
   for (const auto& [id, mapper_why] : result.unregistered) {
     const std::string& why = ReasonNotRegistered(matching, id, mapper_why);
-    std::string name;
-    for (const MapperImage& image : input.images) {
-      if (image.image_id == id) name = image.name;
-    }
+    const std::string& name = name_of[id];
     unregistered.push_back({{"name", name}, {"reason", why}});
     progress.Note("not registered: " + name + ": " + why);
   }
