@@ -72,6 +72,20 @@ MapperInput RestrictedTo(const MapperInput& input,
   return part;
 }
 
+// The tracks `chosen` of `tracks` as a track set of their own.
+TrackSet SubsetOf(const TrackSet& tracks, const std::vector<TrackId>& chosen) {
+  TrackSet subset;
+  subset.tracks.reserve(chosen.size());
+  for (TrackId t : chosen) {
+    for (const TrackElement& el : tracks.tracks[t]) {
+      subset.track_of[TrackSet::Key(el.image_id, el.point2d_idx)] =
+          static_cast<TrackId>(subset.tracks.size());
+    }
+    subset.tracks.push_back(tracks.tracks[t]);
+  }
+  return subset;
+}
+
 // The gates of one refinement round: the incremental mapper's, widened.
 MapperOptions WidenedGates(const MapperOptions& options, double factor,
                            int max_iterations) {
@@ -139,10 +153,17 @@ class ComponentPlacer {
       return false;
     }
     const size_t positioned = poses.size();
+    // The wide rounds only bring the positioned poses inside the normal
+    // gates, so they adjust the tracks positioning used (each image's
+    // longest, a few hundred an image) rather than every track: the
+    // same poses from a third of the observations, measured in README
+    // "Mappers". Every track is triangulated and adjusted after them.
+    const TrackSet round_tracks = SubsetOf(tracks_, positioning_chosen_);
     for (double factor : global_.refinement_gate_factors) {
       const MapperOptions wide =
           WidenedGates(options_, factor, global_.refinement_max_iterations);
-      internal::ModelBuilder round(input_, tracks_, members, wide, &cameras_);
+      internal::ModelBuilder round(input_, round_tracks, members, wide,
+                                   &cameras_);
       round.InitializeFromPoses(poses);
       poses = SupportedPoses(round, options_.registration.min_inliers);
       cameras_ = round.reconstruction().cameras();
@@ -356,9 +377,10 @@ class ComponentPlacer {
       camera_ids.push_back(id);
     }
     std::vector<int> rays_per_image;
+    positioning_chosen_ =
+        ChooseTracks(rotations, global_.positioning_tracks_per_image);
     const GlobalPositioningResult solved =
-        Solve(ChooseTracks(rotations, global_.positioning_tracks_per_image),
-              rotations, camera_index, &rays_per_image);
+        Solve(positioning_chosen_, rotations, camera_index, &rays_per_image);
     std::map<ImageId, Pose> poses;
     if (!solved.usable) return poses;
     for (size_t i = 0; i < camera_ids.size(); ++i) {
@@ -377,7 +399,8 @@ class ComponentPlacer {
   const MapperCallbacks& callbacks_;
   std::map<CameraId, Camera> cameras_;
   std::unordered_map<ImageId, const MapperImage*> images_;
-  std::vector<RelativeRotation> agreeing_;  // pairs kept by averaging
+  std::vector<RelativeRotation> agreeing_;   // pairs kept by averaging
+  std::vector<TrackId> positioning_chosen_;  // tracks positioning used
   size_t removed_ = 0;
   size_t positioning_tracks_ = 0;
   size_t positioning_rays_ = 0;

@@ -58,6 +58,9 @@ std::string MapperOptions::Check() const {
   if (!(intermediate_ba_function_tolerance > 0)) {
     return "mapper: intermediate BA function tolerance must be > 0";
   }
+  if (!(final_ba_function_tolerance > 0)) {
+    return "mapper: final BA function tolerance must be > 0";
+  }
   if (global_ba_max_iterations < 1) {
     return "mapper: global BA iterations must be >= 1";
   }

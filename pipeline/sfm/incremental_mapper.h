@@ -85,11 +85,19 @@ struct MapperOptions {
   double loss_scale_px = 1.0;         // Huber scale in every BA
   int global_ba_max_iterations = 50;  // LM iterations of a whole-model BA
   // Relative cost change at which a whole-model BA other than the final
-  // one stops (the final one, with covariance, stops at 1e-6): filtering
+  // one stops (the final one: below): filtering
   // and re-triangulation change each earlier problem right after it, so
   // its last digits are wasted work. A ratio, the same at any resolution
   // (README "Mappers" has the iterations and times it saved).
   double intermediate_ba_function_tolerance = 1e-5;
+  // The same for the final adjustment, the one with covariance. It starts
+  // from a model already adjusted twice at 1e-5, so what is left is a slow
+  // creep of ~1e-6 of the cost per iteration (about 0.1 px^2 in 10^5): a
+  // step whose squared Mahalanobis length, 2 x change / sigma^2, is below
+  // one, i.e. inside the poses' own uncertainty. 1e-5 stops after the
+  // few iterations that still move a pose by more than that (README
+  // "Mappers": iterations, time and pose errors at both settings).
+  double final_ba_function_tolerance = 1e-5;
   // Threads of every BA: the native solver's sums are split the same way
   // on any thread count, so the model's bits do not depend on it.
   int ba_threads = 1;

@@ -516,7 +516,7 @@ void ModelBuilder::AdjustLocally(ImageId image_id) {
   BundleAdjustmentOptions ba = BaOptions();
   // A local refinement: it need only bring the window close enough for
   // filtering and the next registration (whole-model adjustments follow
-  // at geometric intervals, the last to 1e-6), so it stops once an
+  // at geometric intervals, the last to 1e-5), so it stops once an
   // iteration gains less than 1e-4 of the cost, at most 25 iterations.
   ba.max_iterations = 25;
   ba.function_tolerance = options_.local_ba_function_tolerance;
@@ -535,9 +535,9 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
   // Only the last adjustment (the one with covariance) must converge
   // tightly: filtering and re-triangulation change every earlier one's
   // problem right after it.
-  if (!with_covariance) {
-    ba.function_tolerance = options_.intermediate_ba_function_tolerance;
-  }
+  ba.function_tolerance = with_covariance
+                              ? options_.final_ba_function_tolerance
+                              : options_.intermediate_ba_function_tolerance;
   last_ba_ = AdjustBundle(config, ba, &rec_);
 }
 
