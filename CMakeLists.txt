@@ -43,6 +43,8 @@ find_package(BZip2 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)  # faiss' static library needs it
+find_package(faiss REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc features2d calib3d flann
   video videoio)
 find_package(PkgConfig REQUIRED)

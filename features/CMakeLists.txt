@@ -15,6 +15,7 @@ add_library(vantage_features
   geometry/relative_pose_refinement.cc
   geometry/two_view_verification.cc
   geometry/usac_params.cc
+  retrieval/approximate_retrieval.cc
   retrieval/global_descriptor.cc
   retrieval/image_retrieval.cc
   retrieval/metadata_neighbours.cc
@@ -23,7 +24,7 @@ add_library(vantage_features
 target_include_directories(vantage_features PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_features
   PUBLIC vantage_model vantage_images vantage_base opencv_core
-  PRIVATE opencv_features2d opencv_imgproc opencv_flann opencv_calib3d)
+  PRIVATE opencv_features2d opencv_imgproc opencv_flann opencv_calib3d faiss)
 
 # Which frames of a video to keep (keyframes/): corners tracked between
 # frames (OpenCV's video module), sharpness, and the selection rule as a

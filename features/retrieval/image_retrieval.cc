@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "features/retrieval/approximate_retrieval.h"
 #include "pipeline/base/parallel_for.h"
 
 namespace vantage {
@@ -31,10 +32,21 @@ std::vector<RetrievedImage> TopK(const float* similarities, Eigen::Index n,
 
 }  // namespace
 
+RetrievalSearch ResolveRetrievalSearch(RetrievalSearch search, int64_t n) {
+  if (search != RetrievalSearch::kAuto) return search;
+  return n >= kInvertedFileFromImages ? RetrievalSearch::kInvertedFile
+                                      : RetrievalSearch::kExact;
+}
+
 std::vector<std::vector<RetrievedImage>> RetrieveNearestImages(
-    const GlobalDescriptorMatrix& descriptors, int k, int num_threads) {
+    const GlobalDescriptorMatrix& descriptors, int k, int num_threads,
+    RetrievalSearch search) {
   if (k < 1) throw std::invalid_argument("retrieval: k must be >= 1");
   const Eigen::Index n = descriptors.rows();
+  if (n >= 2 &&
+      ResolveRetrievalSearch(search, n) == RetrievalSearch::kInvertedFile) {
+    return internal::RetrieveByInvertedFile(descriptors, k, num_threads, {});
+  }
   std::vector<std::vector<RetrievedImage>> result(n);
   const Eigen::Index num_blocks = (n + kBlockRows - 1) / kBlockRows;
   ParallelFor(num_blocks, num_threads, [&](Eigen::Index b) {

@@ -7,6 +7,7 @@ vantage_add_test(features_tests
     matching/matching_benchmark_test.cc
     geometry/verification_test.cc
     retrieval/retrieval_test.cc
+    retrieval/inverted_file_test.cc
     retrieval/metadata_neighbours_test.cc
     ../support/synthetic_views.cc
     ../support/fountain_pairs.cc

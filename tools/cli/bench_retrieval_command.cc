@@ -1,13 +1,19 @@
-// `vantage bench-retrieval --images N`: the exact nearest-image search of
-// pair selection timed alone, on N random unit rows of the VLAD
-// descriptor's size (8,192 values): its cost depends on the sizes only,
-// not on what the rows hold. One key=value line: seconds, seconds per
-// image and the rows' memory (README "Scaling to a million photos").
+// `vantage bench-retrieval --images N [--search exact|ivf|auto]`: the
+// nearest-image search of pair selection timed alone, on N random unit
+// rows of the VLAD descriptor's size (8,192 values): the exact search's
+// cost depends on the sizes only, not on what the rows hold, and random
+// rows fill the inverted file's lists evenly. `--recall` also runs the
+// exact search and gives the share of its neighbours the chosen one found
+// (random rows have no near neighbours: the worst case for an inverted
+// file). One key=value line: seconds, seconds per image and the rows'
+// memory (README "Scaling to a million photos").
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <random>
+#include <set>
 #include <sstream>
+#include <string>
 
 #include "features/retrieval/image_retrieval.h"
 #include "pipeline/base/error.h"
@@ -24,7 +30,30 @@ struct BenchRetrievalArgs {
   int k = 10;
   int threads = 2;
   uint32_t seed = 1;
+  std::string search = "auto";
+  bool recall = false;
 };
+
+RetrievalSearch ParseSearch(const std::string& name) {
+  if (name == "auto") return RetrievalSearch::kAuto;
+  if (name == "exact") return RetrievalSearch::kExact;
+  if (name == "ivf") return RetrievalSearch::kInvertedFile;
+  throw InputError(
+      "bench-retrieval: --search must be auto, exact or ivf, not '" + name +
+      "'");
+}
+
+double Recall(const std::vector<std::vector<RetrievedImage>>& exact,
+              const std::vector<std::vector<RetrievedImage>>& found) {
+  size_t hits = 0, total = 0;
+  for (size_t q = 0; q < exact.size(); ++q) {
+    std::set<int> got;
+    for (const RetrievedImage& r : found[q]) got.insert(r.image);
+    for (const RetrievedImage& r : exact[q]) hits += got.count(r.image);
+    total += exact[q].size();
+  }
+  return total ? static_cast<double>(hits) / total : 0;
+}
 
 void RunBenchRetrieval(const BenchRetrievalArgs& args) {
   if (args.images < 2 || args.dims < 1 || args.k < 1 || args.threads < 1) {
@@ -39,17 +68,32 @@ void RunBenchRetrieval(const BenchRetrievalArgs& args) {
     for (Eigen::Index c = 0; c < rows.cols(); ++c) rows(r, c) = normal(rng);
     rows.row(r).normalize();
   }
+  const RetrievalSearch chosen =
+      ResolveRetrievalSearch(ParseSearch(args.search), args.images);
   const Stopwatch search;
-  const auto neighbours = RetrieveNearestImages(rows, args.k, args.threads);
+  const auto neighbours =
+      RetrieveNearestImages(rows, args.k, args.threads, chosen);
   const double seconds = search.Seconds();
+  std::string recall;
+  if (args.recall) {
+    const Stopwatch exact_search;
+    const auto exact = RetrieveNearestImages(rows, args.k, args.threads,
+                                             RetrievalSearch::kExact);
+    std::ostringstream r;
+    r << std::setprecision(6) << " exact_seconds=" << exact_search.Seconds()
+      << " recall=" << Recall(exact, neighbours);
+    recall = r.str();
+  }
   std::ostringstream line;
   line << std::setprecision(6) << "bench-retrieval: images=" << args.images
        << " dims=" << args.dims << " k=" << args.k
-       << " threads=" << args.threads << " seconds=" << seconds
+       << " threads=" << args.threads
+       << " search=" << (chosen == RetrievalSearch::kExact ? "exact" : "ivf")
+       << " seconds=" << seconds
        << " seconds_per_image=" << seconds / args.images
        << " rows_mb=" << rows.size() * sizeof(float) / (1024.0 * 1024.0)
        << " peak_memory_mb=" << PeakMemoryBytes() / (1024.0 * 1024.0)
-       << " first_neighbour=" << neighbours[0][0].image;
+       << " first_neighbour=" << neighbours[0][0].image << recall;
   std::cout << line.str() << "\n";
 }
 
@@ -59,7 +103,7 @@ void RegisterBenchRetrievalCommand(CLI::App& app) {
   auto args = std::make_shared<BenchRetrievalArgs>();
   CLI::App* cmd = app.add_subcommand(
       "bench-retrieval",
-      "Time the exact nearest-image search of pair selection on random rows");
+      "Time the nearest-image search of pair selection on random rows");
   cmd->add_option("--images", args->images, "Rows (images)")
       ->capture_default_str();
   cmd->add_option("--dims", args->dims, "Values per row (VLAD: 8192)")
@@ -68,6 +112,13 @@ void RegisterBenchRetrievalCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Threads")->capture_default_str();
   cmd->add_option("--seed", args->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--search", args->search,
+                  "auto (inverted file from " +
+                      std::to_string(kInvertedFileFromImages) +
+                      " images), exact or ivf")
+      ->capture_default_str();
+  cmd->add_flag("--recall", args->recall,
+                "Also run the exact search: the share of its neighbours found");
   cmd->callback([args] { RunBenchRetrieval(*args); });
 }
 

@@ -34,6 +34,16 @@ TEST(BenchCommands, BenchRetrievalTimesTheSearchAndRefusesBadSizes) {
   EXPECT_EQ(Field(run.output, "images"), 300);
   EXPECT_NEAR(Field(run.output, "rows_mb"), 300 * 512 * 4 / 1048576.0, 1e-3);
   EXPECT_GT(Field(run.output, "seconds"), 0);
+  // The inverted file on random rows (no near neighbours: its worst
+  // case) against the exact search, 17 lists of which 8 probed (0.71
+  // when written).
+  const testing::CommandRun ivf = testing::RunVantage(
+      "bench-retrieval --images 300 --dims 512 --search ivf --recall");
+  ASSERT_EQ(ivf.exit_code, 0) << ivf.output;
+  EXPECT_NE(ivf.output.find("search=ivf"), std::string::npos) << ivf.output;
+  EXPECT_GT(Field(ivf.output, "recall"), 0.2);
+  EXPECT_LT(Field(ivf.output, "recall"), 1.0);
+  EXPECT_NE(testing::RunVantage("bench-retrieval --search fast").exit_code, 0);
   const testing::CommandRun bad =
       testing::RunVantage("bench-retrieval --images 1");
   EXPECT_NE(bad.exit_code, 0);
