@@ -60,6 +60,7 @@ add_library(vantage_workspace
   workspace/workspace_database.cc
   workspace/workspace_report.cc
   workspace/workspace_retrieval_tables.cc
+  workspace/workspace_selection_table.cc
   workspace/workspace_lock.cc
   workspace/workspace_tables.cc)
 target_include_directories(vantage_workspace PUBLIC ${PROJECT_SOURCE_DIR})

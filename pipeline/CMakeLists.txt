@@ -66,6 +66,8 @@ add_library(vantage_stages
   stages/model_export.cc
   stages/pair_candidates.cc
   stages/reconstruct_stage.cc
+  stages/shard_merge.cc
+  stages/shard_spec.cc
   stages/video_frames.cc
   stages/video_frames_stage.cc)
 target_include_directories(vantage_stages PUBLIC ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,7 @@ add_library(vantage_cli STATIC
   cli/bench_retrieval_command.cc
   cli/features_command.cc
   cli/match_command.cc
+  cli/merge_command.cc
   cli/evaluate_command.cc
   cli/export_command.cc
   cli/inspect_command.cc

@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 #include "pipeline/base/error.h"
@@ -211,12 +213,42 @@ bool SqliteStatement::ColumnIsNull(int column) const {
   return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
 }
 
+namespace {
+
+// `path` as an SQLite file: URI (RFC 3986: the characters with a meaning
+// in a URI are percent-encoded).
+std::string FileUri(const std::string& path) {
+  std::string uri = "file:";
+  for (unsigned char c : path) {
+    if (std::isalnum(c) || std::strchr("/-._~", c) != nullptr) {
+      uri += static_cast<char>(c);
+    } else {
+      char escaped[4];
+      std::snprintf(escaped, sizeof escaped, "%%%02X", c);
+      uri += escaped;
+    }
+  }
+  return uri;
+}
+
+}  // namespace
+
 SqliteDatabase::SqliteDatabase(const std::string& path, bool create)
     : path_(path) {
-  const int flags =
-      SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) |
-      SQLITE_OPEN_NOMUTEX;  // one connection per thread: ours are private
-  const int code = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
+  // One connection per thread: ours are private (NOMUTEX).
+  Open(path, SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) |
+                 SQLITE_OPEN_NOMUTEX);
+}
+
+SqliteDatabase::SqliteDatabase(const std::string& path, ReadOnlySnapshot)
+    : path_(path) {
+  Open(FileUri(path) + "?immutable=1",
+       SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX);
+}
+
+void SqliteDatabase::Open(const std::string& name, int flags) {
+  const std::string& path = path_;
+  const int code = sqlite3_open_v2(name.c_str(), &db_, flags, nullptr);
   if (code != SQLITE_OK) {
     const std::string message =
         db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";

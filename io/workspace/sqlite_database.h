@@ -76,6 +76,11 @@ class SqliteDatabase {
   // "PATH: ..." if it cannot be opened; whether it is a database at all is
   // only known at the first query (SQLite opens files lazily).
   SqliteDatabase(const std::string& path, bool create);
+  // Read-only and immutable (SQLite's `immutable=1`): no lock, no journal,
+  // no -shm file, so any number of processes on any number of machines
+  // (NFS included) can read it at once, as long as nobody writes it.
+  struct ReadOnlySnapshot {};
+  SqliteDatabase(const std::string& path, ReadOnlySnapshot);
   ~SqliteDatabase();
   SqliteDatabase(const SqliteDatabase&) = delete;
   SqliteDatabase& operator=(const SqliteDatabase&) = delete;
@@ -88,6 +93,8 @@ class SqliteDatabase {
   std::string QueryText(const char* sql);
 
  private:
+  void Open(const std::string& name, int flags);
+
   sqlite3* db_ = nullptr;
   std::string path_;
 };

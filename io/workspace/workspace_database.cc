@@ -171,10 +171,14 @@ WorkspaceDatabase::WorkspaceDatabase(const std::string& folder, OpenMode mode,
   if (fs::exists(folder, error) && !fs::is_directory(folder, error)) {
     throw InputError(folder + ": the workspace is not a folder");
   }
-  if (mode == OpenMode::kExisting && !fs::exists(path_, error)) {
+  if (mode != OpenMode::kCreate && !fs::exists(path_, error)) {
     throw InputError(folder + ": no workspace here (no " + kFileName +
                      "); run `vantage features IMAGES_DIR -w " + folder +
                      "` first");
+  }
+  if (mode == OpenMode::kSnapshot) {
+    OpenSnapshot();
+    return;
   }
   if (!fs::create_directories(folder, error) && error) {
     throw IoError(folder +
@@ -219,6 +223,23 @@ WorkspaceDatabase::WorkspaceDatabase(const std::string& folder, OpenMode mode,
   db_->QueryText("PRAGMA journal_mode = WAL");
   db_->Execute("PRAGMA synchronous = NORMAL");
   if (!version) CreateSchema();
+}
+
+void WorkspaceDatabase::OpenSnapshot() {
+  std::error_code error;
+  const std::string wal = path_ + "-wal";
+  if (fs::exists(wal, error) && fs::file_size(wal, error) > 0) {
+    throw InputError(path_ + ": has changes not yet written into it (" + wal +
+                     "): a writer is running or was killed; rerun it (or "
+                     "`vantage merge`) to completion first");
+  }
+  db_ = std::make_unique<SqliteDatabase>(path_,
+                                         SqliteDatabase::ReadOnlySnapshot{});
+  const std::optional<int> version = ReadSchemaVersion(*db_);
+  if (!version || *version != kSchemaVersion) {
+    throw InputError(path_ + ": not a workspace of schema version " +
+                     std::to_string(kSchemaVersion));
+  }
 }
 
 WorkspaceDatabase::~WorkspaceDatabase() = default;

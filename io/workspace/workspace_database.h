@@ -22,6 +22,9 @@
 //                        options (JSON), data (float32): retrieval's
 //                        visual words (created on first use)
 //   global_descriptors   image_id, vocabulary_id, rows, data (float32)
+//   selected_pairs       position, pair_id: the pairs a stored selection
+//                        chose (`vantage match --select-only`), its id in
+//                        meta's selection_id (created on first use)
 // One image (row, keypoints, descriptors, a new camera) is one transaction,
 // and so is each batch of pair results: a killed run loses at most the
 // image or batch in flight. The journal is WAL with synchronous=NORMAL,
@@ -121,6 +124,12 @@ class WorkspaceDatabase {
   enum class OpenMode {
     kCreate,    // make the folder and the database if missing
     kExisting,  // the workspace must exist (`vantage match`)
+    // Read-only, no lock, no journal (SqliteDatabase::ReadOnlySnapshot):
+    // what shard jobs on other machines read while nobody writes it (the
+    // features of `vantage match --shard`). Refused while the workspace
+    // holds changes not yet folded into database.db (a -wal file left by
+    // a killed writer), since an immutable reader would not see them.
+    kSnapshot,
   };
 
   // Throws InputError naming the file when it is not a SQLite database, is
@@ -171,6 +180,14 @@ class WorkspaceDatabase {
   std::optional<TwoViewGeometry> ReadTwoViewGeometry(PairId pair_id);
   void ClearMatches();  // matches and geometries of every pair
 
+  // The pairs a selection chose to match, in order, with an id that names
+  // that selection (io/workspace/workspace_selection_table.cc): what
+  // `vantage match --shard I/N` jobs split. Writing replaces the list.
+  void WriteSelectedPairs(const std::vector<PairId>& pairs,
+                          const std::string& selection_id);
+  // Empty (and an empty id) when nothing was stored.
+  std::vector<PairId> ReadSelectedPairs(std::string* selection_id);
+
   // Retrieval (io/workspace/workspace_retrieval_tables.cc). The tables are
   // created on first use; features and matches do not depend on them.
   std::optional<StoredVocabulary> ReadVocabulary();
@@ -186,6 +203,7 @@ class WorkspaceDatabase {
       const std::vector<std::pair<ImageId, std::vector<float>>>& rows);
 
  private:
+  void OpenSnapshot();
   void CreateSchema();
   void CreateRetrievalTables();
   void CheckSchema();

@@ -116,6 +116,19 @@ std::string CameraGroupingKey(const CameraOptions& options,
          std::to_string(image.width) + "x" + std::to_string(image.height);
 }
 
+std::string WhyCannotShareCamera(const WorkspaceCamera& existing, int width,
+                                 int height) {
+  if (existing.camera.width == width && existing.camera.height == height) {
+    return "";
+  }
+  return std::to_string(width) + "x" + std::to_string(height) +
+         ", but the one camera (" +
+         (existing.grouping_key == kGivenIntrinsicsKey ? "--intrinsics"
+                                                       : "--single-camera") +
+         ") is " + std::to_string(existing.camera.width) + "x" +
+         std::to_string(existing.camera.height) + ", from the first image";
+}
+
 WorkspaceCamera MakeCamera(const CameraOptions& options, const ImageInfo& image,
                            CameraId camera_id) {
   WorkspaceCamera c;

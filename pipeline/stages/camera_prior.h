@@ -68,6 +68,13 @@ std::string CameraGroupingKey(const CameraOptions& options,
 WorkspaceCamera MakeCamera(const CameraOptions& options, const ImageInfo& image,
                            CameraId camera_id);
 
+// Why an image of `width` x `height` cannot use `existing`, the camera of
+// its grouping key: only the one camera of --intrinsics or
+// --single-camera (sized by the folder's first image) can differ in size,
+// since every other key holds the size. Empty when it can.
+std::string WhyCannotShareCamera(const WorkspaceCamera& existing, int width,
+                                 int height);
+
 // The EXIF fields as the workspace stores them (a JSON object).
 std::string ExifToJson(const ExifInfo& exif);
 

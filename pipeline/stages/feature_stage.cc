@@ -14,6 +14,7 @@
 #include "pipeline/base/error.h"
 #include "pipeline/base/process_memory.h"
 #include "pipeline/stages/option_text.h"
+#include "pipeline/stages/shard_spec.h"
 
 namespace vantage {
 namespace {
@@ -178,15 +179,8 @@ class ImageCommitter {
   // intrinsics, --single-camera); empty if it can or there is none yet.
   std::string CannotShare(const ImageInfo& info) const {
     const WorkspaceCamera* shared = cameras_.Find(info);
-    if (shared == nullptr || (shared->camera.width == info.width &&
-                              shared->camera.height == info.height)) {
-      return "";  // EXIF cameras include the size in their key
-    }
-    return std::to_string(info.width) + "x" + std::to_string(info.height) +
-           ", but the one camera (" +
-           (camera_options_.intrinsics ? "--intrinsics" : "--single-camera") +
-           ") is " + std::to_string(shared->camera.width) + "x" +
-           std::to_string(shared->camera.height) + ", from the first image";
+    if (shared == nullptr) return "";
+    return WhyCannotShareCamera(*shared, info.width, info.height);
   }
 
   void Fail(const std::string& path, const std::string& reason) {
@@ -283,22 +277,38 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
     throw InputError("features: " + why);
   }
   const std::vector<std::string> paths = ListImageFiles(options.image_dir);
-  WorkspaceDatabase db(options.workspace, WorkspaceDatabase::OpenMode::kCreate,
+  const std::string image_dir = fs::absolute(options.image_dir).string();
+  // A shard writes a workspace of its own and extracts its block only.
+  const std::string folder =
+      options.shard ? ShardFolder(options.workspace, "features", *options.shard)
+                    : options.workspace;
+  std::vector<std::string> mine = paths;
+  if (options.shard) {
+    const auto [begin, end] = ShardBlock(paths.size(), *options.shard);
+    mine.assign(paths.begin() + begin, paths.begin() + end);
+  }
+  WorkspaceDatabase db(folder, WorkspaceDatabase::OpenMode::kCreate,
                        options.overwrite);
   db.CheckExtractionOptions(options.Fingerprint());
-  db.WriteMeta("image_dir", fs::absolute(options.image_dir).string());
+  db.WriteMeta("image_dir", image_dir);
+  if (options.shard) BeginShard(db, "features", *options.shard, image_dir);
 
-  const ExtractionPlan plan = PlanExtraction(options.image_dir, paths, db);
+  const ExtractionPlan plan = PlanExtraction(options.image_dir, mine, db);
   CameraOptions camera = options.camera;
   camera.exifless_per_image = ExiflessGrouping(paths, db);
   FeatureStageSummary summary;
-  summary.images_found = static_cast<int>(paths.size());
+  summary.images_found = static_cast<int>(mine.size());
   summary.images_skipped = plan.skipped;
 
   Progress progress("features", "images", plan.todo.size(), log,
                     options.progress);
-  progress.Info("features: " + std::to_string(paths.size()) + " images in " +
-                options.image_dir + "; skipped " +
+  const std::string block =
+      options.shard ? "shard " + std::to_string(options.shard->index) + "/" +
+                          std::to_string(options.shard->count) + ": " +
+                          std::to_string(mine.size()) + " of the "
+                    : "";
+  progress.Info("features: " + block + std::to_string(paths.size()) +
+                " images in " + options.image_dir + "; skipped " +
                 std::to_string(plan.skipped) + " already extracted; " +
                 std::to_string(plan.todo.size()) + " to extract");
   for (const FailedImage& f : plan.not_retried) {
@@ -313,6 +323,7 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
                           });
   progress.Finish();
 
+  if (options.shard) FinishShard(db);
   FillFeatureCounts(db, &summary);
   summary.seconds = progress.ElapsedSeconds();
   summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
@@ -320,7 +331,11 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
   report["image_dir"] = options.image_dir;
   report["threads"] = options.num_threads;
   report["options"] = options.Fingerprint();
-  UpdateWorkspaceReport(options.workspace, "features", report);
+  if (options.shard) {
+    report["shard"] = {{"index", options.shard->index},
+                       {"count", options.shard->count}};
+  }
+  UpdateWorkspaceReport(folder, "features", report);
   return summary;
 }
 

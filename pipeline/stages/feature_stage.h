@@ -6,6 +6,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "io/workspace/workspace_database.h"
 #include "pipeline/base/progress.h"
 #include "pipeline/stages/camera_prior.h"
+#include "pipeline/stages/shard_spec.h"
 
 namespace vantage {
 
@@ -29,6 +31,9 @@ struct FeatureStageOptions {
   // is recorded as failed with the reason (blank, too small).
   int min_keypoints = 30;
   ProgressMode progress = ProgressMode::kAuto;
+  // Set: extract only this shard's block of the folder's images, into
+  // WORKSPACE/shards/features-I-of-N (shard_spec.h), for `vantage merge`.
+  std::optional<ShardSpec> shard;
 
   std::string Check() const;  // empty if valid, else what is wrong
   // Everything that changes what is stored for an image (SIFT and camera

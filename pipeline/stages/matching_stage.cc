@@ -1,6 +1,7 @@
 #include "pipeline/stages/matching_stage.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <memory>
 #include <set>
 #include <tuple>
@@ -210,6 +211,85 @@ void MatchPairs(const std::vector<PairId>& todo,
   progress.Finish();
 }
 
+// Names a stored selection: its pairs in order and the matching options
+// (FNV-1a, 64 bits, as hex), so a shard cut from another selection, or
+// made with other options, is told apart by `vantage merge`.
+std::string SelectionId(const std::vector<PairId>& pairs,
+                        const OptionsFingerprint& options) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, size_t size) {
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < size; ++i) {
+      h = (h ^ bytes[i]) * 1099511628211ull;
+    }
+  };
+  for (PairId id : pairs) mix(&id, sizeof id);
+  const std::string text = nlohmann::json(options).dump();
+  mix(text.data(), text.size());
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+// `vantage match --shard I/N`: the shard's block of the stored selection,
+// features read from a snapshot of the workspace, results into the shard's
+// own workspace. Resumes like the stage: pairs the shard holds are skipped.
+MatchingStageSummary RunMatchingShard(const MatchingStageOptions& options,
+                                      std::ostream& log) {
+  const ShardSpec& spec = *options.shard;
+  WorkspaceDatabase source(options.workspace,
+                           WorkspaceDatabase::OpenMode::kSnapshot);
+  std::string selection_id;
+  const std::vector<PairId> selected = source.ReadSelectedPairs(&selection_id);
+  if (selection_id.empty()) {
+    throw InputError(options.workspace +
+                     ": no stored pair selection; run `vantage match -w " +
+                     options.workspace + " --select-only` first");
+  }
+  const std::optional<std::string> stored_options =
+      source.ReadMeta("matching_options");
+  if (!stored_options || nlohmann::json::parse(*stored_options) !=
+                             nlohmann::json(options.Fingerprint())) {
+    throw InputError(options.workspace +
+                     ": the stored selection was made with other matching "
+                     "options; give the shards the options of `--select-only`");
+  }
+  const auto [begin, end] = ShardBlock(selected.size(), spec);
+  WorkspaceDatabase shard(ShardFolder(options.workspace, "match", spec),
+                          WorkspaceDatabase::OpenMode::kCreate);
+  // A shard folder left from another selection holds other pairs.
+  if (shard.ReadMeta("shard_source").value_or(selection_id) != selection_id) {
+    shard.ClearMatches();
+  }
+  shard.ResetMatchesIfOptionsChanged(options.Fingerprint());
+  BeginShard(shard, "match", spec, selection_id);
+  const std::set<PairId> tried = shard.ReadTriedPairIds();
+  std::vector<PairId> todo;
+  for (size_t i = begin; i < end; ++i) {
+    if (tried.count(selected[i]) == 0) todo.push_back(selected[i]);
+  }
+  MatchingStageSummary summary;
+  summary.pairs_selected = static_cast<int>(end - begin);
+  summary.pairs_skipped = static_cast<int>(end - begin - todo.size());
+  summary.pairs_tried = static_cast<int>(todo.size());
+  Progress lines("match", "pairs", 0, log, options.progress);
+  lines.Info("match: shard " + std::to_string(spec.index) + "/" +
+             std::to_string(spec.count) + ": pairs " + std::to_string(begin) +
+             ".." + std::to_string(end) + " of " +
+             std::to_string(selected.size()) + " selected, skipped " +
+             std::to_string(summary.pairs_skipped) + " already matched, " +
+             std::to_string(todo.size()) + " to match");
+  MatchOptions match = options.match;
+  match.num_threads = 1;  // the parallelism is across pairs
+  ImageCache cache(&source, match);
+  std::unordered_map<ImageId, double> image_seconds;
+  MatchPairs(todo, options, match, &cache, &shard, &image_seconds, log);
+  FinishShard(shard);
+  summary.seconds = lines.ElapsedSeconds();
+  summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
+  return summary;
+}
+
 }  // namespace
 
 uint64_t PairSeed(uint64_t seed, PairId pair_id) {
@@ -288,6 +368,7 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   if (const std::string why = options.Check(); !why.empty()) {
     throw InputError("match: " + why);
   }
+  if (options.shard) return RunMatchingShard(options, log);
   WorkspaceDatabase db(options.workspace,
                        WorkspaceDatabase::OpenMode::kExisting);
   MatchingStageSummary summary;
@@ -319,6 +400,14 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   }
   summary.pairs_selected = static_cast<int>(selected.size());
   summary.pairs_skipped = static_cast<int>(selected.size() - todo.size());
+  if (options.select_only) {
+    db.WriteSelectedPairs(todo, SelectionId(todo, options.Fingerprint()));
+    selection_log.Info("match: " + std::to_string(selected.size()) +
+                       " pairs selected (" + ToString(candidates.used) + "), " +
+                       std::to_string(todo.size()) +
+                       " not yet matched stored for `vantage match --shard`");
+    return summary;
+  }
 
   if (!summary.options_changed.empty()) {
     selection_log.Note("match: matching options changed (" +

@@ -7,6 +7,7 @@
 
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <string>
@@ -16,6 +17,7 @@
 #include "io/workspace/workspace_database.h"
 #include "pipeline/base/progress.h"
 #include "pipeline/stages/pair_candidates.h"
+#include "pipeline/stages/shard_spec.h"
 
 namespace vantage {
 
@@ -28,6 +30,15 @@ struct MatchingStageOptions {
   // When set, the selected pairs are written there (one "name1 name2" line
   // each) and nothing is matched: to inspect or benchmark a selection.
   std::string list_pairs_path;
+  // Store the selected pairs not yet matched in the workspace (its
+  // selected_pairs table) for `vantage match --shard` jobs, and match
+  // nothing.
+  bool select_only = false;
+  // Set: match only this shard's block of the stored selection, reading
+  // the workspace as a read-only snapshot and writing the results to
+  // WORKSPACE/shards/match-I-of-N (shard_spec.h), for `vantage merge`. The
+  // selection options are not used: the stored selection is.
+  std::optional<ShardSpec> shard;
   // Images a mapper run left outside its largest model (names): the
   // connectivity repair (RetrievalOptions::repair_depth) treats them as
   // outside the largest part even where the view graph links them, and

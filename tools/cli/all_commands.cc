@@ -10,6 +10,7 @@ void RegisterAllCommands(CLI::App& app) {
   RegisterBenchRetrievalCommand(app);
   RegisterFeaturesCommand(app);
   RegisterMatchCommand(app);
+  RegisterMergeCommand(app);
   RegisterReconstructCommand(app);
   RegisterEvaluateCommand(app);
   RegisterInspectCommand(app);

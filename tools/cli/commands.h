@@ -13,6 +13,7 @@ void RegisterBenchMapperCommand(CLI::App& app);
 void RegisterBenchRetrievalCommand(CLI::App& app);
 void RegisterFeaturesCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);
+void RegisterMergeCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 void RegisterReconstructCommand(CLI::App& app);
 void RegisterInspectCommand(CLI::App& app);

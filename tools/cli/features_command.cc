@@ -8,6 +8,7 @@
 
 #include "pipeline/base/error.h"
 #include "pipeline/stages/feature_stage.h"
+#include "pipeline/stages/shard_spec.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
 
@@ -18,6 +19,7 @@ struct FeaturesArgs {
   FeatureStageOptions stage;
   std::string intrinsics;
   std::string camera_model;
+  std::string shard;
   bool quiet = false;
 };
 
@@ -49,6 +51,7 @@ void RunFeatures(FeaturesArgs& args) {
   } else if (stage.camera.intrinsics) {
     stage.camera.model = CameraModelId::kPinhole;
   }
+  if (!args.shard.empty()) stage.shard = ParseShardSpec(args.shard);
   stage.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
   const FeatureStageSummary summary = RunFeatureStage(stage, std::cerr);
   if (!args.quiet) PrintSummary(summary);
@@ -85,6 +88,10 @@ void RegisterFeaturesCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", stage.num_threads, "Images extracted at once")
       ->capture_default_str();
+  cmd->add_option("--shard", args->shard,
+                  "I/N: extract only the I-th of N blocks of the images (0 "
+                  "<= I < N) into WORKSPACE/shards/features-I-of-N, for "
+                  "`vantage merge` (README \"Running on a cluster\")");
   cmd->add_flag("--overwrite", stage.overwrite,
                 "Rebuild an existing workspace from scratch");
   cmd->add_flag("--quiet", args->quiet,

@@ -6,6 +6,7 @@
 
 #include "pipeline/base/error.h"
 #include "pipeline/stages/matching_stage.h"
+#include "pipeline/stages/shard_spec.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
 #include "tools/cli/pair_selection_options.h"
@@ -16,6 +17,7 @@ namespace {
 struct MatchArgs {
   MatchingStageOptions stage;
   PairSelectionArgs pairs;
+  std::string shard;
   bool quiet = false;
 };
 
@@ -50,8 +52,20 @@ void PrintSummary(const MatchingStageSummary& s) {
 
 void RunMatch(MatchArgs& args) {
   ApplyPairSelectionArgs(args.pairs, &args.stage);
+  if (!args.shard.empty()) args.stage.shard = ParseShardSpec(args.shard);
   args.stage.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
   const MatchingStageSummary summary = RunMatchingStage(args.stage, std::cerr);
+  if (args.stage.shard || args.stage.select_only) {
+    if (!args.quiet) {
+      std::cout << "match: " << summary.pairs_selected << " pairs"
+                << (args.stage.select_only
+                        ? " selected, stored"
+                        : " in the shard, " +
+                              std::to_string(summary.pairs_tried) + " matched")
+                << ", in " << FormatDuration(summary.seconds) << "\n";
+    }
+    return;
+  }
   if (!args.stage.list_pairs_path.empty()) {
     if (!args.quiet) {
       std::cout << "match: " << summary.pairs_selected << " pairs ("
@@ -77,6 +91,13 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("--list-pairs", stage.list_pairs_path,
                   "Write the selected pairs to FILE (\"name1 name2\" "
                   "lines) and match nothing");
+  cmd->add_flag("--select-only", stage.select_only,
+                "Select the pairs and store those not yet matched for "
+                "`--shard` jobs; match nothing");
+  cmd->add_option("--shard", args->shard,
+                  "I/N: match only the I-th of N blocks of the stored "
+                  "selection into WORKSPACE/shards/match-I-of-N, for "
+                  "`vantage merge` (the workspace is only read)");
   cmd->add_option("--ratio", stage.match.ratio, "Lowe's ratio test threshold")
       ->capture_default_str();
   cmd->add_option("--min-inliers", stage.verification.min_inliers,
