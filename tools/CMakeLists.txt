@@ -1,5 +1,6 @@
 add_subdirectory(render)
 add_subdirectory(inspect)
+add_subdirectory(cluster)
 
 # The `vantage` CLI: one thin file per subcommand. `vantage` itself is a
 # launcher (cli/launcher_main.cc) that executes vantage-ba for `vantage ba`
@@ -19,6 +20,7 @@ add_library(vantage_cli STATIC
   cli/features_command.cc
   cli/match_command.cc
   cli/merge_command.cc
+  cli/status_command.cc
   cli/evaluate_command.cc
   cli/export_command.cc
   cli/inspect_command.cc
@@ -30,7 +32,7 @@ target_include_directories(vantage_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_cli PUBLIC
   vantage_stages vantage_sfm vantage_ba vantage_datasets vantage_undistort
   vantage_features
-  vantage_inspect vantage_render vantage_export vantage_bench
+  vantage_inspect vantage_render vantage_export vantage_bench vantage_cluster
   vantage_workspace vantage_io vantage_model vantage_base
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(vantage_cli PRIVATE

@@ -14,6 +14,7 @@
 #include "pipeline/sfm/reconstruction_report.h"
 #include "pipeline/stages/mapper_input_loader.h"
 #include "pipeline/stages/model_export.h"
+#include "pipeline/stages/shard_merge.h"
 #include "pipeline/stages/video_frames_stage.h"
 
 namespace vantage {
@@ -105,8 +106,7 @@ std::string ReconstructOptions::Check() const {
   return "";
 }
 
-ReconstructSummary RunReconstruction(const ReconstructOptions& given,
-                                     std::ostream& log) {
+ReconstructOptions ResolveReconstructOptions(const ReconstructOptions& given) {
   if (std::string why = given.Check(); !why.empty()) throw InputError(why);
   ReconstructOptions options = given;
   if (options.workspace.empty()) {
@@ -119,6 +119,20 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     // gave are held fixed by default.
     options.mapper.refine_known = options.mapper.refine_unknown;
   }
+  options.features.image_dir = options.image_dir;
+  options.features.workspace = options.workspace;
+  options.features.progress = options.progress;
+  // --overwrite replaces the output folder only: the workspace is a cache
+  // that a re-run reuses (one made with other options is refused).
+  options.features.overwrite = false;
+  options.matching.workspace = options.workspace;
+  options.matching.progress = options.progress;
+  return options;
+}
+
+ReconstructSummary RunReconstruction(const ReconstructOptions& given,
+                                     std::ostream& log) {
+  ReconstructOptions options = ResolveReconstructOptions(given);
   const Stopwatch start;
   // Messages name the input as given, the video rather than its frames.
   const std::string input_path = options.image_dir;
@@ -132,6 +146,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   // below open it one after another).
   const auto workspace_lock = WorkspaceLock::Acquire(options.workspace);
   StagedOutputFolder output(options.output_dir, options.overwrite);
+  if (options.merge_shards_first) {
+    MergeShards(options.workspace, log, options.progress);
+  }
 
   nlohmann::json report;
   report["vantage_version"] = "0.1.0";
@@ -152,13 +169,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   }
   report["options"] = OptionsToJson(options, input_path);
 
-  // Features and matching, resumable in the workspace.
+  // Features and matching, resumable in the workspace (a video's frames
+  // folder is known only now).
   options.features.image_dir = options.image_dir;
-  options.features.workspace = options.workspace;
-  options.features.progress = options.progress;
-  // --overwrite replaces the output folder only: the workspace is a cache
-  // that a re-run reuses (one made with other options is refused).
-  options.features.overwrite = false;
   const FeatureStageSummary features = RunFeatureStage(options.features, log);
   report["stages"]["features"] = features.ToJson();
   if (features.images_in_workspace < 2) {
@@ -167,8 +180,6 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
                      " readable image(s); a reconstruction needs two" +
                      WhyImagesFailed(features));
   }
-  options.matching.workspace = options.workspace;
-  options.matching.progress = options.progress;
   const MatchingStageSummary matching = RunMatchingStage(options.matching, log);
   report["stages"]["matching"] = matching.ToJson();
 

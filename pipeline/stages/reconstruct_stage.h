@@ -40,8 +40,16 @@ struct ReconstructOptions {
   std::function<void(const Reconstruction&, const std::string& dir)>
       write_extra_outputs;
 
+  // Fold WORKSPACE/shards into the workspace first (`vantage merge`): the
+  // finish job of a cluster run (cluster_task.h).
+  bool merge_shards_first = false;
   std::string Check() const;
 };
+
+// The options as every stage sees them: the workspace defaults to
+// OUTPUT_DIR.workspace; intrinsics from EXIF are refined like guesses; the
+// stages' folders, workspace and progress filled in.
+ReconstructOptions ResolveReconstructOptions(const ReconstructOptions& given);
 
 struct ReconstructSummary {
   size_t num_models = 0;

@@ -250,8 +250,9 @@ void MergeMatches(const std::vector<Shard*>& shards, WorkspaceDatabase& main,
 
 }  // namespace
 
-ShardMergeSummary MergeShards(const std::string& workspace, std::ostream& log) {
-  Progress lines("merge", "shards", 0, log, ProgressMode::kAuto);
+ShardMergeSummary MergeShards(const std::string& workspace, std::ostream& log,
+                              ProgressMode progress) {
+  Progress lines("merge", "shards", 0, log, progress);
   std::vector<Shard> shards = ListShards(workspace);
   if (shards.empty()) {
     throw InputError(workspace + ": no shards to merge (no " +

@@ -17,6 +17,8 @@
 #include <ostream>
 #include <string>
 
+#include "pipeline/base/progress.h"
+
 namespace vantage {
 
 struct ShardMergeSummary {
@@ -30,6 +32,7 @@ struct ShardMergeSummary {
   double seconds = 0;
 };
 
-ShardMergeSummary MergeShards(const std::string& workspace, std::ostream& log);
+ShardMergeSummary MergeShards(const std::string& workspace, std::ostream& log,
+                              ProgressMode progress = ProgressMode::kAuto);
 
 }  // namespace vantage

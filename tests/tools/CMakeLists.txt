@@ -8,7 +8,7 @@ vantage_add_test(tools_tests
 vantage_add_test(reconstruct_cli_tests
   SOURCES cli/reconstruct_cli_test.cc cli/two_scenes_cli_test.cc
     cli/internet_photos_cli_test.cc cli/bench_commands_cli_test.cc
-    cli/shards_cli_test.cc
+    cli/shards_cli_test.cc cli/slurm_cli_test.cc
           cli/folder_cli_test.cc
   LIBS vantage_datasets vantage_io nlohmann_json::nlohmann_json
     PkgConfig::EXIV2 opencv_imgcodecs opencv_imgproc SQLite::SQLite3)

@@ -11,6 +11,7 @@ void RegisterAllCommands(CLI::App& app) {
   RegisterFeaturesCommand(app);
   RegisterMatchCommand(app);
   RegisterMergeCommand(app);
+  RegisterStatusCommand(app);
   RegisterReconstructCommand(app);
   RegisterEvaluateCommand(app);
   RegisterInspectCommand(app);

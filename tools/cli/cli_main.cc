@@ -14,7 +14,19 @@ void ConfigureCommandLine(CLI::App& app) {
   app.set_version_flag("--version", "vantage 0.1.0");
 }
 
+namespace {
+std::vector<std::string>& StoredArguments() {
+  static std::vector<std::string> arguments;
+  return arguments;
+}
+}  // namespace
+
+const std::vector<std::string>& CommandLineArguments() {
+  return StoredArguments();
+}
+
 int RunCommandLine(CLI::App& app, int argc, char** argv) {
+  StoredArguments().assign(argv + 1, argv + argc);
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   // Ceres reports each rejected LM step (a failed Cholesky under too little

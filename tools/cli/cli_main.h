@@ -5,6 +5,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
 
 namespace vantage::cli {
 
@@ -16,5 +18,9 @@ void ConfigureCommandLine(CLI::App& app);
 // Parses argv into `app` (its subcommands registered) and runs the chosen
 // subcommand; returns the process exit code.
 int RunCommandLine(CLI::App& app, int argc, char** argv);
+
+// argv[1..] of this process as RunCommandLine received it: what
+// `reconstruct --slurm` hands on to its jobs.
+const std::vector<std::string>& CommandLineArguments();
 
 }  // namespace vantage::cli

@@ -14,6 +14,7 @@ void RegisterBenchRetrievalCommand(CLI::App& app);
 void RegisterFeaturesCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
+void RegisterStatusCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 void RegisterReconstructCommand(CLI::App& app);
 void RegisterInspectCommand(CLI::App& app);

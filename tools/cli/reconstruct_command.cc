@@ -1,18 +1,25 @@
 // `vantage reconstruct IMAGES_DIR|VIDEO -o OUT_DIR`: photos or a video in,
 // poses and a coloured sparse point cloud out
 // (pipeline/stages/reconstruct_stage.h).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "ba/bundle_adjustment.h"
 #include "io/ply/ply_io.h"
 #include "pipeline/base/error.h"
 #include "pipeline/base/parallel_for.h"
+#include "pipeline/stages/cluster_task.h"
 #include "pipeline/stages/reconstruct_stage.h"
+#include "tools/cli/cli_main.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
 #include "tools/cli/pair_selection_options.h"
+#include "tools/cluster/slurm_run.h"
 #include "tools/render/scene_render.h"
 
 namespace vantage::cli {
@@ -28,7 +35,42 @@ struct ReconstructArgs {
   int threads = 0;
   uint64_t seed = 0;
   bool quiet = false;
+  std::string cluster_task;  // one job of a --slurm run
+  bool slurm = false;
+  std::string slurm_args;
+  int shards = 8;
+  int retries = 2;
+  bool no_wait = false;
 };
+
+// The command line a --slurm run's jobs run: this one without the options
+// that drive the submission (and without --quiet: the jobs add it).
+std::vector<std::string> JobArguments() {
+  const std::set<std::string> with_value = {"--slurm-args", "--shards",
+                                            "--retries"};
+  const std::set<std::string> flags = {"--slurm", "--no-wait", "--quiet"};
+  std::vector<std::string> out;
+  const std::vector<std::string>& in = CommandLineArguments();
+  for (size_t i = 0; i < in.size(); ++i) {
+    const std::string name = in[i].substr(0, in[i].find('='));
+    if (flags.count(in[i])) continue;
+    if (with_value.count(name)) {
+      if (name == in[i]) ++i;  // "--shards 8", not "--shards=8"
+      continue;
+    }
+    out.push_back(in[i]);
+  }
+  return out;
+}
+
+// The program jobs run: `vantage` beside this binary (vantage-full), else
+// this binary itself.
+std::string ThisProgram() {
+  const std::filesystem::path self =
+      std::filesystem::read_symlink("/proc/self/exe");
+  const std::filesystem::path launcher = self.parent_path() / "vantage";
+  return std::filesystem::exists(launcher) ? launcher.string() : self.string();
+}
 
 void RunReconstruct(ReconstructArgs& args) {
   ReconstructOptions& o = args.options;
@@ -72,7 +114,38 @@ void RunReconstruct(ReconstructArgs& args) {
     WriteRenderPng(CloudFromReconstruction(model), &model, render,
                    dir + "/preview.png");
   };
-  const ReconstructSummary s = RunReconstruction(o, std::cerr);
+  if (!args.cluster_task.empty()) {
+    const ClusterTask task = ParseClusterTask(args.cluster_task);
+    if (task.kind != ClusterTask::Kind::kFinish) {
+      RunClusterTask(o, task, std::cerr);
+      return;
+    }
+    o.merge_shards_first = true;
+  }
+  if (args.slurm) {
+    cluster::SlurmRunOptions slurm;
+    slurm.vantage = ThisProgram();
+    slurm.arguments = JobArguments();
+    slurm.workspace = ResolveReconstructOptions(o).workspace;
+    slurm.output_dir = o.output_dir;
+    slurm.overwrite = o.overwrite;
+    slurm.shards = args.shards;
+    slurm.sbatch_arguments = args.slurm_args;
+    slurm.retries = args.retries;
+    slurm.wait = !args.no_wait;
+    slurm.quiet = args.quiet;
+    cluster::RunOnSlurm(slurm, std::cerr);
+    if (!slurm.wait) return;
+  }
+  const ReconstructSummary s =
+      args.slurm ? ReconstructSummary{} : RunReconstruction(o, std::cerr);
+  if (args.slurm) {
+    if (!args.quiet) {
+      std::cout << "reconstruct: done on Slurm; output " << o.output_dir
+                << " (report " << o.output_dir << "/report.json)\n";
+    }
+    return;
+  }
   if (!args.quiet) {
     std::cout << "reconstruct: " << s.registered << " / " << s.total_images
               << " images registered, " << s.points << " points, mean "
@@ -154,6 +227,26 @@ void RegisterReconstructCommand(CLI::App& app) {
   cmd->add_flag("--ply-with-cameras", o.ply_with_cameras,
                 "Also write scene.ply with the points and camera frusta");
   cmd->add_flag("--quiet", args->quiet, "Only warnings and errors");
+  cmd->add_flag("--slurm", args->slurm,
+                "Run the stages as Slurm jobs: features and matching as job "
+                "arrays, then mapping (README \"Running on a cluster\")");
+  cmd->add_option("--slurm-args", args->slurm_args,
+                  "Extra sbatch arguments for every job (e.g. \"-p main "
+                  "--mem=8G\")");
+  cmd->add_option("--shards", args->shards,
+                  "--slurm: tasks per job array (features, matching)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--retries", args->retries,
+                  "--slurm: times a failed or cancelled task is run again")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_flag("--no-wait", args->no_wait,
+                "--slurm: submit, print the job ids and return (`vantage "
+                "status WORKSPACE` follows)");
+  // One job of a --slurm run (pipeline/stages/cluster_task.h); not for
+  // users, so not in --help.
+  cmd->add_option("--cluster-task", args->cluster_task)->group("");
   AddWaitForWorkspaceFlag(cmd);
   cmd->callback([args] { RunReconstruct(*args); });
 }

@@ -1,0 +1,38 @@
+// One job of a run split over a cluster (`vantage reconstruct --slurm`,
+// tools/cluster/slurm_run.h): the same command line as the one-machine
+// run plus `--cluster-task TASK`, so every job sees the same options and
+// stores what the one-machine run would. The tasks, in order:
+//   features:I/N  shard I of N of the feature extraction (shard_spec.h)
+//   select        merge the features shards, select the pairs and store
+//                 the ones to match (`vantage match --select-only`)
+//   match:I/N     shard I of N of the stored pairs
+//   finish        merge the match shards, then the rest of the run on one
+//                 node: the matching passes that depend on verified pairs
+//                 (query expansion, connectivity repair, the focal
+//                 check), mapping and the outputs
+#pragma once
+
+#include <ostream>
+#include <string>
+
+#include "pipeline/stages/reconstruct_stage.h"
+#include "pipeline/stages/shard_spec.h"
+
+namespace vantage {
+
+struct ClusterTask {
+  enum class Kind { kFeatures, kSelect, kMatch, kFinish } kind = Kind::kFinish;
+  ShardSpec shard;  // kFeatures, kMatch
+};
+
+// Throws InputError naming the text when it is none of the above.
+ClusterTask ParseClusterTask(const std::string& text);
+std::string ToString(const ClusterTask& task);
+
+// Runs a features, select or match task with `options` resolved as
+// RunReconstruction resolves them (the default workspace beside the
+// output); a finish task is RunReconstruction with merge_shards_first.
+void RunClusterTask(const ReconstructOptions& options, const ClusterTask& task,
+                    std::ostream& log);
+
+}  // namespace vantage

@@ -1,0 +1,151 @@
+// `vantage reconstruct --slurm` on a throwaway single-node Slurm
+// (tools/slurm-local) with the embedded sample: the model equals the
+// one-machine run's byte for byte although one features process is killed
+// with SIGKILL and one matching task is cancelled with scancel mid-run;
+// a task that keeps failing stops the run with its log and its error.
+// Skipped, saying why, without root or without slurm-wlm and munge.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <string>
+#include <thread>
+
+#include "tests/support/vantage_cli.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kImages =
+    std::string(VANTAGE_SOURCE_DIR) + "/datasets/sample/fountain-P11/images";
+const std::string kSlurmLocal =
+    std::string(VANTAGE_SOURCE_DIR) + "/tools/slurm-local";
+
+std::string Shell(const std::string& command, int* exit_code = nullptr) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (pipe != nullptr && fgets(buffer, sizeof buffer, pipe)) out += buffer;
+  const int status = pipe != nullptr ? pclose(pipe) : -1;
+  if (exit_code) *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+class SlurmRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("slurm");
+    int code = 0;
+    const std::string out =
+        Shell(kSlurmLocal + " start " + (dir_ / "cluster").string(), &code);
+    if (code == 3) GTEST_SKIP() << "no local Slurm: " << out;
+    ASSERT_EQ(code, 0) << out;
+    started_ = true;
+    setenv("SLURM_CONF", (dir_ / "cluster" / "slurm.conf").c_str(), 1);
+  }
+  void TearDown() override {
+    if (started_) Shell(kSlurmLocal + " stop " + (dir_ / "cluster").string());
+    unsetenv("SLURM_CONF");
+  }
+  fs::path dir_;
+  bool started_ = false;
+};
+
+TEST_F(SlurmRun, EqualsOneMachineDespiteAKilledAndACancelledTask) {
+  const fs::path one = dir_ / "one", out = dir_ / "out";
+  const testing::CommandRun single = testing::RunVantage(
+      "reconstruct " + kImages + " -o " + one.string() + " --quiet");
+  ASSERT_EQ(single.exit_code, 0) << single.output;
+
+  auto run = std::async(std::launch::async, [&] {
+    return testing::RunVantage("reconstruct " + kImages + " -o " +
+                               out.string() + " --slurm --shards 3");
+  });
+  // While it runs: SIGKILL the first features process seen, scancel the
+  // first matching task seen running.
+  bool killed = false, cancelled = false;
+  while (run.wait_for(std::chrono::milliseconds(20)) !=
+         std::future_status::ready) {
+    if (!killed) {
+      const std::string pid =
+          // [f]: the pattern does not match this shell's own command.
+          Shell("pgrep -f -- '--cluster-task [f]eatures:1/3' | head -1");
+      if (!pid.empty()) {
+        Shell("kill -9 " + pid);
+        killed = true;
+      }
+    }
+    if (!cancelled) {
+      const std::string task =
+          Shell("squeue -h -n vantage-match -t R -o %i | head -1");
+      if (task.find('_') != std::string::npos) {
+        Shell("scancel " + task);
+        cancelled = true;
+      }
+    }
+  }
+  const testing::CommandRun slurm = run.get();
+  ASSERT_EQ(slurm.exit_code, 0) << slurm.output;
+  ASSERT_TRUE(killed) << "no features process was seen to kill";
+  ASSERT_TRUE(cancelled) << "no matching task was seen running to cancel";
+  // The killed process was run again in its allocation, the cancelled
+  // task resubmitted.
+  const fs::path logs = dir_ / "out.workspace" / "logs";
+  EXPECT_NE(
+      ReadFile(logs / "features-1.log").find("features task attempt 0 failed"),
+      std::string::npos)
+      << ReadFile(logs / "features-1.log");
+  EXPECT_NE(slurm.output.find("failed or was cancelled"), std::string::npos)
+      << slurm.output;
+  EXPECT_NE(slurm.output.find("resubmitted as job"), std::string::npos)
+      << slurm.output;
+  // The same model, to the byte.
+  const std::string ply = ReadFile(one / "points.ply");
+  EXPECT_GT(ply.size(), 10000u);
+  EXPECT_EQ(ply, ReadFile(out / "points.ply"));
+  EXPECT_EQ(ReadFile(one / "sparse" / "images.txt"),
+            ReadFile(out / "sparse" / "images.txt"));
+  // `vantage status` sees every stage done.
+  const testing::CommandRun status =
+      testing::RunVantage("status " + (dir_ / "out.workspace").string());
+  EXPECT_EQ(status.exit_code, 0) << status.output;
+  EXPECT_NE(status.output.find("match: 3/3 done"), std::string::npos)
+      << status.output;
+  EXPECT_NE(status.output.find("finish: 1/1 done"), std::string::npos)
+      << status.output;
+}
+
+TEST_F(SlurmRun, ATaskThatKeepsFailingStopsTheRunWithItsLog) {
+  // Shard 1's folder is a file: that task fails on every attempt.
+  const fs::path ws = dir_ / "out.workspace";
+  fs::create_directories(ws / "shards");
+  std::ofstream(ws / "shards" / "features-1-of-3") << "in the way";
+  const testing::CommandRun run = testing::RunVantage(
+      "reconstruct " + kImages + " -o " + (dir_ / "out").string() +
+      " --slurm --shards 3 --retries 1");
+  EXPECT_NE(run.exit_code, 0) << run.output;
+  const std::string log = (ws / "logs" / "features-1.log").string();
+  EXPECT_NE(run.output.find("features task 1 failed 2 times; log " + log),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("not a folder"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const testing::CommandRun status =
+      testing::RunVantage("status " + ws.string());
+  EXPECT_NE(status.output.find("task 1 failed: " + log), std::string::npos)
+      << status.output;
+}
+
+}  // namespace
+}  // namespace vantage
