@@ -45,6 +45,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)  # faiss' static library needs it
 find_package(faiss REQUIRED)
+# METIS (libmetis-dev) ships no CMake or pkg-config file.
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc features2d calib3d flann
   video videoio)
 find_package(PkgConfig REQUIRED)

@@ -24,17 +24,20 @@ add_library(vantage_global
   global/global_positioning.cc
   global/positioning_solver.cc
   global/tree_positions.cc
-  global/rotation_averaging.cc)
+  global/rotation_averaging.cc
+  global/view_graph_partition.cc)
 target_include_directories(vantage_global PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_global
   PUBLIC vantage_model Eigen3::Eigen
-  PRIVATE Ceres::ceres)
+  PRIVATE Ceres::ceres ${METIS_LIBRARY})
+target_include_directories(vantage_global PRIVATE ${METIS_INCLUDE_DIR})
 
 # The incremental mapper on plain data: tracks, initialisation, PnP
 # registration, triangulation, local and global bundle adjustment, model
 # merging, the model's report.
 add_library(vantage_sfm
   sfm/absolute_pose.cc
+  sfm/clustered_mapper.cc
   sfm/global_mapper.cc
   sfm/incremental_mapper.cc
   sfm/mapper_choice.cc

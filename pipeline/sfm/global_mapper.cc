@@ -53,25 +53,6 @@ std::vector<std::vector<ImageId>> Components(
   return out;
 }
 
-// The part of `input` on the given images: their cameras, images and the
-// pairs between them.
-MapperInput RestrictedTo(const MapperInput& input,
-                         const std::set<ImageId>& images) {
-  MapperInput part;
-  part.cameras = input.cameras;
-  part.prior_focal_known = input.prior_focal_known;
-  part.calibration_given = input.calibration_given;
-  for (const MapperImage& image : input.images) {
-    if (images.count(image.image_id)) part.images.push_back(image);
-  }
-  for (const MapperPair& pair : input.pairs) {
-    if (images.count(pair.image_id1) && images.count(pair.image_id2)) {
-      part.pairs.push_back(pair);
-    }
-  }
-  return part;
-}
-
 // The tracks `chosen` of `tracks` as a track set of their own.
 TrackSet SubsetOf(const TrackSet& tracks, const std::vector<TrackId>& chosen) {
   TrackSet subset;
@@ -408,6 +389,23 @@ class ComponentPlacer {
 
 }  // namespace
 
+MapperInput RestrictedTo(const MapperInput& input,
+                         const std::set<ImageId>& images) {
+  MapperInput part;
+  part.cameras = input.cameras;
+  part.prior_focal_known = input.prior_focal_known;
+  part.calibration_given = input.calibration_given;
+  for (const MapperImage& image : input.images) {
+    if (images.count(image.image_id)) part.images.push_back(image);
+  }
+  for (const MapperPair& pair : input.pairs) {
+    if (images.count(pair.image_id1) && images.count(pair.image_id2)) {
+      part.pairs.push_back(pair);
+    }
+  }
+  return part;
+}
+
 std::string GlobalMapperOptions::Check() const {
   if (std::string why = rotation.Check(); !why.empty()) return why;
   if (std::string why = positioning.Check(); !why.empty()) return why;
@@ -428,6 +426,10 @@ std::string GlobalMapperOptions::Check() const {
     return "global mapper: refinement iterations must be >= 1";
   }
   if (threads < 1) return "global mapper: threads must be >= 1";
+  if (cluster_images < 2) return "--cluster-images must be >= 2";
+  if (!(cluster_overlap >= 0 && cluster_overlap <= 1)) {
+    return "clustered mapper: overlap must be in [0, 1]";
+  }
   return "";
 }
 

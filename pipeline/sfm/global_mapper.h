@@ -18,6 +18,8 @@
 // The same MapperResult, so the same outputs and report.
 #pragma once
 
+#include <set>
+
 #include <string>
 #include <vector>
 
@@ -69,8 +71,17 @@ struct GlobalMapperOptions {
   std::vector<double> refinement_gate_factors = {8};
   int refinement_max_iterations = 10;  // LM iterations per round
   int threads = 1;  // relative rotations estimated here (same result)
+  // --mapper clustered (clustered_mapper.h): images per cluster before
+  // the overlap, and the overlap (view_graph_partition.h).
+  int cluster_images = 1000;
+  double cluster_overlap = 0.25;
   std::string Check() const;
 };
+
+// The part of `input` on the given images: their cameras, images and the
+// pairs between them.
+MapperInput RestrictedTo(const MapperInput& input,
+                         const std::set<ImageId>& images);
 
 MapperResult RunGlobalMapper(const MapperInput& input,
                              const MapperOptions& options,

@@ -122,6 +122,11 @@ struct MapperResult {
   std::map<ImageId, std::string> unregistered;  // image -> why not
   size_t num_tracks = 0;
   size_t num_split_tracks = 0;
+  // --mapper clustered (clustered_mapper.h): each cluster's images, the
+  // overlap included, and how many images were in more than one; empty
+  // for the other mappers.
+  std::vector<size_t> cluster_images;
+  size_t cluster_overlap_images = 0;
 };
 
 struct MapperCallbacks {

@@ -10,13 +10,15 @@ const char* ToString(MapperChoice choice) {
       return "incremental";
     case MapperChoice::kGlobal:
       return "global";
+    case MapperChoice::kClustered:
+      return "clustered";
   }
   return "auto";
 }
 
 std::optional<MapperChoice> ParseMapperChoice(const std::string& text) {
   for (MapperChoice c : {MapperChoice::kAuto, MapperChoice::kIncremental,
-                         MapperChoice::kGlobal}) {
+                         MapperChoice::kGlobal, MapperChoice::kClustered}) {
     if (text == ToString(c)) return c;
   }
   return std::nullopt;
@@ -48,8 +50,13 @@ MapperResult RunMapper(const MapperInput& input, MapperChoice choice,
                        const MapperOptions& options,
                        const GlobalMapperOptions& global,
                        const MapperCallbacks& callbacks) {
-  if (ResolveMapperChoice(choice, input) == MapperChoice::kGlobal) {
-    return RunGlobalMapper(input, options, global, callbacks);
+  switch (ResolveMapperChoice(choice, input)) {
+    case MapperChoice::kGlobal:
+      return RunGlobalMapper(input, options, global, callbacks);
+    case MapperChoice::kClustered:
+      return RunClusteredMapper(input, options, global, callbacks);
+    default:
+      break;
   }
   return RunIncrementalMapper(input, options, callbacks);
 }

@@ -1,6 +1,8 @@
 // Which mapper builds the models: incremental (one image at a time, the
 // most robust on small or weakly connected folders), global (all cameras
-// at once: cost per image that stays flat on large ones) or auto, which
+// at once: cost per image that stays flat on large ones), clustered (the
+// global mapper on overlapping clusters, merged: clustered_mapper.h) or
+// auto, which
 // chooses by the folder's size (the rule and the measurements behind it
 // are in ResolveMapperChoice).
 #pragma once
@@ -8,15 +10,16 @@
 #include <optional>
 #include <string>
 
+#include "pipeline/sfm/clustered_mapper.h"
 #include "pipeline/sfm/global_mapper.h"
 #include "pipeline/sfm/incremental_mapper.h"
 
 namespace vantage {
 
-enum class MapperChoice { kAuto, kIncremental, kGlobal };
+enum class MapperChoice { kAuto, kIncremental, kGlobal, kClustered };
 
 const char* ToString(MapperChoice choice);
-// "auto", "incremental", "global"; nullopt otherwise.
+// "auto", "incremental", "global", "clustered"; nullopt otherwise.
 std::optional<MapperChoice> ParseMapperChoice(const std::string& text);
 
 // The mapper `auto` stands for on this input (the others stand for

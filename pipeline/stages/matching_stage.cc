@@ -287,6 +287,13 @@ MatchingStageSummary RunMatchingShard(const MatchingStageOptions& options,
   FinishShard(shard);
   summary.seconds = lines.ElapsedSeconds();
   summary.peak_memory_mb = PeakMemoryBytes() / 1048576.0;
+  UpdateWorkspaceReport(
+      shard.folder(), "match",
+      {{"shard", {{"index", spec.index}, {"count", spec.count}}},
+       {"pairs", summary.pairs_selected},
+       {"pairs_matched", summary.pairs_tried},
+       {"seconds", summary.seconds},
+       {"peak_memory_mb", summary.peak_memory_mb}});
   return summary;
 }
 

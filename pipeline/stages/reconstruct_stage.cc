@@ -31,6 +31,8 @@ nlohmann::json OptionsToJson(const ReconstructOptions& o,
   j["matching"] = o.matching.Fingerprint();
   const MapperOptions& m = o.mapper;
   j["mapper"] = {{"kind", ToString(o.mapper_choice)},
+                 {"cluster_images", o.global_mapper.cluster_images},
+                 {"cluster_overlap", o.global_mapper.cluster_overlap},
                  {"init_min_inliers", m.init_min_inliers},
                  {"init_min_angle_deg", m.init_min_angle_deg},
                  {"triangulation_min_angle_deg", m.triangulation.min_angle_deg},
@@ -325,6 +327,11 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
        registered_all > 0 ? mapping_seconds / registered_all : 0.0},
       {"peak_memory_mb", mapping_peak_mb},
       {"images", image_times}};
+  if (!result.cluster_images.empty()) {
+    report["stages"]["mapping"]["clusters"] = {
+        {"images", result.cluster_images},
+        {"overlap_images", result.cluster_overlap_images}};
+  }
   report["stages"]["features"]["seconds_per_image"] =
       features.images_extracted > 0
           ? features.seconds / features.images_extracted

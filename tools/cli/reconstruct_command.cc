@@ -89,8 +89,9 @@ void RunReconstruct(ReconstructArgs& args) {
   }
   const std::optional<MapperChoice> mapper = ParseMapperChoice(args.mapper);
   if (!mapper) {
-    throw InputError("--mapper: expected auto, incremental or global, got '" +
-                     args.mapper + "'");
+    throw InputError(
+        "--mapper: expected auto, incremental, global or clustered, got '" +
+        args.mapper + "'");
   }
   o.mapper_choice = *mapper;
   if (args.threads > 0) {
@@ -203,8 +204,12 @@ void RegisterReconstructCommand(CLI::App& app) {
   cmd->add_option("--mapper", args->mapper,
                   "auto (default: global from 100 images, incremental below "
                   "and for videos and sequences; README \"Mappers\"), "
-                  "incremental or global (rotation averaging and global "
-                  "positioning)");
+                  "incremental, global (rotation averaging and global "
+                  "positioning) or clustered (the global mapper on "
+                  "overlapping clusters of the view graph, merged)");
+  cmd->add_option("--cluster-images", o.global_mapper.cluster_images,
+                  "clustered: images per cluster, before the overlap")
+      ->capture_default_str();
   cmd->add_option("--video-parallax", o.video.keyframes.target_parallax,
                   "video: keep a frame each time the view moved this "
                   "fraction of the frame's diagonal")

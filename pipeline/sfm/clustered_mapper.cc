@@ -1,0 +1,95 @@
+#include "pipeline/sfm/clustered_mapper.h"
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "pipeline/base/parallel_for.h"
+#include "pipeline/global/view_graph_partition.h"
+#include "pipeline/sfm/model_growth.h"
+
+namespace vantage {
+
+MapperResult RunClusteredMapper(const MapperInput& input,
+                                const MapperOptions& options,
+                                const GlobalMapperOptions& global,
+                                const MapperCallbacks& callbacks) {
+  ViewGraphPartitionOptions cut;
+  cut.max_images = global.cluster_images;
+  cut.overlap = global.cluster_overlap;
+  cut.seed = options.seed;
+  const std::vector<std::vector<ImageId>> clusters =
+      PartitionViewGraph(input, cut);
+  MapperResult result;
+  std::map<ImageId, int> times_in;
+  for (const auto& c : clusters) {
+    result.cluster_images.push_back(c.size());
+    for (ImageId id : c) ++times_in[id];
+  }
+  for (const auto& [id, n] : times_in) result.cluster_overlap_images += n > 1;
+  if (clusters.size() <= 1) {
+    internal::Note(callbacks,
+                   "mapper: clustered mapper: one cluster (at most " +
+                       std::to_string(global.cluster_images) +
+                       " images each): the global mapper");
+    MapperResult single = RunGlobalMapper(input, options, global, callbacks);
+    single.cluster_images = result.cluster_images;
+    return single;
+  }
+  std::string sizes;
+  for (const auto& c : clusters) {
+    sizes += (sizes.empty() ? "" : ", ") + std::to_string(c.size());
+  }
+  internal::Note(callbacks, "mapper: clustered mapper: " +
+                                std::to_string(clusters.size()) +
+                                " clusters of " + sizes + " images, " +
+                                std::to_string(result.cluster_overlap_images) +
+                                " images in more than one");
+
+  // Each cluster on one thread, its adjustments single-threaded (the
+  // native solver gives the same bits on any thread count).
+  MapperOptions one_thread = options;
+  one_thread.ba_threads = 1;
+  GlobalMapperOptions global_one = global;
+  global_one.threads = 1;
+  std::mutex note_mutex;
+  std::vector<MapperResult> parts(clusters.size());
+  ParallelFor(clusters.size(), options.ba_threads, [&](size_t i) {
+    MapperCallbacks quiet;
+    quiet.on_note = [&, i](const std::string& text) {
+      if (text.rfind("mapper: global mapper: ", 0) != 0) return;
+      const std::lock_guard<std::mutex> lock(note_mutex);
+      internal::Note(callbacks, "mapper: cluster " + std::to_string(i) + ": " +
+                                    text.substr(8));
+    };
+    const std::set<ImageId> members(clusters[i].begin(), clusters[i].end());
+    parts[i] = RunGlobalMapper(RestrictedTo(input, members), one_thread,
+                               global_one, quiet);
+  });
+
+  std::vector<MapperModel> models;
+  std::map<ImageId, std::string> failures;
+  std::set<ImageId> placed;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    for (MapperModel& m : parts[i].models) {
+      for (ImageId id : m.registration_order) placed.insert(id);
+      models.push_back(std::move(m));
+    }
+    for (const auto& [id, why] : parts[i].unregistered) failures[id] = why;
+  }
+  // An image another cluster placed is not a failure.
+  for (ImageId id : placed) failures.erase(id);
+  internal::Note(callbacks, "mapper: clustered mapper: the clusters gave " +
+                                std::to_string(models.size()) +
+                                " models; merging them");
+  const TrackSet tracks = BuildTracks(input);
+  internal::MergeModels(input, tracks, options, callbacks, &models, &failures);
+  result.num_tracks = tracks.tracks.size();
+  result.num_split_tracks = tracks.num_inconsistent_split;
+  internal::FinishMapperResult(input, options, std::move(models),
+                               std::move(failures), "", &result);
+  return result;
+}
+
+}  // namespace vantage
