@@ -1,6 +1,7 @@
 #include "features/retrieval/image_retrieval.h"
 
 #include <algorithm>
+#include <set>
 #include <stdexcept>
 
 #include "features/retrieval/approximate_retrieval.h"
@@ -31,6 +32,18 @@ std::vector<RetrievedImage> TopK(const float* similarities, Eigen::Index n,
 }
 
 }  // namespace
+
+double NeighbourRecall(const std::vector<std::vector<RetrievedImage>>& exact,
+                       const std::vector<std::vector<RetrievedImage>>& found) {
+  size_t hits = 0, total = 0;
+  for (size_t q = 0; q < exact.size() && q < found.size(); ++q) {
+    std::set<int> got;
+    for (const RetrievedImage& r : found[q]) got.insert(r.image);
+    for (const RetrievedImage& r : exact[q]) hits += got.count(r.image);
+    total += exact[q].size();
+  }
+  return total ? static_cast<double>(hits) / total : 0;
+}
 
 RetrievalSearch ResolveRetrievalSearch(RetrievalSearch search, int64_t n) {
   if (search != RetrievalSearch::kAuto) return search;

@@ -48,4 +48,9 @@ std::vector<std::vector<RetrievedImage>> RetrieveNearestImages(
 // The search kAuto uses for n images.
 RetrievalSearch ResolveRetrievalSearch(RetrievalSearch search, int64_t n);
 
+// The share of `exact`'s neighbours (over every image) that `found` also
+// holds for the same image: an approximate search's recall.
+double NeighbourRecall(const std::vector<std::vector<RetrievedImage>>& exact,
+                       const std::vector<std::vector<RetrievedImage>>& found);
+
 }  // namespace vantage

@@ -43,18 +43,6 @@ RetrievalSearch ParseSearch(const std::string& name) {
       "'");
 }
 
-double Recall(const std::vector<std::vector<RetrievedImage>>& exact,
-              const std::vector<std::vector<RetrievedImage>>& found) {
-  size_t hits = 0, total = 0;
-  for (size_t q = 0; q < exact.size(); ++q) {
-    std::set<int> got;
-    for (const RetrievedImage& r : found[q]) got.insert(r.image);
-    for (const RetrievedImage& r : exact[q]) hits += got.count(r.image);
-    total += exact[q].size();
-  }
-  return total ? static_cast<double>(hits) / total : 0;
-}
-
 void RunBenchRetrieval(const BenchRetrievalArgs& args) {
   if (args.images < 2 || args.dims < 1 || args.k < 1 || args.threads < 1) {
     throw InputError(
@@ -81,7 +69,7 @@ void RunBenchRetrieval(const BenchRetrievalArgs& args) {
                                              RetrievalSearch::kExact);
     std::ostringstream r;
     r << std::setprecision(6) << " exact_seconds=" << exact_search.Seconds()
-      << " recall=" << Recall(exact, neighbours);
+      << " recall=" << NeighbourRecall(exact, neighbours);
     recall = r.str();
   }
   std::ostringstream line;

@@ -32,20 +32,6 @@ GlobalDescriptorMatrix WalkDescriptors(int n, int dims, unsigned seed) {
   return rows;
 }
 
-double Recall(const std::vector<std::vector<RetrievedImage>>& exact,
-              const std::vector<std::vector<RetrievedImage>>& approximate) {
-  size_t found = 0, total = 0;
-  for (size_t q = 0; q < exact.size(); ++q) {
-    std::set<int> got;
-    for (const RetrievedImage& r : approximate[q]) got.insert(r.image);
-    for (const RetrievedImage& r : exact[q]) {
-      ++total;
-      found += got.count(r.image);
-    }
-  }
-  return total ? static_cast<double>(found) / total : 0;
-}
-
 TEST(InvertedFileSearch, FindsTheExactNeighboursOfAWalk) {
   const GlobalDescriptorMatrix rows = WalkDescriptors(2000, 512, 3);
   const auto exact =
@@ -61,13 +47,14 @@ TEST(InvertedFileSearch, FindsTheExactNeighboursOfAWalk) {
   }
   // 45 lists, 8 probed: about a fifth of the folder compared per image
   // (found 0.997 of the exact neighbours when written).
-  EXPECT_GE(Recall(exact, ivf), 0.95);
+  EXPECT_GE(NeighbourRecall(exact, ivf), 0.95);
   // One probed list is a real approximation: less is found, so the test
   // above measures the probing, not a search that compares everything.
   internal::InvertedFileOptions one;
   one.probes = 1;
-  EXPECT_LT(Recall(exact, internal::RetrieveByInvertedFile(rows, 10, 2, one)),
-            Recall(exact, ivf));
+  EXPECT_LT(NeighbourRecall(exact,
+                            internal::RetrieveByInvertedFile(rows, 10, 2, one)),
+            NeighbourRecall(exact, ivf));
 }
 
 TEST(InvertedFileSearch, IsTheSameOnEveryRun) {
