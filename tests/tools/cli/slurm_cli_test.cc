@@ -79,14 +79,17 @@ TEST_F(SlurmRun, EqualsOneMachineDespiteAKilledAndACancelledTask) {
          std::future_status::ready) {
     if (!killed) {
       const std::string pid =
-          // [f]: the pattern does not match this shell's own command.
-          Shell("pgrep -f -- '--cluster-task [f]eatures:1/3' | head -1");
+          // This test's own job (its output folder is in the command
+          // line); [f]: the pattern does not match this shell's command.
+          Shell("pgrep -f -- '" + out.string() +
+                " .*--cluster-task [f]eatures:1/3' | head -1");
       if (!pid.empty()) {
         Shell("kill -9 " + pid);
         killed = true;
       }
     }
     if (!cancelled) {
+      // This cluster's own queue (SLURM_CONF is this test's).
       const std::string task =
           Shell("squeue -h -n vantage-match -t R -o %i | head -1");
       if (task.find('_') != std::string::npos) {
