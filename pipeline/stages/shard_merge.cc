@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/workspace/workspace_database.h"
+#include "io/workspace/workspace_report.h"
 #include "pipeline/base/error.h"
 #include "pipeline/base/progress.h"
 #include "pipeline/stages/camera_prior.h"
@@ -291,6 +292,15 @@ ShardMergeSummary MergeShards(const std::string& workspace, std::ostream& log,
   if (!features.empty()) MergeFeatures(features, main, &summary);
   if (!match.empty()) MergeMatches(match, main, &summary);
   summary.seconds = lines.ElapsedSeconds();
+  UpdateWorkspaceReport(workspace, "merge",
+                        {{"features_shards", summary.features_shards},
+                         {"images_added", summary.images_added},
+                         {"images_already", summary.images_already},
+                         {"failed_images_added", summary.failed_images_added},
+                         {"match_shards", summary.match_shards},
+                         {"pairs_added", summary.pairs_added},
+                         {"pairs_already", summary.pairs_already},
+                         {"seconds", summary.seconds}});
   lines.Info("merge: " + std::to_string(summary.features_shards) +
              " features shards (" + std::to_string(summary.images_added) +
              " images added, " + std::to_string(summary.images_already) +

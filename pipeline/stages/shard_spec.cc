@@ -38,6 +38,12 @@ std::string ShardFolder(const std::string& workspace, const std::string& stage,
 void BeginShard(WorkspaceDatabase& shard, const std::string& stage,
                 const ShardSpec& spec, const std::string& source) {
   shard.WriteMeta("shard_finished", "false");
+  // The shard's report is written at its end: while it is missing the
+  // shard has not finished (what `vantage status` reads without opening
+  // a database a job may be writing).
+  std::error_code error;
+  std::filesystem::remove(std::filesystem::path(shard.folder()) / "report.json",
+                          error);
   shard.WriteMeta("shard_stage", stage);
   shard.WriteMeta("shard_index", std::to_string(spec.index));
   shard.WriteMeta("shard_count", std::to_string(spec.count));

@@ -35,7 +35,8 @@ std::string ShardFolder(const std::string& workspace, const std::string& stage,
 
 // The shard's identity in its own meta table: the stage, I and N, and what
 // it was cut from (`source`: the image folder for features, the stored
-// selection's id for matching). Marks it unfinished.
+// selection's id for matching). Marks it unfinished, and removes its
+// report.json, which the stage writes again at its end.
 void BeginShard(WorkspaceDatabase& shard, const std::string& stage,
                 const ShardSpec& spec, const std::string& source);
 // Marks it finished: everything its block asked for is stored.

@@ -339,8 +339,24 @@ void PrintRunStatus(const std::string& workspace, std::ostream& out) {
   const fs::path path = fs::path(workspace) / "slurm" / "run.json";
   std::ifstream in(path);
   if (!in) {
-    throw InputError(workspace + ": no Slurm run recorded (no " +
-                     path.string() + ")");
+    // No Slurm run: the shards run by hand or by another scheduler, by
+    // whether each wrote its end (a shard's report is written last).
+    const fs::path shards = fs::path(workspace) / "shards";
+    std::error_code error;
+    if (!fs::is_directory(shards, error)) {
+      throw InputError(workspace + ": no Slurm run recorded (no " +
+                       path.string() + ") and no shards");
+    }
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(shards)) {
+      names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    for (const std::string& name : names) {
+      const bool finished = fs::exists(shards / name / "report.json", error);
+      out << name << ": " << (finished ? "finished" : "not finished") << "\n";
+    }
+    return;
   }
   nlohmann::json run;
   try {

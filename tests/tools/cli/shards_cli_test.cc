@@ -120,6 +120,15 @@ TEST(Shards, MergedWorkspaceEqualsOneMachineAndGivesTheSameModel) {
   EXPECT_EQ(a.at("images").size(), 11u);
   EXPECT_EQ(a.at("two_view_geometries").size(), 55u);
 
+  // Without a Slurm run, `vantage status` says which shards finished.
+  const testing::CommandRun status =
+      testing::RunVantage("status " + sharded.string());
+  EXPECT_EQ(status.exit_code, 0) << status.output;
+  EXPECT_NE(status.output.find("features-2-of-3: finished"), std::string::npos)
+      << status.output;
+  EXPECT_NE(status.output.find("match-1-of-2: finished"), std::string::npos)
+      << status.output;
+
   // Merging again adds nothing.
   const testing::CommandRun again =
       testing::RunVantage("merge -w " + sharded.string());
@@ -173,6 +182,10 @@ TEST(Shards, MergeRefusesBadShardsByName) {
     shard(ws, 1, 2, "");
     SetMeta(ws / "shards" / s1 / "database.db", "shard_finished", "false");
     ExpectRefused(ws, s1 + "/database.db: the shard has not finished");
+    fs::remove(ws / "shards" / s1 / "report.json");
+    EXPECT_NE(testing::RunVantage("status " + ws.string())
+                  .output.find(s1 + ": not finished"),
+              std::string::npos);
     // Rerunning the shard finishes it (nothing left to extract) and the
     // merge goes through.
     shard(ws, 1, 2, "");
