@@ -108,6 +108,10 @@ std::string ReconstructOptions::Check() const {
   return "";
 }
 
+void CheckImageFolderForReconstruction(const std::string& dir) {
+  CheckImageFolder(dir);
+}
+
 ReconstructOptions ResolveReconstructOptions(const ReconstructOptions& given) {
   if (std::string why = given.Check(); !why.empty()) throw InputError(why);
   ReconstructOptions options = given;

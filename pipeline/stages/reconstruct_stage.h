@@ -51,6 +51,10 @@ struct ReconstructOptions {
 // stages' folders, workspace and progress filled in.
 ReconstructOptions ResolveReconstructOptions(const ReconstructOptions& given);
 
+// Throws InputError unless `dir` is a folder holding at least two images:
+// what a run asks before anything is written or submitted.
+void CheckImageFolderForReconstruction(const std::string& dir);
+
 struct ReconstructSummary {
   size_t num_models = 0;
   size_t registered = 0;  // in the largest model

@@ -15,6 +15,7 @@
 #include "pipeline/base/parallel_for.h"
 #include "pipeline/stages/cluster_task.h"
 #include "pipeline/stages/reconstruct_stage.h"
+#include "pipeline/stages/video_frames_stage.h"
 #include "tools/cli/cli_main.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
@@ -124,6 +125,14 @@ void RunReconstruct(ReconstructArgs& args) {
     o.merge_shards_first = true;
   }
   if (args.slurm) {
+    // Refused before anything is submitted.
+    if (IsVideoInput(o.image_dir)) {
+      throw InputError(o.image_dir +
+                       ": a video is reconstructed on one machine (its "
+                       "frames are chosen in one pass); run it without "
+                       "--slurm");
+    }
+    CheckImageFolderForReconstruction(o.image_dir);
     cluster::SlurmRunOptions slurm;
     slurm.vantage = ThisProgram();
     slurm.arguments = JobArguments();

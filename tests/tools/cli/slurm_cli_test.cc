@@ -132,6 +132,23 @@ TEST_F(SlurmRun, EqualsOneMachineDespiteAKilledAndACancelledTask) {
       << status.output;
 }
 
+// Refused before any job is submitted, with Slurm or without.
+TEST(SlurmArguments, BadInputIsRefusedBeforeSubmitting) {
+  const fs::path dir = testing::MakeTempDir("slurm-args");
+  const testing::CommandRun empty =
+      testing::RunVantage("reconstruct " + dir.string() + " -o " +
+                          (dir / "out").string() + " --slurm");
+  EXPECT_EQ(empty.exit_code, 2) << empty.output;
+  EXPECT_NE(empty.output.find(dir.string() + ": no images"), std::string::npos)
+      << empty.output;
+  EXPECT_FALSE(fs::exists(dir / "out.workspace" / "slurm"));
+  const testing::CommandRun shards =
+      testing::RunVantage("reconstruct " + kImages + " -o " +
+                          (dir / "out").string() + " --slurm --shards 0");
+  EXPECT_NE(shards.exit_code, 0);
+  EXPECT_NE(shards.output.find("--shards"), std::string::npos) << shards.output;
+}
+
 TEST_F(SlurmRun, ATaskThatKeepsFailingStopsTheRunWithItsLog) {
   // Shard 1's folder is a file: that task fails on every attempt.
   const fs::path ws = dir_ / "out.workspace";
