@@ -1,6 +1,7 @@
 #include "pipeline/stages/cluster_task.h"
 
 #include <cstdio>
+#include <stdexcept>
 
 #include "pipeline/base/error.h"
 #include "pipeline/stages/shard_merge.h"
@@ -45,19 +46,22 @@ std::string ToString(const ClusterTask& task) {
   return "finish";
 }
 
-void RunClusterTask(const ReconstructOptions& given, const ClusterTask& task,
-                    std::ostream& log) {
-  if (task.kind == ClusterTask::Kind::kFinish) {
-    ReconstructOptions options = given;
-    options.merge_shards_first = true;
-    RunReconstruction(options, log);
-    return;
-  }
-  if (IsVideoInput(given.image_dir)) {
-    throw InputError(given.image_dir +
+void CheckClusterInput(const std::string& image_dir) {
+  if (IsVideoInput(image_dir)) {
+    throw InputError(image_dir +
                      ": a video is reconstructed on one machine (its frames "
                      "are chosen in one pass); run it without --slurm");
   }
+  CheckImageFolderForReconstruction(image_dir);
+}
+
+void RunClusterTask(const ReconstructOptions& given, const ClusterTask& task,
+                    std::ostream& log) {
+  if (task.kind == ClusterTask::Kind::kFinish) {
+    throw std::logic_error(
+        "RunClusterTask: a finish task is RunReconstruction");
+  }
+  CheckClusterInput(given.image_dir);
   const ReconstructOptions options = ResolveReconstructOptions(given);
   switch (task.kind) {
     case ClusterTask::Kind::kFeatures: {
@@ -80,7 +84,7 @@ void RunClusterTask(const ReconstructOptions& given, const ClusterTask& task,
       return;
     }
     case ClusterTask::Kind::kFinish:
-      return;
+      break;
   }
 }
 

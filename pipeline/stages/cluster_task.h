@@ -29,9 +29,15 @@ struct ClusterTask {
 ClusterTask ParseClusterTask(const std::string& text);
 std::string ToString(const ClusterTask& task);
 
+// What a cluster run refuses before anything is submitted or written:
+// a video (its frames are chosen in one pass, on one machine) or a folder
+// without two images. Throws InputError naming the input.
+void CheckClusterInput(const std::string& image_dir);
+
 // Runs a features, select or match task with `options` resolved as
 // RunReconstruction resolves them (the default workspace beside the
-// output); a finish task is RunReconstruction with merge_shards_first.
+// output). A finish task is not run here: it is RunReconstruction with
+// merge_shards_first, whose summary the caller prints.
 void RunClusterTask(const ReconstructOptions& options, const ClusterTask& task,
                     std::ostream& log);
 

@@ -84,19 +84,6 @@ const std::string& ReasonNotRegistered(const MatchingStageSummary& matching,
   return it != matching.degenerate_images.end() ? it->second : mapper_reason;
 }
 
-// At least two images in the folder, asked before anything is written.
-void CheckImageFolder(const std::string& dir) {
-  const std::vector<std::string> files = ListImageFiles(dir);
-  if (files.empty()) {
-    throw InputError(dir +
-                     ": no images (.jpg, .jpeg, .png, .tif, .tiff) found");
-  }
-  if (files.size() == 1) {
-    throw InputError(dir + ": only one image (" + files[0] +
-                     "); a reconstruction needs at least two");
-  }
-}
-
 }  // namespace
 
 std::string ReconstructOptions::Check() const {
@@ -109,7 +96,15 @@ std::string ReconstructOptions::Check() const {
 }
 
 void CheckImageFolderForReconstruction(const std::string& dir) {
-  CheckImageFolder(dir);
+  const std::vector<std::string> files = ListImageFiles(dir);
+  if (files.empty()) {
+    throw InputError(dir +
+                     ": no images (.jpg, .jpeg, .png, .tif, .tiff) found");
+  }
+  if (files.size() == 1) {
+    throw InputError(dir + ": only one image (" + files[0] +
+                     "); a reconstruction needs at least two");
+  }
 }
 
 ReconstructOptions ResolveReconstructOptions(const ReconstructOptions& given) {
@@ -146,7 +141,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   if (video) {
     CheckVideoDecodes(input_path);
   } else {
-    CheckImageFolder(input_path);
+    CheckImageFolderForReconstruction(input_path);
   }
   // One process at a time on the workspace, for the whole run (the stages
   // below open it one after another).

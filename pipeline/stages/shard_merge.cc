@@ -36,16 +36,12 @@ std::vector<Shard> ListShards(const std::string& workspace) {
   std::error_code error;
   if (!fs::is_directory(root, error)) return shards;
   for (const fs::directory_entry& entry : fs::directory_iterator(root)) {
-    const std::string name = entry.path().filename().string();
-    char stage[16] = {0};
     Shard shard;
-    char tail = 0;
     if (!entry.is_directory() ||
-        std::sscanf(name.c_str(), "%15[a-z]-%d-of-%d%c", stage,
-                    &shard.spec.index, &shard.spec.count, &tail) != 3) {
-      continue;  // not a shard folder (shard_spec.h names them)
+        !ParseShardFolderName(entry.path().filename().string(), &shard.stage,
+                              &shard.spec)) {
+      continue;  // not a shard folder
     }
-    shard.stage = stage;
     shard.folder = entry.path().string();
     if (shard.stage == "features" || shard.stage == "match") {
       shards.push_back(std::move(shard));

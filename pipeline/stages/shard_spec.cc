@@ -35,6 +35,19 @@ std::string ShardFolder(const std::string& workspace, const std::string& stage,
       .string();
 }
 
+bool ParseShardFolderName(const std::string& name, std::string* stage,
+                          ShardSpec* spec) {
+  char word[16] = {0};
+  char tail = 0;
+  if (std::sscanf(name.c_str(), "%15[a-z]-%d-of-%d%c", word, &spec->index,
+                  &spec->count, &tail) != 3 ||
+      spec->count < 1 || spec->index < 0 || spec->index >= spec->count) {
+    return false;
+  }
+  *stage = word;
+  return true;
+}
+
 void BeginShard(WorkspaceDatabase& shard, const std::string& stage,
                 const ShardSpec& spec, const std::string& source) {
   shard.WriteMeta("shard_finished", "false");

@@ -32,6 +32,10 @@ std::pair<size_t, size_t> ShardBlock(size_t n, const ShardSpec& spec);
 // WORKSPACE/shards/STAGE-I-of-N.
 std::string ShardFolder(const std::string& workspace, const std::string& stage,
                         const ShardSpec& spec);
+// The stage and spec of a folder named as ShardFolder names them
+// ("features-3-of-8"); false for any other name.
+bool ParseShardFolderName(const std::string& name, std::string* stage,
+                          ShardSpec* spec);
 
 // The shard's identity in its own meta table: the stage, I and N, and what
 // it was cut from (`source`: the image folder for features, the stored

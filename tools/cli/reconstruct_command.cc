@@ -15,7 +15,6 @@
 #include "pipeline/base/parallel_for.h"
 #include "pipeline/stages/cluster_task.h"
 #include "pipeline/stages/reconstruct_stage.h"
-#include "pipeline/stages/video_frames_stage.h"
 #include "tools/cli/cli_main.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/option_parsing.h"
@@ -125,14 +124,7 @@ void RunReconstruct(ReconstructArgs& args) {
     o.merge_shards_first = true;
   }
   if (args.slurm) {
-    // Refused before anything is submitted.
-    if (IsVideoInput(o.image_dir)) {
-      throw InputError(o.image_dir +
-                       ": a video is reconstructed on one machine (its "
-                       "frames are chosen in one pass); run it without "
-                       "--slurm");
-    }
-    CheckImageFolderForReconstruction(o.image_dir);
+    CheckClusterInput(o.image_dir);  // before anything is submitted
     cluster::SlurmRunOptions slurm;
     slurm.vantage = ThisProgram();
     slurm.arguments = JobArguments();
@@ -145,17 +137,13 @@ void RunReconstruct(ReconstructArgs& args) {
     slurm.wait = !args.no_wait;
     slurm.quiet = args.quiet;
     cluster::RunOnSlurm(slurm, std::cerr);
-    if (!slurm.wait) return;
-  }
-  const ReconstructSummary s =
-      args.slurm ? ReconstructSummary{} : RunReconstruction(o, std::cerr);
-  if (args.slurm) {
-    if (!args.quiet) {
+    if (slurm.wait && !args.quiet) {
       std::cout << "reconstruct: done on Slurm; output " << o.output_dir
                 << " (report " << o.output_dir << "/report.json)\n";
     }
     return;
   }
+  const ReconstructSummary s = RunReconstruction(o, std::cerr);
   if (!args.quiet) {
     std::cout << "reconstruct: " << s.registered << " / " << s.total_images
               << " images registered, " << s.points << " points, mean "

@@ -66,6 +66,20 @@ struct Stage {
       d += (d.empty() ? "" : ",") + std::string("afterany") + any;
     return d;
   }
+  // Each task's state from the submission that runs it now; a state Slurm
+  // no longer knows keeps the last one seen.
+  void Refresh() {
+    for (const Submission& s : submissions) {
+      const std::map<int, TaskState> states = TaskStates(s.job);
+      for (int t : s.tasks) {
+        if (Current(t) != &s) continue;
+        auto it = states.find(array ? t : 0);
+        if (it != states.end() && it->second != TaskState::kUnknown) {
+          state[t] = it->second;
+        }
+      }
+    }
+  }
   int Count(TaskState s) const {
     int n = 0;
     for (int t = 0; t < count; ++t) {
@@ -177,7 +191,7 @@ class SlurmRun {
       bool all_done = true;
       for (size_t k = 0; k < stages_.size(); ++k) {
         Stage& stage = stages_[k];
-        Refresh(stage);
+        stage.Refresh();
         for (int t = 0; t < stage.count; ++t) {
           if (stage.state[t] == TaskState::kFailed) Retry(k, t);
         }
@@ -226,19 +240,6 @@ class SlurmRun {
     stage.submissions.push_back({id, tasks});
     for (int t : tasks) stage.state[t] = TaskState::kPending;
     return id;
-  }
-
-  void Refresh(Stage& stage) {
-    for (const Submission& s : stage.submissions) {
-      const std::map<int, TaskState> states = TaskStates(s.job);
-      for (int t : s.tasks) {
-        if (stage.Current(t) != &s) continue;
-        auto it = states.find(stage.array ? t : 0);
-        if (it != states.end() && it->second != TaskState::kUnknown) {
-          stage.state[t] = it->second;
-        }
-      }
-    }
   }
 
   // Task `task` of stage `k` failed: run it again and make the next
@@ -364,51 +365,36 @@ void PrintRunStatus(const std::string& workspace, std::ostream& out) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path.string() + ": not a run record: " + e.what());
   }
-  for (const nlohmann::json& stage : run["stages"]) {
-    const std::string name = stage["name"];
-    const int tasks = stage["tasks"];
-    std::map<int, TaskState> state;
-    for (const nlohmann::json& sub : stage["submissions"]) {
-      const std::map<int, TaskState> states =
-          TaskStates(sub["job"].get<std::string>());
-      for (int t : sub["tasks"]) {
-        auto it = states.find(stage["array"].get<bool>() ? t : 0);
-        state[t] = it == states.end() ? TaskState::kUnknown : it->second;
-      }
+  for (const nlohmann::json& record : run["stages"]) {
+    Stage stage;
+    stage.name = record["name"];
+    stage.array = record["array"];
+    stage.count = record["tasks"];
+    for (const nlohmann::json& sub : record["submissions"]) {
+      stage.submissions.push_back(
+          {sub["job"], sub["tasks"].get<std::vector<int>>()});
     }
-    int done = 0, running = 0, pending = 0, unknown = 0;
-    std::vector<int> failed;
-    for (int t = 0; t < tasks; ++t) {
-      switch (state[t]) {
-        case TaskState::kDone:
-          ++done;
-          break;
-        case TaskState::kRunning:
-          ++running;
-          break;
-        case TaskState::kPending:
-          ++pending;
-          break;
-        case TaskState::kFailed:
-          failed.push_back(t);
-          break;
-        case TaskState::kUnknown:
-          ++unknown;
-          break;
-      }
+    for (int t = 0; t < stage.count; ++t) {
+      stage.state[t] = TaskState::kUnknown;
     }
-    out << name << ": " << done << "/" << tasks << " done";
-    if (running) out << ", " << running << " running";
-    if (pending) out << ", " << pending << " pending";
-    if (unknown) out << ", " << unknown << " no longer known to Slurm";
+    stage.Refresh();
+    out << stage.name << ": " << stage.Count(TaskState::kDone) << "/"
+        << stage.count << " done";
+    if (const int n = stage.Count(TaskState::kRunning)) {
+      out << ", " << n << " running";
+    }
+    if (const int n = stage.Count(TaskState::kPending)) {
+      out << ", " << n << " pending";
+    }
+    if (const int n = stage.Count(TaskState::kUnknown)) {
+      out << ", " << n << " no longer known to Slurm";
+    }
     out << "\n";
-    for (int t : failed) {
-      const fs::path log =
-          fs::path(workspace) / "logs" /
-          (stage["array"].get<bool>() ? name + "-" + std::to_string(t) + ".log"
-                                      : name + ".log");
-      out << "  task " << t << " failed: " << log.string() << ": "
-          << LastLine(log.string()) << "\n";
+    for (int t = 0; t < stage.count; ++t) {
+      if (stage.state[t] != TaskState::kFailed) continue;
+      const std::string log = stage.LogPath(workspace, t);
+      out << "  task " << t << " failed: " << log << ": " << LastLine(log)
+          << "\n";
     }
   }
 }
