@@ -60,6 +60,7 @@ target_link_libraries(vantage_sfm
 # frames chosen into the workspace.
 add_library(vantage_stages
   stages/camera_prior.cc
+  stages/cluster_model_store.cc
   stages/cluster_task.cc
   stages/feature_stage.cc
   stages/focal_check_stage.cc

@@ -67,6 +67,21 @@ Point3DId Reconstruction::AddPoint(Point3D point) {
   return id;
 }
 
+Point3DId Reconstruction::AddPointWithId(Point3DId id, Point3D point) {
+  if (id < next_point_id_) {
+    throw std::invalid_argument("AddPointWithId: id already given");
+  }
+  next_point_id_ = id;
+  return AddPoint(std::move(point));
+}
+
+void Reconstruction::set_next_point_id(Point3DId next) {
+  if (next < next_point_id_) {
+    throw std::invalid_argument("set_next_point_id: below an id given");
+  }
+  next_point_id_ = next;
+}
+
 Point2DIdx Reconstruction::AddObservation(ImageId image_id,
                                           const Eigen::Vector2d& xy,
                                           Point3DId point_id) {

@@ -16,6 +16,13 @@ class Reconstruction {
   // a 3D point is cleared: links are made through AddTrackElement.
   ImageId AddImage(Image image);
   Point3DId AddPoint(Point3D point);  // track must be empty
+  // A model read back exactly (a cluster's model from its job,
+  // pipeline/stages/cluster_model_store.h): the point keeps its stored id,
+  // which must exceed every id given so far; next_point_id() restores
+  // where later ids start, so the copy grows exactly as the original.
+  Point3DId AddPointWithId(Point3DId id, Point3D point);
+  Point3DId next_point_id() const { return next_point_id_; }
+  void set_next_point_id(Point3DId next);  // not below the current one
   // Appends a 2D feature observing `point_id` (kNoPoint3D: none) and its
   // track element.
   Point2DIdx AddObservation(ImageId image_id, const Eigen::Vector2d& xy,

@@ -11,16 +11,39 @@
 
 namespace vantage {
 
-MapperResult RunClusteredMapper(const MapperInput& input,
-                                const MapperOptions& options,
-                                const GlobalMapperOptions& global,
-                                const MapperCallbacks& callbacks) {
+std::vector<std::vector<ImageId>> ClustersToMap(
+    const MapperInput& input, const MapperOptions& options,
+    const GlobalMapperOptions& global) {
   ViewGraphPartitionOptions cut;
   cut.max_images = global.cluster_images;
   cut.overlap = global.cluster_overlap;
   cut.seed = options.seed;
+  return PartitionViewGraph(input, cut);
+}
+
+MapperResult MapCluster(const MapperInput& input,
+                        const std::vector<ImageId>& cluster,
+                        const MapperOptions& options,
+                        const GlobalMapperOptions& global,
+                        const MapperCallbacks& callbacks) {
+  // Its adjustments single-threaded (the native solver gives the same
+  // bits on any thread count; the global mapper's own steps are kept to
+  // one thread so that nothing depends on the core count).
+  MapperOptions one_thread = options;
+  one_thread.ba_threads = 1;
+  GlobalMapperOptions global_one = global;
+  global_one.threads = 1;
+  const std::set<ImageId> members(cluster.begin(), cluster.end());
+  return RunGlobalMapper(RestrictedTo(input, members), one_thread, global_one,
+                         callbacks);
+}
+
+MapperResult RunClusteredMapper(const MapperInput& input,
+                                const MapperOptions& options,
+                                const GlobalMapperOptions& global,
+                                const MapperCallbacks& callbacks) {
   const std::vector<std::vector<ImageId>> clusters =
-      PartitionViewGraph(input, cut);
+      ClustersToMap(input, options, global);
   MapperResult result;
   std::map<ImageId, int> times_in;
   for (const auto& c : clusters) {
@@ -47,15 +70,32 @@ MapperResult RunClusteredMapper(const MapperInput& input,
                                 std::to_string(result.cluster_overlap_images) +
                                 " images in more than one");
 
-  // Each cluster on one thread, its adjustments single-threaded (the
-  // native solver gives the same bits on any thread count).
-  MapperOptions one_thread = options;
-  one_thread.ba_threads = 1;
-  GlobalMapperOptions global_one = global;
-  global_one.threads = 1;
+  // Each cluster not mapped before on one thread.
   std::mutex note_mutex;
   std::vector<MapperResult> parts(clusters.size());
-  ParallelFor(clusters.size(), options.ba_threads, [&](size_t i) {
+  std::vector<size_t> to_map;
+  for (size_t i = 0; i < clusters.size(); ++i) {
+    std::optional<MapperResult> known;
+    if (callbacks.find_cluster_result) {
+      known = callbacks.find_cluster_result(clusters[i]);
+    }
+    if (known) {
+      parts[i] = std::move(*known);
+    } else {
+      to_map.push_back(i);
+    }
+  }
+  result.clusters_mapped_before = clusters.size() - to_map.size();
+  if (to_map.size() < clusters.size()) {
+    internal::Note(callbacks,
+                   "mapper: clustered mapper: " +
+                       std::to_string(clusters.size() - to_map.size()) +
+                       " clusters mapped before (by their own jobs or an "
+                       "earlier run), " +
+                       std::to_string(to_map.size()) + " to map here");
+  }
+  ParallelFor(to_map.size(), options.ba_threads, [&](size_t k) {
+    const size_t i = to_map[k];
     MapperCallbacks quiet;
     quiet.on_note = [&, i](const std::string& text) {
       if (text.rfind("mapper: global mapper: ", 0) != 0) return;
@@ -63,9 +103,10 @@ MapperResult RunClusteredMapper(const MapperInput& input,
       internal::Note(callbacks, "mapper: cluster " + std::to_string(i) + ": " +
                                     text.substr(8));
     };
-    const std::set<ImageId> members(clusters[i].begin(), clusters[i].end());
-    parts[i] = RunGlobalMapper(RestrictedTo(input, members), one_thread,
-                               global_one, quiet);
+    parts[i] = MapCluster(input, clusters[i], options, global, quiet);
+    if (callbacks.on_cluster_mapped) {
+      callbacks.on_cluster_mapped(clusters[i], parts[i]);
+    }
   });
 
   std::vector<MapperModel> models;

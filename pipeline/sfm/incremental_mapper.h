@@ -14,6 +14,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -127,6 +128,9 @@ struct MapperResult {
   // for the other mappers.
   std::vector<size_t> cluster_images;
   size_t cluster_overlap_images = 0;
+  // Clusters whose result was found (MapperCallbacks::find_cluster_result)
+  // rather than mapped in this call.
+  size_t clusters_mapped_before = 0;
 };
 
 struct MapperCallbacks {
@@ -139,6 +143,14 @@ struct MapperCallbacks {
   // One line on what the mapper decided (initial pair, relaxations,
   // merges), for the log.
   std::function<void(const std::string&)> on_note;
+  // --mapper clustered: a cluster's result mapped before (by its own job
+  // on a cluster, or by a run that was killed), or nullopt to map it here;
+  // and each cluster mapped here, to be kept. Called from worker threads.
+  // Either may be empty.
+  std::function<std::optional<MapperResult>(const std::vector<ImageId>&)>
+      find_cluster_result;
+  std::function<void(const std::vector<ImageId>&, const MapperResult&)>
+      on_cluster_mapped;
 };
 
 MapperResult RunIncrementalMapper(const MapperInput& input,

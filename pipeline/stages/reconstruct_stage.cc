@@ -29,28 +29,7 @@ nlohmann::json OptionsToJson(const ReconstructOptions& o,
   j["workspace"] = o.workspace;
   j["features"] = o.features.Fingerprint();
   j["matching"] = o.matching.Fingerprint();
-  const MapperOptions& m = o.mapper;
-  j["mapper"] = {{"kind", ToString(o.mapper_choice)},
-                 {"cluster_images", o.global_mapper.cluster_images},
-                 {"cluster_overlap", o.global_mapper.cluster_overlap},
-                 {"init_min_inliers", m.init_min_inliers},
-                 {"init_min_angle_deg", m.init_min_angle_deg},
-                 {"triangulation_min_angle_deg", m.triangulation.min_angle_deg},
-                 {"triangulation_max_reprojection_px",
-                  m.triangulation.max_reprojection_px},
-                 {"registration_max_error_px", m.registration.max_error_px},
-                 {"registration_min_inliers", m.registration.min_inliers},
-                 {"filter_max_reprojection_px", m.filter_max_reprojection_px},
-                 {"filter_min_angle_deg", m.filter_min_angle_deg},
-                 {"local_ba_images", m.local_ba_images},
-                 {"local_ba_function_tolerance", m.local_ba_function_tolerance},
-                 {"global_ba_growth", m.global_ba_growth},
-                 {"refine_unknown_intrinsics", ToString(m.refine_unknown)},
-                 {"refine_known_intrinsics", ToString(m.refine_known)},
-                 {"loss", "huber"},
-                 {"loss_scale_px", m.loss_scale_px},
-                 {"ba_threads", m.ba_threads},
-                 {"seed", m.seed}};
+  j["mapper"] = MapperOptionsToJson(o);
   return j;
 }
 
@@ -105,6 +84,38 @@ void CheckImageFolderForReconstruction(const std::string& dir) {
     throw InputError(dir + ": only one image (" + files[0] +
                      "); a reconstruction needs at least two");
   }
+}
+
+nlohmann::json MapperOptionsToJson(const ReconstructOptions& o) {
+  const MapperOptions& m = o.mapper;
+  return {{"kind", ToString(o.mapper_choice)},
+          {"cluster_images", o.global_mapper.cluster_images},
+          {"cluster_overlap", o.global_mapper.cluster_overlap},
+          {"init_min_inliers", m.init_min_inliers},
+          {"init_min_angle_deg", m.init_min_angle_deg},
+          {"triangulation_min_angle_deg", m.triangulation.min_angle_deg},
+          {"triangulation_max_reprojection_px",
+           m.triangulation.max_reprojection_px},
+          {"registration_max_error_px", m.registration.max_error_px},
+          {"registration_min_inliers", m.registration.min_inliers},
+          {"filter_max_reprojection_px", m.filter_max_reprojection_px},
+          {"filter_min_angle_deg", m.filter_min_angle_deg},
+          {"local_ba_images", m.local_ba_images},
+          {"local_ba_function_tolerance", m.local_ba_function_tolerance},
+          {"global_ba_growth", m.global_ba_growth},
+          {"refine_unknown_intrinsics", ToString(m.refine_unknown)},
+          {"refine_known_intrinsics", ToString(m.refine_known)},
+          {"loss", "huber"},
+          {"loss_scale_px", m.loss_scale_px},
+          {"ba_threads", m.ba_threads},
+          {"seed", m.seed}};
+}
+
+ClusterModelStore ClusterStoreFor(const ReconstructOptions& options,
+                                  const MapperInput& input) {
+  nlohmann::json mapper = MapperOptionsToJson(options);
+  mapper.erase("ba_threads");
+  return ClusterModelStore(options.workspace, input, mapper.dump());
 }
 
 ReconstructOptions ResolveReconstructOptions(const ReconstructOptions& given) {
@@ -222,6 +233,21 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
            ? " (auto, for " + std::to_string(input.images.size()) + " images)"
            : std::string()));
   report["options"]["mapper"]["used"] = ToString(mapper_used);
+  // Clusters mapped by their own jobs, or before this run was killed, are
+  // read back; those mapped here are kept for a rerun. The store is made
+  // again for the input read after the connectivity repair.
+  std::optional<ClusterModelStore> clusters;
+  const bool clustered = mapper_used == MapperChoice::kClustered;
+  if (clustered) {
+    clusters.emplace(ClusterStoreFor(options, input));
+    callbacks.find_cluster_result = [&](const std::vector<ImageId>& c) {
+      return clusters->Find(c);
+    };
+    callbacks.on_cluster_mapped = [&](const std::vector<ImageId>& c,
+                                      const MapperResult& r) {
+      clusters->Keep(c, r);
+    };
+  }
   MapperResult result = RunMapper(input, mapper_used, options.mapper,
                                   options.global_mapper, callbacks);
   // Images the mapper left outside its largest model, when retrieval chose
@@ -259,6 +285,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
       }
       name_of = NamesById(input);
       image_times = nlohmann::json::array();
+      if (clustered) clusters.emplace(ClusterStoreFor(options, input));
       result = RunMapper(input, mapper_used, options.mapper,
                          options.global_mapper, callbacks);
     }
@@ -329,7 +356,8 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   if (!result.cluster_images.empty()) {
     report["stages"]["mapping"]["clusters"] = {
         {"images", result.cluster_images},
-        {"overlap_images", result.cluster_overlap_images}};
+        {"overlap_images", result.cluster_overlap_images},
+        {"mapped_before", result.clusters_mapped_before}};
   }
   report["stages"]["features"]["seconds_per_image"] =
       features.images_extracted > 0

@@ -11,7 +11,10 @@
 #include <ostream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "pipeline/sfm/mapper_choice.h"
+#include "pipeline/stages/cluster_model_store.h"
 #include "pipeline/stages/feature_stage.h"
 #include "pipeline/stages/matching_stage.h"
 #include "pipeline/stages/video_frames.h"
@@ -50,6 +53,15 @@ struct ReconstructOptions {
 // OUTPUT_DIR.workspace; intrinsics from EXIF are refined like guesses; the
 // stages' folders, workspace and progress filled in.
 ReconstructOptions ResolveReconstructOptions(const ReconstructOptions& given);
+
+// The mapper's options as report.json gives them; also what a cluster's
+// result depends on (cluster_model_store.h), less the thread count.
+nlohmann::json MapperOptionsToJson(const ReconstructOptions& options);
+
+// The store of --mapper clustered's cluster results in the workspace,
+// for this input and these options (cluster_model_store.h).
+ClusterModelStore ClusterStoreFor(const ReconstructOptions& options,
+                                  const MapperInput& input);
 
 // Throws InputError unless `dir` is a folder holding at least two images:
 // what a run asks before anything is written or submitted.

@@ -29,6 +29,7 @@ vantage_add_test(pipeline_tests
           stages/matching_stage_test.cc stages/focal_self_calibration_test.cc
           stages/pair_candidates_test.cc stages/pipeline_test_util.cc
           stages/hardening_cli_test.cc stages/degenerate_folders_test.cc
+          stages/cluster_model_store_test.cc
           ../support/synthetic_views.cc
   LIBS vantage_stages vantage_workspace vantage_datasets SQLite::SQLite3
        opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)

@@ -132,6 +132,9 @@ void RunReconstruct(ReconstructArgs& args) {
     slurm.output_dir = o.output_dir;
     slurm.overwrite = o.overwrite;
     slurm.shards = args.shards;
+    // The clusters as their own jobs: how many the partition makes is
+    // known only after matching, a bound from the folder's size now.
+    slurm.cluster_tasks = ClusterTaskCount(o);
     slurm.sbatch_arguments = args.slurm_args;
     slurm.retries = args.retries;
     slurm.wait = !args.no_wait;

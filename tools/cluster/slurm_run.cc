@@ -165,8 +165,17 @@ class SlurmRun {
         stage("select", false, 1, WriteScript(o_, "select", "select")),
         stage("match", true, o_.shards,
               WriteScript(o_, "match", "match:${SLURM_ARRAY_TASK_ID}/" + n)),
-        stage("finish", false, 1, WriteScript(o_, "finish", "finish")),
     };
+    if (o_.cluster_tasks > 0) {
+      const std::string k = std::to_string(o_.cluster_tasks);
+      stages_.push_back(
+          stage("prepare", false, 1, WriteScript(o_, "prepare", "prepare")));
+      stages_.push_back(stage(
+          "cluster", true, o_.cluster_tasks,
+          WriteScript(o_, "cluster", "cluster:${SLURM_ARRAY_TASK_ID}/" + k)));
+    }
+    stages_.push_back(
+        stage("finish", false, 1, WriteScript(o_, "finish", "finish")));
     std::string after;
     for (Stage& stage : stages_) {
       std::vector<int> all;
@@ -218,9 +227,12 @@ class SlurmRun {
     std::string args = "--requeue --open-mode=append --job-name=vantage-" +
                        stage.name + " " + o_.sbatch_arguments;
     if (!after.empty()) args += " --dependency=" + after;
-    // Selection and mapping are one process each on the whole folder:
-    // they get a node of their own and all its cores.
+    // Selection, preparation and mapping are one process each on the
+    // whole folder: they get a node of their own and all its cores. A
+    // cluster's mapping is single-threaded: one core each, so that a node
+    // runs as many clusters as it has cores.
     if (!stage.array) args += " --exclusive";
+    if (stage.name == "cluster") args += " --cpus-per-task=1";
     const fs::path logs = fs::path(o_.workspace) / "logs";
     if (stage.array) {
       std::string list;

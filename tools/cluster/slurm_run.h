@@ -4,8 +4,13 @@
 //   features   array of N tasks, `--cluster-task features:I/N`
 //   select     afterok:features  (merge, select and store the pairs)
 //   match      array of N tasks, afterok:select
-//   finish     afterok:match     (merge, the rest of matching, mapping,
-//                                 the outputs)
+//   with --mapper clustered on a folder larger than a cluster:
+//   prepare    afterok:match     (merge, the rest of matching)
+//   cluster    array of K tasks, afterok:prepare, one core each (a
+//              cluster's global mapper is single-threaded); K bounds the
+//              partition's clusters from the folder's size
+//   finish     afterok:match or afterok:cluster (merge, the rest of
+//              matching, mapping or the clusters' merge, the outputs)
 // Each task's script retries the command in its allocation (a killed
 // process resumes from its shard), jobs are submitted with --requeue (a
 // preempted task starts again, from its shard), and, while it waits, this
@@ -30,7 +35,10 @@ struct SlurmRunOptions {
   std::string workspace;  // resolved (OUT.workspace by default)
   std::string output_dir;
   bool overwrite = false;
-  int shards = 8;                // tasks per array
+  int shards = 8;  // tasks per array
+  // --mapper clustered: cluster tasks (ClusterTaskBound); 0: mapping is
+  // part of the finish job.
+  int cluster_tasks = 0;
   std::string sbatch_arguments;  // --slurm-args, given to every sbatch
   int retries = 2;
   bool wait = true;

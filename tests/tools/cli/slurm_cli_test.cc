@@ -132,6 +132,45 @@ TEST_F(SlurmRun, EqualsOneMachineDespiteAKilledAndACancelledTask) {
       << status.output;
 }
 
+// --mapper clustered: each cluster of the view graph is a job of its own
+// (an array between the preparation and the finish job, which only merges
+// the clusters' results); the model equals the one-machine clustered run's
+// byte for byte. Clusters of 6 cut the sample's 11 images in two.
+TEST_F(SlurmRun, ClusteredMappingRunsEachClusterAsItsOwnJob) {
+  const fs::path one = dir_ / "one", out = dir_ / "out";
+  const std::string clustered = " --mapper clustered --cluster-images 6";
+  const testing::CommandRun single = testing::RunVantage(
+      "reconstruct " + kImages + " -o " + one.string() + clustered);
+  ASSERT_EQ(single.exit_code, 0) << single.output;
+  ASSERT_NE(single.output.find("clustered mapper: 2 clusters"),
+            std::string::npos)
+      << single.output;
+  const testing::CommandRun slurm =
+      testing::RunVantage("reconstruct " + kImages + " -o " + out.string() +
+                          clustered + " --slurm --shards 2");
+  ASSERT_EQ(slurm.exit_code, 0) << slurm.output;
+  EXPECT_NE(slurm.output.find("slurm: cluster: job"), std::string::npos)
+      << slurm.output;
+  const fs::path logs = dir_ / "out.workspace" / "logs";
+  for (const char* log : {"cluster-0.log", "cluster-1.log"}) {
+    EXPECT_NE(ReadFile(logs / log).find(" images, 1 model(s)"),
+              std::string::npos)
+        << log << ": " << ReadFile(logs / log);
+  }
+  // The finish job mapped no cluster itself.
+  EXPECT_NE(ReadFile(out / "report.json").find("\"mapped_before\": 2"),
+            std::string::npos);
+  const std::string ply = ReadFile(one / "points.ply");
+  EXPECT_GT(ply.size(), 10000u);
+  EXPECT_EQ(ply, ReadFile(out / "points.ply"));
+  EXPECT_EQ(ReadFile(one / "sparse" / "images.txt"),
+            ReadFile(out / "sparse" / "images.txt"));
+  const testing::CommandRun status =
+      testing::RunVantage("status " + (dir_ / "out.workspace").string());
+  EXPECT_NE(status.output.find("cluster: 2/2 done"), std::string::npos)
+      << status.output;
+}
+
 // Refused before any job is submitted, with Slurm or without.
 TEST(SlurmArguments, BadInputIsRefusedBeforeSubmitting) {
   const fs::path dir = testing::MakeTempDir("slurm-args");
