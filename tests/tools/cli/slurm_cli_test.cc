@@ -135,7 +135,8 @@ TEST_F(SlurmRun, EqualsOneMachineDespiteAKilledAndACancelledTask) {
 // --mapper clustered: each cluster of the view graph is a job of its own
 // (an array between the preparation and the finish job, which only merges
 // the clusters' results); the model equals the one-machine clustered run's
-// byte for byte. Clusters of 6 cut the sample's 11 images in two.
+// byte for byte although one cluster task is requeued mid-run. Clusters of
+// 6 cut the sample's 11 images in two.
 TEST_F(SlurmRun, ClusteredMappingRunsEachClusterAsItsOwnJob) {
   const fs::path one = dir_ / "one", out = dir_ / "out";
   const std::string clustered = " --mapper clustered --cluster-images 6";
@@ -145,10 +146,32 @@ TEST_F(SlurmRun, ClusteredMappingRunsEachClusterAsItsOwnJob) {
   ASSERT_NE(single.output.find("clustered mapper: 2 clusters"),
             std::string::npos)
       << single.output;
-  const testing::CommandRun slurm =
-      testing::RunVantage("reconstruct " + kImages + " -o " + out.string() +
-                          clustered + " --slurm --shards 2");
+  auto run = std::async(std::launch::async, [&] {
+    return testing::RunVantage("reconstruct " + kImages + " -o " +
+                               out.string() + clustered +
+                               " --slurm --shards 2");
+  });
+  // While it runs: requeue the first cluster task seen running, as a
+  // preemption would, and let it start again at once (Slurm holds a
+  // requeued job back for a while).
+  bool requeued = false;
+  while (run.wait_for(std::chrono::milliseconds(20)) !=
+         std::future_status::ready) {
+    if (requeued) continue;
+    const std::string task =
+        Shell("squeue -h -n vantage-cluster -t R -o %i | head -1");
+    if (task.find('_') == std::string::npos) continue;
+    const std::string id = task.substr(0, task.find_first_of(" \n"));
+    int code = 0;
+    Shell("scontrol requeue " + id, &code);
+    if (code == 0) {
+      Shell("scontrol update JobId=" + id + " StartTime=now");
+      requeued = true;
+    }
+  }
+  const testing::CommandRun slurm = run.get();
   ASSERT_EQ(slurm.exit_code, 0) << slurm.output;
+  ASSERT_TRUE(requeued) << "no cluster task was seen running to requeue";
   EXPECT_NE(slurm.output.find("slurm: cluster: job"), std::string::npos)
       << slurm.output;
   const fs::path logs = dir_ / "out.workspace" / "logs";
