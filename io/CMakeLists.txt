@@ -30,17 +30,21 @@ target_link_libraries(vantage_io PUBLIC vantage_model vantage_base
 # decoded, since OpenCV's decoders accept truncated JPEGs and say nothing
 # about bad PNGs. A target of its own, so that what needs no photo (`vantage
 # ba`, the BAL and PLY readers) does not load OpenCV's codecs.
+# OpenSSL's SHA-256 names a mask's contents (images/image_mask.h), so a
+# resumed run tells a changed mask from the same one.
 find_package(JPEG REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(vantage_images
   images/exif_reader.cc
   images/image_file_check.cc
+  images/image_mask.cc
   images/image_reader.cc)
 target_include_directories(vantage_images PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_images
   PUBLIC vantage_base opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::EXIV2 JPEG::JPEG
-          ZLIB::ZLIB)
+          ZLIB::ZLIB OpenSSL::Crypto)
 
 # Videos (video/): frames decoded in order with their time stamps by
 # OpenCV's FFmpeg backend, and frames kept as PNG files. A target of its

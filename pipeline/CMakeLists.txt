@@ -64,6 +64,7 @@ add_library(vantage_stages
   stages/feature_stage.cc
   stages/focal_check_stage.cc
   stages/focal_self_calibration.cc
+  stages/image_masks.cc
   stages/image_diagnosis.cc
   stages/mapper_input_loader.cc
   stages/matching_stage.cc

@@ -7,31 +7,44 @@
 #include <mutex>
 #include <new>
 #include <opencv2/core.hpp>
+#include <stdexcept>
 #include <thread>
 #include <utility>
 
 #include "features/extraction/image_usability.h"
+#include "io/images/image_mask.h"
 #include "pipeline/base/error.h"
 #include "pipeline/base/parallel_for.h"
 
 namespace vantage {
 namespace {
 
-// A finished task: its result, or the exception of a bug, rethrown on the
+// A finished task: its result, or the exception of a bug (or of a bad
+// mask, which stops the run too), rethrown on the
 // calling thread when its turn comes.
 struct Finished {
   ExtractionResult result;
   std::exception_ptr bug;
 };
 
-Finished ReadAndExtract(const std::string& path, const SiftOptions& options) {
+Finished ReadAndExtract(const std::string& path, const std::string& mask_path,
+                        const SiftOptions& options) {
   Finished done;
   ExtractionResult& result = done.result;
   try {
     // The decoded image is released when this scope ends, before the
     // result is queued: a worker holds at most one.
     const cv::Mat image = ReadImage(path, &result.info);
-    result.features = ExtractSift(image, options);
+    cv::Mat keep;
+    if (!mask_path.empty()) {
+      try {
+        keep = ReadImageMask(mask_path, image.cols, image.rows, path);
+      } catch (const InputError&) {
+        done.bug = std::current_exception();  // stops the run (see header)
+        return done;
+      }
+    }
+    result.features = ExtractSift(image, options, keep);
     result.contrast = GreyContrast(image);
   } catch (const InputError& e) {
     result.error = e.what();
@@ -89,6 +102,18 @@ void ExtractImagesInParallel(
     const std::vector<std::string>& paths, const SiftOptions& options,
     int num_threads,
     const std::function<void(size_t index, ExtractionResult result)>& on_done) {
+  ExtractImagesInParallel(paths, {}, options, num_threads, on_done);
+}
+
+void ExtractImagesInParallel(
+    const std::vector<std::string>& paths,
+    const std::vector<std::string>& mask_paths, const SiftOptions& options,
+    int num_threads,
+    const std::function<void(size_t index, ExtractionResult result)>& on_done) {
+  if (!mask_paths.empty() && mask_paths.size() != paths.size()) {
+    throw std::invalid_argument(
+        "ExtractImagesInParallel: one mask path per image");
+  }
   const std::string problem = options.Check();
   if (!problem.empty()) throw InputError("invalid SIFT options: " + problem);
   if (paths.empty()) return;
@@ -111,7 +136,9 @@ void ExtractImagesInParallel(
         if (shared.stop || shared.next_start >= paths.size()) return;
         index = shared.next_start++;
       }
-      Finished done = ReadAndExtract(paths[index], options);
+      Finished done = ReadAndExtract(
+          paths[index], mask_paths.empty() ? std::string() : mask_paths[index],
+          options);
       {
         std::lock_guard<std::mutex> lock(shared.mutex);
         shared.done.emplace(index, std::move(done));

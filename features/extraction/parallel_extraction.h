@@ -34,4 +34,15 @@ void ExtractImagesInParallel(
     int num_threads,
     const std::function<void(size_t index, ExtractionResult result)>& on_done);
 
+// The same with a mask per image (io/images/image_mask.h; "" for none, else
+// as many as `paths`), read as each image is and handed to ExtractSift. A
+// mask that cannot be read or is not of its image's size is the user's
+// error for the whole run, not a bad image: its InputError propagates from
+// here (callers check the masks before, so this is a file changed since).
+void ExtractImagesInParallel(
+    const std::vector<std::string>& paths,
+    const std::vector<std::string>& mask_paths, const SiftOptions& options,
+    int num_threads,
+    const std::function<void(size_t index, ExtractionResult result)>& on_done);
+
 }  // namespace vantage

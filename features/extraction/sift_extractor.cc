@@ -130,6 +130,28 @@ void ConvertDescriptor(const float* in, bool root_sift, uint8_t* out) {
   }
 }
 
+// The mask at the size SIFT sees: nearest neighbour, so that it stays 0 or
+// 255 and a pixel is ignored exactly where its full-size pixels mostly
+// are. cv::SIFT drops a detection whose (rounded) position is zero in it,
+// before describing it.
+cv::Mat MaskForExtraction(const cv::Mat& keep, const cv::Size& size) {
+  if (keep.empty() || keep.size() == size) return keep;
+  cv::Mat small;
+  cv::resize(keep, small, size, 0, 0, cv::INTER_NEAREST);
+  return small;
+}
+
+// Whether the full-resolution pixel holding (x, y) (centres at +0.5) is
+// kept. Checked again after mapping back, because a downscaled mask's
+// pixel covers several full-size ones and a keypoint on its edge may land
+// on an ignored one.
+bool Kept(const cv::Mat& keep, float x, float y) {
+  if (keep.empty()) return true;
+  const int col = std::clamp(static_cast<int>(std::floor(x)), 0, keep.cols - 1);
+  const int row = std::clamp(static_cast<int>(std::floor(y)), 0, keep.rows - 1);
+  return keep.at<uint8_t>(row, col) != 0;
+}
+
 }  // namespace
 
 std::string SiftOptions::Check() const {
@@ -144,12 +166,18 @@ std::string SiftOptions::Check() const {
   return "";
 }
 
-ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options) {
+ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options,
+                          const cv::Mat& keep) {
   const std::string problem = options.Check();
   if (!problem.empty()) throw InputError("invalid SIFT options: " + problem);
   if (image.empty() || image.depth() != CV_8U ||
       (image.channels() != 1 && image.channels() != 3)) {
     throw std::invalid_argument("ExtractSift: image must be 8-bit grey or BGR");
+  }
+  if (!keep.empty() &&
+      (keep.type() != CV_8UC1 || keep.size() != image.size())) {
+    throw std::invalid_argument(
+        "ExtractSift: the mask must be 8-bit grey of the image's size");
   }
   const cv::Mat grey = GreyForExtraction(image, options.max_image_size);
   const float scale_x = static_cast<float>(image.cols) / grey.cols;
@@ -165,11 +193,28 @@ ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options) {
   // (measured on fountain: ~15.6k detections, 8192 kept).
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
-  sift->detectAndCompute(grey, cv::noArray(), keypoints, descriptors);
+  sift->detectAndCompute(grey, MaskForExtraction(keep, grey.size()), keypoints,
+                         descriptors);
   if (descriptors.rows != static_cast<int>(keypoints.size()) ||
       (descriptors.rows > 0 &&
        (descriptors.type() != CV_32F || descriptors.cols != 128))) {
     throw std::logic_error("ExtractSift: unexpected cv::SIFT descriptors");
+  }
+  if (!keep.empty()) {
+    // Where a keypoint lands at full size decides, whatever the scaling:
+    // those on an ignored full-size pixel go before the cap is applied.
+    std::vector<cv::KeyPoint> kept;
+    cv::Mat kept_descriptors;
+    for (size_t i = 0; i < keypoints.size(); ++i) {
+      const cv::KeyPoint& kp = keypoints[i];
+      if (Kept(keep, (kp.pt.x + kOpenCvToCentreHalf) * scale_x,
+               (kp.pt.y + kOpenCvToCentreHalf) * scale_y)) {
+        kept.push_back(kp);
+        kept_descriptors.push_back(descriptors.row(static_cast<int>(i)));
+      }
+    }
+    keypoints.swap(kept);
+    descriptors = kept_descriptors;
   }
   const std::vector<int> order = StrongestLocations(
       keypoints, options.max_features, options.max_orientations);

@@ -31,7 +31,11 @@ struct SiftOptions {
 };
 
 // `image` is 8-bit BGR or grey at full resolution; keypoint colours are
-// sampled from it. Deterministic.
-ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options);
+// sampled from it. `keep`, if not empty, is an 8-bit mask of the image's
+// size (io/images/image_mask.h): no keypoint lies on a zero pixel of it
+// (the pixel that holds the keypoint's full-resolution position), and the
+// cap counts only the keypoints kept. Deterministic.
+ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options,
+                          const cv::Mat& keep = cv::Mat());
 
 }  // namespace vantage

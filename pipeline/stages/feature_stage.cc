@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "features/extraction/image_usability.h"
@@ -200,6 +201,53 @@ class ImageCommitter {
   FeatureStageSummary* summary_;
 };
 
+// The fingerprint without its "masks" entry.
+OptionsFingerprint WithoutMasks(OptionsFingerprint options) {
+  options.erase("masks");
+  return options;
+}
+
+// Opens (or creates) the workspace for extraction with `fingerprint`. One
+// whose stored options differ from it only in the masks is rebuilt from
+// scratch, as --overwrite would: every feature may have changed, and so
+// every match (a changed mask is the user's edit, not a mistake to stop
+// at). Any other difference is refused (CheckExtractionOptions).
+std::unique_ptr<WorkspaceDatabase> OpenForExtraction(
+    const std::string& folder, bool overwrite,
+    const OptionsFingerprint& fingerprint, bool quiet, std::ostream& log,
+    bool* reextracted) {
+  auto db = std::make_unique<WorkspaceDatabase>(
+      folder, WorkspaceDatabase::OpenMode::kCreate, overwrite);
+  const std::optional<std::string> stored = db->ReadMeta("extraction_options");
+  if (stored) {
+    OptionsFingerprint before;
+    try {
+      before = nlohmann::json::parse(*stored).get<OptionsFingerprint>();
+    } catch (const nlohmann::json::exception&) {
+      // CheckExtractionOptions says what is wrong with it.
+    }
+    const auto masks = [](const OptionsFingerprint& o) {
+      const auto it = o.find("masks");
+      return it == o.end() ? std::string("none") : it->second;
+    };
+    if (!before.empty() && masks(before) != masks(fingerprint) &&
+        WithoutMasks(before) == WithoutMasks(fingerprint)) {
+      if (!quiet)
+        log << "features: " << folder
+            << ": the masks changed since the workspace was extracted (masks "
+            << masks(before).substr(0, 12) << " -> "
+            << masks(fingerprint).substr(0, 12)
+            << "): extracting every image again\n";
+      db.reset();  // releases the lock before the rebuild takes it again
+      db = std::make_unique<WorkspaceDatabase>(
+          folder, WorkspaceDatabase::OpenMode::kCreate, /*overwrite=*/true);
+      *reextracted = true;
+    }
+  }
+  db->CheckExtractionOptions(fingerprint);
+  return db;
+}
+
 void FillFeatureCounts(WorkspaceDatabase& db, FeatureStageSummary* summary) {
   std::vector<int> counts;
   for (const WorkspaceImage& image : db.ReadImages()) {
@@ -256,19 +304,24 @@ nlohmann::json FeatureStageSummary::ToJson() const {
   for (const FailedImage& f : failed) {
     failures.push_back({{"name", f.name}, {"reason", f.reason}});
   }
-  return {{"images_found", images_found},
-          {"images_skipped", images_skipped},
-          {"images_extracted", images_extracted},
-          {"images_failed", failures},
-          {"images_in_workspace", images_in_workspace},
-          {"cameras_in_workspace", cameras_in_workspace},
-          {"features_per_image",
-           {{"min", features_min},
-            {"median", features_median},
-            {"max", features_max}}},
-          {"features_total", features_total},
-          {"seconds", seconds},
-          {"peak_memory_mb", peak_memory_mb}};
+  nlohmann::json out = {{"images_found", images_found},
+                        {"images_skipped", images_skipped},
+                        {"images_extracted", images_extracted},
+                        {"images_failed", failures},
+                        {"images_in_workspace", images_in_workspace},
+                        {"cameras_in_workspace", cameras_in_workspace},
+                        {"features_per_image",
+                         {{"min", features_min},
+                          {"median", features_median},
+                          {"max", features_max}}},
+                        {"features_total", features_total},
+                        {"seconds", seconds},
+                        {"peak_memory_mb", peak_memory_mb}};
+  if (!masks.dir.empty()) {
+    out["masks"] = masks.ToJson();
+    out["masks"]["reextracted_because_changed"] = reextracted_for_masks;
+  }
+  return out;
 }
 
 FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
@@ -287,16 +340,26 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
     const auto [begin, end] = ShardBlock(paths.size(), *options.shard);
     mine.assign(paths.begin() + begin, paths.begin() + end);
   }
-  WorkspaceDatabase db(folder, WorkspaceDatabase::OpenMode::kCreate,
-                       options.overwrite);
-  db.CheckExtractionOptions(options.Fingerprint());
+  // Every mask of the run is checked before the workspace is touched: a bad
+  // one writes nothing.
+  FeatureStageSummary summary;
+  summary.masks = FindImageMasks(options.mask_dir, options.image_dir, paths,
+                                 mine, options.num_threads);
+  OptionsFingerprint fingerprint = options.Fingerprint();
+  if (!summary.masks.digest.empty()) {
+    fingerprint["masks"] = summary.masks.digest;
+  }
+  const std::unique_ptr<WorkspaceDatabase> opened =
+      OpenForExtraction(folder, options.overwrite, fingerprint,
+                        options.progress == ProgressMode::kQuiet, log,
+                        &summary.reextracted_for_masks);
+  WorkspaceDatabase& db = *opened;
   db.WriteMeta("image_dir", image_dir);
   if (options.shard) BeginShard(db, "features", *options.shard, image_dir);
 
   const ExtractionPlan plan = PlanExtraction(options.image_dir, mine, db);
   CameraOptions camera = options.camera;
   camera.exifless_per_image = ExiflessGrouping(paths, db);
-  FeatureStageSummary summary;
   summary.images_found = static_cast<int>(mine.size());
   summary.images_skipped = plan.skipped;
 
@@ -311,13 +374,27 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
                 " images in " + options.image_dir + "; skipped " +
                 std::to_string(plan.skipped) + " already extracted; " +
                 std::to_string(plan.todo.size()) + " to extract");
+  if (!options.mask_dir.empty()) {
+    progress.Info(
+        "features: masks from " + options.mask_dir + ": " +
+        std::to_string(summary.masks.masked_share.size()) + " of " +
+        std::to_string(mine.size()) +
+        " images have one (DIR/NAME.png); the others are used whole, as "
+        "COLMAP does");
+  }
   for (const FailedImage& f : plan.not_retried) {
     progress.Note("features: bad image " + f.name + ": " + f.reason +
                   " (failed before and unchanged; not retried)");
     summary.failed.push_back(f);
   }
   ImageCommitter committer(&db, options, camera, &progress, &summary);
-  ExtractImagesInParallel(plan.todo, options.sift, options.num_threads,
+  std::vector<std::string> mask_paths;
+  for (const std::string& path : plan.todo) {
+    mask_paths.push_back(
+        summary.masks.PathOf(ImageNameInFolder(options.image_dir, path)));
+  }
+  ExtractImagesInParallel(plan.todo, mask_paths, options.sift,
+                          options.num_threads,
                           [&](size_t index, ExtractionResult result) {
                             committer.Commit(plan.todo[index], result);
                           });
@@ -330,7 +407,7 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
   nlohmann::json report = summary.ToJson();
   report["image_dir"] = options.image_dir;
   report["threads"] = options.num_threads;
-  report["options"] = options.Fingerprint();
+  report["options"] = fingerprint;
   if (options.shard) {
     report["shard"] = {{"index", options.shard->index},
                        {"count", options.shard->count}};

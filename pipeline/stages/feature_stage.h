@@ -15,6 +15,7 @@
 #include "io/workspace/workspace_database.h"
 #include "pipeline/base/progress.h"
 #include "pipeline/stages/camera_prior.h"
+#include "pipeline/stages/image_masks.h"
 #include "pipeline/stages/shard_spec.h"
 
 namespace vantage {
@@ -22,6 +23,9 @@ namespace vantage {
 struct FeatureStageOptions {
   std::string image_dir;
   std::string workspace;
+  // --masks: the mask of image NAME is MASK_DIR/NAME.png, zero = no
+  // features there (image_masks.h); empty: every image used whole.
+  std::string mask_dir;
   SiftOptions sift;
   CameraOptions camera;
   int num_threads = 2;     // images extracted at once
@@ -38,7 +42,9 @@ struct FeatureStageOptions {
   std::string Check() const;  // empty if valid, else what is wrong
   // Everything that changes what is stored for an image (SIFT and camera
   // options; not the threads). A workspace made with other values is
-  // refused unless `overwrite`.
+  // refused unless `overwrite`. The stage adds "masks", the digest of the
+  // masks' contents (ImageMasks::digest), when images have masks; a
+  // workspace whose options differ in that alone is extracted again.
   OptionsFingerprint Fingerprint() const;
 };
 
@@ -58,6 +64,8 @@ struct FeatureStageSummary {
   int64_t features_total = 0;
   double seconds = 0;
   double peak_memory_mb = 0;
+  ImageMasks masks;  // --masks: which images had one, their masked share
+  bool reextracted_for_masks = false;  // the masks changed: all redone
 
   nlohmann::json ToJson() const;
 };

@@ -12,6 +12,7 @@
 #include "pipeline/base/process_memory.h"
 #include "pipeline/base/stopwatch.h"
 #include "pipeline/sfm/reconstruction_report.h"
+#include "pipeline/stages/image_masks.h"
 #include "pipeline/stages/mapper_input_loader.h"
 #include "pipeline/stages/model_export.h"
 #include "pipeline/stages/shard_merge.h"
@@ -28,6 +29,7 @@ nlohmann::json OptionsToJson(const ReconstructOptions& o,
   j["output_dir"] = o.output_dir;
   j["workspace"] = o.workspace;
   j["features"] = o.features.Fingerprint();
+  if (!o.features.mask_dir.empty()) j["masks"] = o.features.mask_dir;
   j["matching"] = o.matching.Fingerprint();
   const MapperOptions& m = o.mapper;
   j["mapper"] = {{"kind", ToString(o.mapper_choice)},
@@ -142,6 +144,18 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     CheckVideoDecodes(input_path);
   } else {
     CheckImageFolderForReconstruction(input_path);
+  }
+  if (!options.features.mask_dir.empty()) {
+    if (video) {
+      throw InputError(input_path +
+                       ": --masks is for a folder of images (DIR/NAME.png "
+                       "per image), not for a video");
+    }
+    // Before the workspace and the output folder are made, so that a bad
+    // mask leaves nothing behind (the feature stage checks them again).
+    const std::vector<std::string> paths = ListImageFiles(input_path);
+    FindImageMasks(options.features.mask_dir, input_path, paths, paths,
+                   options.features.num_threads);
   }
   // One process at a time on the workspace, for the whole run (the stages
   // below open it one after another).

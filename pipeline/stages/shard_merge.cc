@@ -60,6 +60,24 @@ OptionsFingerprint StoredOptions(WorkspaceDatabase& db, const char* key) {
   return nlohmann::json::parse(*text).get<OptionsFingerprint>();
 }
 
+// The names of the options two fingerprints disagree on, "masks, sigma".
+std::string DifferingOptions(const OptionsFingerprint& a,
+                             const OptionsFingerprint& b) {
+  std::set<std::string> keys;
+  for (const auto& [key, value] : a) keys.insert(key);
+  for (const auto& [key, value] : b) keys.insert(key);
+  std::string out;
+  for (const std::string& key : keys) {
+    const auto x = a.find(key);
+    const auto y = b.find(key);
+    if ((x == a.end()) != (y == b.end()) ||
+        (x != a.end() && x->second != y->second)) {
+      out += (out.empty() ? "" : ", ") + key;
+    }
+  }
+  return out;
+}
+
 // Opens the shard and checks that it finished and is what its folder says.
 void OpenFinishedShard(Shard* shard) {
   shard->db = std::make_unique<WorkspaceDatabase>(
@@ -114,10 +132,13 @@ void CheckFeatureShards(std::vector<Shard*>& shards, WorkspaceDatabase* main) {
                        s->db->ReadMeta("shard_source").value_or("?") +
                        ", but the workspace is of " + image_dir);
     }
-    if (StoredOptions(*s->db, "extraction_options") != first) {
+    const OptionsFingerprint options =
+        StoredOptions(*s->db, "extraction_options");
+    if (options != first) {
       throw InputError(s->db->path() +
                        ": extracted with other options than shard " +
-                       std::to_string(shards.front()->spec.index));
+                       std::to_string(shards.front()->spec.index) + " (" +
+                       DifferingOptions(first, options) + ")");
     }
   }
   if (main == nullptr) return;

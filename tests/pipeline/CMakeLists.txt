@@ -45,3 +45,10 @@ vantage_add_test(video_frames_tests
   SOURCES stages/video_frames_stage_test.cc ../support/synthetic_video.cc
   LIBS vantage_stages Eigen3::Eigen nlohmann_json::nlohmann_json
        opencv_imgcodecs opencv_imgproc opencv_videoio)
+
+# pipeline/stages: --masks on a synthetic room with a card moving on its own
+# (features under the mask, poses against the truth, the mask checks).
+vantage_add_test(masks_tests
+  SOURCES stages/image_masks_test.cc ../support/synthetic_video.cc
+  LIBS vantage_stages vantage_datasets vantage_io Eigen3::Eigen
+       opencv_imgcodecs opencv_imgproc opencv_videoio)

@@ -30,7 +30,31 @@ View ViewAt(double s, int width, int height) {
   return view;
 }
 
+// The homography from texture pixels (a, b) of a quad, the point origin +
+// a/tw u + b/th v, to the view's pixels.
+cv::Mat QuadHomography(const View& view, const Eigen::Vector3d& origin,
+                       const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                       const cv::Mat& texture) {
+  Eigen::Matrix3d M;
+  M.col(0) = view.R * u / texture.cols;
+  M.col(1) = view.R * v / texture.rows;
+  M.col(2) = view.R * (origin - view.center);
+  const Eigen::Matrix3d H = view.K * M;
+  cv::Mat h_cv(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) h_cv.at<double>(r, c) = H(r, c);
+  }
+  return h_cv;
+}
+
 }  // namespace
+
+void SyntheticRoom::CameraAt(double s, Eigen::Matrix3d* R,
+                             Eigen::Vector3d* center) {
+  const View view = ViewAt(s, 1, 1);
+  *R = view.R;
+  *center = view.center;
+}
 
 cv::Mat MakeTexture(int width, int height, uint32_t seed) {
   std::mt19937 rng(seed);
@@ -69,7 +93,9 @@ SyntheticRoom::SyntheticRoom() {
       {V(-1, -3.5, 3.5), V(2, 0, 0), V(0, 2, 0), MakeTexture(240, 240, 15)});
 }
 
-cv::Mat SyntheticRoom::Render(double s, int width, int height) const {
+cv::Mat SyntheticRoom::Render(double s, int width, int height,
+                              const MovingCard* card,
+                              cv::Mat* card_pixels) const {
   // Drawn larger and averaged down (up to 1280 px wide), so that textures
   // shrunk into a small frame do not alias.
   const int supersample = std::max(1, 1280 / width);
@@ -84,22 +110,32 @@ cv::Mat SyntheticRoom::Render(double s, int width, int height) const {
             [](const auto& a, const auto& b) { return a.first > b.first; });
   cv::Mat frame(h, w, CV_8UC3, cv::Scalar(90, 90, 90));
   for (const auto& [distance, q] : order) {
-    // Texture pixel (a, b) is the point origin + a/tw u + b/th v.
-    Eigen::Matrix3d M;
-    M.col(0) = view.R * q->u / q->texture.cols;
-    M.col(1) = view.R * q->v / q->texture.rows;
-    M.col(2) = view.R * (q->origin - view.center);
-    const Eigen::Matrix3d H = view.K * M;
-    cv::Mat h_cv(3, 3, CV_64F);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) h_cv.at<double>(r, c) = H(r, c);
-    }
-    cv::warpPerspective(q->texture, frame, h_cv, frame.size(), cv::INTER_LINEAR,
+    cv::warpPerspective(q->texture, frame,
+                        QuadHomography(view, q->origin, q->u, q->v, q->texture),
+                        frame.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+  }
+  cv::Mat covered(h, w, CV_8U, cv::Scalar(0));
+  if (card != nullptr) {
+    const cv::Mat H =
+        QuadHomography(view, card->origin, card->u, card->v, card->texture);
+    cv::warpPerspective(card->texture, frame, H, frame.size(), cv::INTER_LINEAR,
+                        cv::BORDER_TRANSPARENT);
+    const cv::Mat full(card->texture.size(), CV_8U, cv::Scalar(255));
+    cv::warpPerspective(full, covered, H, covered.size(), cv::INTER_NEAREST,
                         cv::BORDER_TRANSPARENT);
   }
-  if (supersample == 1) return frame;
-  cv::Mat small;
+  if (supersample == 1) {
+    if (card_pixels != nullptr) *card_pixels = covered;
+    return frame;
+  }
+  cv::Mat small, small_covered;
   cv::resize(frame, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  if (card_pixels != nullptr) {
+    // A frame pixel shows the card if any of its samples does.
+    cv::resize(covered, small_covered, cv::Size(width, height), 0, 0,
+               cv::INTER_AREA);
+    cv::compare(small_covered, 0, *card_pixels, cv::CMP_GT);
+  }
   return small;
 }
 

@@ -23,11 +23,24 @@ cv::Mat MakeTexture(int width, int height, uint32_t seed);
 // 6 s degrees towards the middle; focal length the image diagonal, so a
 // frame shows the same field of view, whatever its size, across the
 // diagonal.
+// A textured card that moves on its own (a passer-by, a car): where it is
+// in one frame, drawn in front of the room.
+struct MovingCard {
+  Eigen::Vector3d origin, u, v;  // corners origin + [0,1] u + [0,1] v
+  cv::Mat texture;
+};
+
 class SyntheticRoom {
  public:
   SyntheticRoom();
-  // The view from `s` at `width` x `height`, 8-bit BGR.
-  cv::Mat Render(double s, int width, int height) const;
+  // The view from `s` at `width` x `height`, 8-bit BGR; with `card`, the
+  // card drawn over the room, and `card_pixels` (if given) set to 255
+  // where any of it shows, 0 elsewhere.
+  cv::Mat Render(double s, int width, int height,
+                 const MovingCard* card = nullptr,
+                 cv::Mat* card_pixels = nullptr) const;
+  // The true camera at `s`: world-to-camera rotation and centre.
+  static void CameraAt(double s, Eigen::Matrix3d* R, Eigen::Vector3d* center);
   // The median image displacement of the scene from `s0` to `s1`, as a
   // fraction of the diagonal, over a grid of 40 x 30 rays (a frame's
   // measure of parallax, known exactly).

@@ -26,6 +26,15 @@ vantage_add_test(video_cli_tests
 target_include_directories(video_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(video_cli_tests vantage)
 
+# `--masks` through the binary: the mask errors, the report, a changed mask
+# re-extracting, shards with and without masks refused by merge.
+vantage_add_test(masks_cli_tests
+  SOURCES cli/masks_cli_test.cc ../support/synthetic_video.cc
+  LIBS Eigen3::Eigen nlohmann_json::nlohmann_json opencv_imgcodecs
+       opencv_imgproc opencv_videoio)
+target_include_directories(masks_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(masks_cli_tests vantage)
+
 # Full-size reconstructions of ../shared/datasets (a minute or two each):
 # labelled "slow" so `ctest -LE slow` can leave them out, but run by
 # default; one at a time, as each takes both cores and ~3 GB.

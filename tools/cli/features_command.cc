@@ -1,6 +1,7 @@
 // `vantage features IMAGES_DIR -w WORKSPACE`: SIFT features of every image
 // into the resumable workspace (pipeline/stages/feature_stage.h does the work).
 #include <array>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -36,6 +37,17 @@ void PrintSummary(const FeatureStageSummary& s) {
             << s.features_median << ", max " << s.features_max << "\n";
   for (const FailedImage& f : s.failed) {
     std::cout << "features: failed " << f.name << ": " << f.reason << "\n";
+  }
+  if (!s.masks.dir.empty()) {
+    double sum = 0;
+    for (const auto& [name, share] : s.masks.masked_share) sum += share;
+    const size_t masked = s.masks.masked_share.size();
+    std::cout << "features: masks: " << masked << " image"
+              << (masked == 1 ? "" : "s") << " with a mask (mean "
+              << static_cast<int>(
+                     std::lround(masked > 0 ? 100 * sum / masked : 0.0))
+              << "% ignored), " << s.masks.images_without_mask
+              << " without (used whole)\n";
   }
   std::cout << "features: peak memory " << static_cast<int>(s.peak_memory_mb)
             << " MB\n";
@@ -77,6 +89,7 @@ void RegisterFeaturesCommand(CLI::App& app) {
                   "PINHOLE, SIMPLE_RADIAL (default) or RADIAL");
   cmd->add_flag("--single-camera", stage.camera.single_camera,
                 "One camera for all images (from the first image's EXIF)");
+  AddMasksOption(cmd, &stage.mask_dir);
   cmd->add_option("--max-features", stage.sift.max_features,
                   "Strongest keypoint locations kept per image")
       ->capture_default_str();

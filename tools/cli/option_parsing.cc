@@ -40,6 +40,14 @@ CameraModelId ParseImageCameraModel(const std::string& text) {
   return *model;
 }
 
+void AddMasksOption(CLI::App* command, std::string* mask_dir) {
+  command->add_option(
+      "--masks", *mask_dir,
+      "Folder of masks, as COLMAP: the mask of image NAME (its path in "
+      "IMAGES_DIR) is DIR/NAME.png, of the image's size; no features where "
+      "it is zero; an image without one is used whole (README \"Masks\")");
+}
+
 void AddWaitForWorkspaceFlag(CLI::App* command) {
   command->add_flag_callback(
       "--wait", [] { SetWaitForBusyWorkspaces(true, &std::cerr); },

@@ -185,6 +185,7 @@ void RegisterReconstructCommand(CLI::App& app) {
                   "PINHOLE, SIMPLE_RADIAL (default) or RADIAL");
   cmd->add_flag("--single-camera", o.features.camera.single_camera,
                 "One camera for all images");
+  AddMasksOption(cmd, &o.features.mask_dir);
   cmd->add_option("--refine-intrinsics", args->refine,
                   "none|focal|focal-distortion|all (default: "
                   "focal-distortion for guessed intrinsics, none for known)");

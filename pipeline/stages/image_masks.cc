@@ -1,0 +1,118 @@
+#include "pipeline/stages/image_masks.h"
+
+#include <filesystem>
+#include <numeric>
+#include <optional>
+#include <set>
+
+#include "io/images/image_mask.h"
+#include "io/images/image_reader.h"
+#include "pipeline/base/error.h"
+#include "pipeline/base/parallel_for.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The stored size of an image: from its header when the header says
+// (exiv2, without decoding), else decoded. Images are used as stored
+// (image_reader.h), so this is the size the mask must have. nullopt for
+// an image that cannot be read: the feature stage reports it as a bad
+// image, with its own reason.
+std::optional<std::pair<int, int>> StoredSize(const std::string& path) {
+  const ExifInfo exif = ReadExif(path);
+  if (exif.header_width > 0 && exif.header_height > 0) {
+    return std::make_pair(exif.header_width, exif.header_height);
+  }
+  try {
+    ImageInfo info;
+    ReadImage(path, &info);
+    return std::make_pair(info.width, info.height);
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
+}
+
+struct MaskCheck {
+  std::string sha256;  // empty: no mask
+  double masked_share = 0;
+  std::string error;  // InputError text
+};
+
+}  // namespace
+
+std::string ImageMasks::PathOf(const std::string& image_name) const {
+  const auto it = path_by_image.find(image_name);
+  return it == path_by_image.end() ? std::string() : it->second;
+}
+
+nlohmann::json ImageMasks::ToJson() const {
+  double sum = 0;
+  for (const auto& [name, share] : masked_share) sum += share;
+  return {{"dir", dir},
+          {"digest", digest},
+          {"images_with_mask", masked_share.size()},
+          {"images_without_mask", images_without_mask},
+          {"masked_share_mean",
+           masked_share.empty() ? 0.0 : sum / masked_share.size()},
+          {"masked_share", masked_share}};
+}
+
+ImageMasks FindImageMasks(const std::string& mask_dir,
+                          const std::string& image_dir,
+                          const std::vector<std::string>& all_paths,
+                          const std::vector<std::string>& mine, int threads) {
+  ImageMasks masks;
+  if (mask_dir.empty()) return masks;
+  masks.dir = mask_dir;
+  std::error_code error;
+  if (!fs::is_directory(mask_dir, error)) {
+    throw InputError(mask_dir + ": --masks: " +
+                     (error ? "cannot read folder: " + error.message()
+                            : std::string("not a folder")));
+  }
+  const std::set<std::string> checked(mine.begin(), mine.end());
+  std::vector<MaskCheck> checks(all_paths.size());
+  ParallelFor(all_paths.size(), threads, [&](size_t i) {
+    const std::string name = ImageNameInFolder(image_dir, all_paths[i]);
+    const std::string path = MaskPathFor(mask_dir, name);
+    std::error_code missing;
+    if (!fs::exists(path, missing)) return;  // used whole, as COLMAP
+    MaskCheck& check = checks[i];
+    try {
+      const std::vector<uint8_t> bytes = ReadMaskFileBytes(path);
+      check.sha256 = Sha256Hex(bytes);
+      if (!checked.count(all_paths[i])) return;  // another shard's
+      const auto size = StoredSize(all_paths[i]);
+      if (!size) return;
+      check.masked_share = MaskedShare(
+          DecodeImageMask(path, bytes, size->first, size->second, name));
+    } catch (const InputError& e) {
+      check.error = e.what();
+    }
+  });
+  std::string listing;  // "name\nsha256\n" of every mask, in name order
+  for (size_t i = 0; i < all_paths.size(); ++i) {
+    const MaskCheck& check = checks[i];
+    if (!check.error.empty()) throw InputError(check.error);
+    const std::string name = ImageNameInFolder(image_dir, all_paths[i]);
+    const bool in_run = checked.count(all_paths[i]) > 0;
+    if (check.sha256.empty()) {
+      if (in_run) ++masks.images_without_mask;
+      continue;
+    }
+    listing += name + "\n" + check.sha256 + "\n";
+    if (in_run) {
+      masks.path_by_image[name] = MaskPathFor(mask_dir, name);
+      masks.masked_share[name] = check.masked_share;
+    }
+  }
+  if (!listing.empty()) {
+    masks.digest =
+        Sha256Hex(std::vector<uint8_t>(listing.begin(), listing.end()));
+  }
+  return masks;
+}
+
+}  // namespace vantage
