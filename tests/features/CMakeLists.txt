@@ -2,6 +2,7 @@ vantage_add_test(features_tests
   SOURCES
     extraction/extraction_test.cc
     extraction/parallel_extraction_test.cc
+    extraction/masked_extraction_test.cc
     matching/matching_test.cc
     matching/avx2_dot_kernel_test.cc
     matching/matching_benchmark_test.cc
