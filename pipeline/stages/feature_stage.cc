@@ -10,6 +10,7 @@
 
 #include "features/extraction/image_usability.h"
 #include "features/extraction/parallel_extraction.h"
+#include "io/images/image_mask.h"
 #include "io/images/image_reader.h"
 #include "io/workspace/workspace_report.h"
 #include "pipeline/base/error.h"
@@ -232,12 +233,13 @@ std::unique_ptr<WorkspaceDatabase> OpenForExtraction(
     };
     if (!before.empty() && masks(before) != masks(fingerprint) &&
         WithoutMasks(before) == WithoutMasks(fingerprint)) {
-      if (!quiet)
+      if (!quiet) {
         log << "features: " << folder
             << ": the masks changed since the workspace was extracted (masks "
             << masks(before).substr(0, 12) << " -> "
             << masks(fingerprint).substr(0, 12)
             << "): extracting every image again\n";
+      }
       db.reset();  // releases the lock before the rebuild takes it again
       db = std::make_unique<WorkspaceDatabase>(
           folder, WorkspaceDatabase::OpenMode::kCreate, /*overwrite=*/true);
@@ -374,13 +376,21 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
                 " images in " + options.image_dir + "; skipped " +
                 std::to_string(plan.skipped) + " already extracted; " +
                 std::to_string(plan.todo.size()) + " to extract");
-  if (!options.mask_dir.empty()) {
+  if (!options.mask_dir.empty() && !summary.masks.masked_share.empty()) {
     progress.Info(
         "features: masks from " + options.mask_dir + ": " +
         std::to_string(summary.masks.masked_share.size()) + " of " +
         std::to_string(mine.size()) +
         " images have one (DIR/NAME.png); the others are used whole, as "
         "COLMAP does");
+  } else if (!options.mask_dir.empty() && !mine.empty()) {
+    // Most likely masks named after the image without its suffix.
+    const std::string first = ImageNameInFolder(options.image_dir, mine[0]);
+    progress.Note("features: --masks " + options.mask_dir +
+                  ": no image has a mask, so every image is used whole (the "
+                  "mask of " +
+                  first + " would be " + MaskPathFor(options.mask_dir, first) +
+                  ")");
   }
   for (const FailedImage& f : plan.not_retried) {
     progress.Note("features: bad image " + f.name + ": " + f.reason +
