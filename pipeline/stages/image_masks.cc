@@ -15,23 +15,52 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The stored size of an image: from its header when the header says
-// (exiv2, without decoding), else decoded. Images are used as stored
-// (image_reader.h), so this is the size the mask must have. nullopt for
-// an image that cannot be read: the feature stage reports it as a bad
-// image, with its own reason.
-std::optional<std::pair<int, int>> StoredSize(const std::string& path) {
+using Size = std::pair<int, int>;
+
+// The stored size of an image as its header says (exiv2, without
+// decoding); nullopt when the header does not say.
+std::optional<Size> HeaderSize(const std::string& path) {
   const ExifInfo exif = ReadExif(path);
   if (exif.header_width > 0 && exif.header_height > 0) {
-    return std::make_pair(exif.header_width, exif.header_height);
+    return Size(exif.header_width, exif.header_height);
   }
+  return std::nullopt;
+}
+
+// The stored size of an image, decoded (images are used as stored,
+// image_reader.h, so this is the size its mask must have); nullopt for an
+// image that cannot be read, which the feature stage reports as a bad
+// image with its own reason.
+std::optional<Size> DecodedSize(const std::string& path) {
   try {
     ImageInfo info;
     ReadImage(path, &info);
-    return std::make_pair(info.width, info.height);
+    return Size(info.width, info.height);
   } catch (const InputError&) {
     return std::nullopt;
   }
+}
+
+// The mask decoded and checked against its image's size: the header's
+// when it has one; decoding the image only when there is none or the mask
+// disagrees with it (a header may describe a thumbnail), so that no mask
+// is refused on the header's word alone. nullopt for an unreadable image.
+std::optional<cv::Mat> CheckedMask(const std::string& mask_path,
+                                   const std::vector<uint8_t>& bytes,
+                                   const std::string& image_path,
+                                   const std::string& image_name) {
+  if (const std::optional<Size> header = HeaderSize(image_path)) {
+    try {
+      return DecodeImageMask(mask_path, bytes, header->first, header->second,
+                             image_name);
+    } catch (const InputError&) {
+      // Decided below, on the decoded size.
+    }
+  }
+  const std::optional<Size> size = DecodedSize(image_path);
+  if (!size) return std::nullopt;
+  return DecodeImageMask(mask_path, bytes, size->first, size->second,
+                         image_name);
 }
 
 struct MaskCheck {
@@ -84,10 +113,9 @@ ImageMasks FindImageMasks(const std::string& mask_dir,
       const std::vector<uint8_t> bytes = ReadMaskFileBytes(path);
       check.sha256 = Sha256Hex(bytes);
       if (!checked.count(all_paths[i])) return;  // another shard's
-      const auto size = StoredSize(all_paths[i]);
-      if (!size) return;
-      check.masked_share = MaskedShare(
-          DecodeImageMask(path, bytes, size->first, size->second, name));
+      const std::optional<cv::Mat> keep =
+          CheckedMask(path, bytes, all_paths[i], name);
+      if (keep) check.masked_share = MaskedShare(*keep);
     } catch (const InputError& e) {
       check.error = e.what();
     }
