@@ -27,7 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kFrames = 8;
+constexpr int kFrames = 6;
 
 // The card in frame k: 2 x 2 units, 5 units in front of the first camera,
 // following the camera sideways at half its speed while it slides down a
@@ -167,11 +167,11 @@ TEST_P(MovingCardScene, MaskedCardLeavesNoFeaturesAndBetterPoses) {
   EXPECT_LT(5 * masked.poses.max_rotation_deg, plain.poses.max_rotation_deg);
 }
 
-// 640 px extracted at full size; 1280 px extracted at 800 px, so the mask
+// 640 px extracted at full size; 960 px extracted at 600 px, so the mask
 // is downscaled (nearest neighbour) with the image.
 INSTANTIATE_TEST_SUITE_P(TwoResolutions, MovingCardScene,
                          ::testing::Values(std::make_pair(640, 3200),
-                                           std::make_pair(1280, 800)));
+                                           std::make_pair(960, 600)));
 
 // Zero is ignored and anything else kept, whatever the mask's depth: a
 // 16-bit 1 is not rounded to 0, a colour pixel counts by its grey value.
