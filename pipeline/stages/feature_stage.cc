@@ -331,7 +331,8 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
   if (const std::string why = options.Check(); !why.empty()) {
     throw InputError("features: " + why);
   }
-  const std::vector<std::string> paths = ListImageFiles(options.image_dir);
+  const std::vector<std::string> paths =
+      WithoutMaskFiles(ListImageFiles(options.image_dir), options.mask_dir);
   const std::string image_dir = fs::absolute(options.image_dir).string();
   // A shard writes a workspace of its own and extracts its block only.
   const std::string folder =

@@ -88,6 +88,23 @@ nlohmann::json ImageMasks::ToJson() const {
           {"masked_share", masked_share}};
 }
 
+std::vector<std::string> WithoutMaskFiles(const std::vector<std::string>& paths,
+                                          const std::string& mask_dir) {
+  if (mask_dir.empty()) return paths;
+  std::error_code error;
+  const fs::path masks = fs::weakly_canonical(mask_dir, error);
+  if (error) return paths;
+  std::vector<std::string> kept;
+  for (const std::string& path : paths) {
+    const fs::path file = fs::weakly_canonical(path, error);
+    const fs::path relative = file.lexically_relative(masks);
+    const bool inside =
+        !error && !relative.empty() && *relative.begin() != "..";
+    if (!inside) kept.push_back(path);
+  }
+  return kept;
+}
+
 ImageMasks FindImageMasks(const std::string& mask_dir,
                           const std::string& image_dir,
                           const std::vector<std::string>& all_paths,

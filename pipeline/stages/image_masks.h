@@ -29,6 +29,12 @@ struct ImageMasks {
   nlohmann::json ToJson() const;
 };
 
+// `paths` without the files under `mask_dir`, for a mask folder kept
+// inside the image folder: its masks are not photos of the scene. All of
+// `paths` when `mask_dir` is empty or elsewhere.
+std::vector<std::string> WithoutMaskFiles(const std::vector<std::string>& paths,
+                                          const std::string& mask_dir);
+
 // Finds the masks in `mask_dir` of the images `all_paths` of `image_dir`,
 // hashes them, and decodes and checks those of `mine` (a subset) against
 // their image's size, on `threads` threads. Throws InputError naming the

@@ -153,7 +153,8 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     }
     // Before the workspace and the output folder are made, so that a bad
     // mask leaves nothing behind (the feature stage checks them again).
-    const std::vector<std::string> paths = ListImageFiles(input_path);
+    const std::vector<std::string> paths =
+        WithoutMaskFiles(ListImageFiles(input_path), options.features.mask_dir);
     FindImageMasks(options.features.mask_dir, input_path, paths, paths,
                    options.features.num_threads);
   }

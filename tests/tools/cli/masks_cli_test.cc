@@ -131,6 +131,20 @@ TEST(MasksCli, MasksAreReportedAndAChangedMaskReextracts) {
   EXPECT_FALSE(FeaturesReport(ws)["options"].contains("masks"));
 }
 
+// A mask folder inside the image folder: its PNGs are masks, not photos.
+TEST(MasksCli, AMaskFolderInsideTheImageFolderIsNotReadAsPhotos) {
+  ScopedTempDir dir("masks_cli");
+  WriteImagesAndMasks(dir);
+  fs::rename(dir.Sub("masks"), dir.Sub("images/masks"));
+  const std::string ws = dir.Sub("ws");
+  const CommandRun run = RunVantage("features " + dir.Sub("images") + " -w " +
+                                    ws + " --masks " + dir.Sub("images/masks"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json report = FeaturesReport(ws);
+  EXPECT_EQ(report["images_found"], 2) << run.output;
+  EXPECT_EQ(report["masks"]["images_with_mask"], 2) << run.output;
+}
+
 TEST(MasksCli, ShardsWithAndWithoutMasksAreNotMerged) {
   ScopedTempDir dir("masks_cli");
   WriteImagesAndMasks(dir);
