@@ -131,9 +131,9 @@ void ConvertDescriptor(const float* in, bool root_sift, uint8_t* out) {
 }
 
 // The mask at the size SIFT sees: nearest neighbour, so that it stays 0 or
-// 255 and a pixel is ignored exactly where its full-size pixels mostly
-// are. cv::SIFT drops a detection whose (rounded) position is zero in it,
-// before describing it.
+// 255 (each pixel takes the value of the full-size pixel at its centre).
+// cv::SIFT drops a detection whose (rounded) position is zero in it before
+// describing it; Kept() below has the last word at full size.
 cv::Mat MaskForExtraction(const cv::Mat& keep, const cv::Size& size) {
   if (keep.empty() || keep.size() == size) return keep;
   cv::Mat small;

@@ -1,7 +1,6 @@
 #include "pipeline/stages/image_masks.h"
 
 #include <filesystem>
-#include <numeric>
 #include <optional>
 #include <set>
 
