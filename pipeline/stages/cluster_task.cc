@@ -5,6 +5,8 @@
 
 #include "io/images/image_reader.h"
 #include "pipeline/base/error.h"
+#include "pipeline/base/process_memory.h"
+#include "pipeline/base/stopwatch.h"
 #include "pipeline/sfm/clustered_mapper.h"
 #include "pipeline/stages/mapper_input_loader.h"
 #include "pipeline/stages/shard_merge.h"
@@ -108,6 +110,7 @@ void MapOneCluster(const ReconstructOptions& options, int index, int bound,
   }
   MapperCallbacks callbacks;
   callbacks.on_note = [&](const std::string& text) { log << text << "\n"; };
+  const Stopwatch clock;
   const MapperResult result = MapCluster(input, cluster, options.mapper,
                                          options.global_mapper, callbacks);
   store.Keep(cluster, result);
@@ -115,9 +118,14 @@ void MapOneCluster(const ReconstructOptions& options, int index, int bound,
   for (const MapperModel& m : result.models) {
     registered += m.registration_order.size();
   }
+  // What a cluster's job needs, for sizing jobs (README "Running on a
+  // cluster"): its time and the process's peak memory.
+  char figures[96];
+  std::snprintf(figures, sizeof figures, " registered in %.1f s, peak %.0f MB",
+                clock.Seconds(), PeakMemoryBytes() / 1048576.0);
   log << which << cluster.size() << " images, " << result.models.size()
-      << " model(s), " << registered
-      << " registered: " << store.PathFor(cluster) << "\n";
+      << " model(s), " << registered << figures << ": "
+      << store.PathFor(cluster) << "\n";
 }
 
 }  // namespace
