@@ -53,8 +53,10 @@ target_link_libraries(vantage_video
   PUBLIC vantage_base opencv_core
   PRIVATE vantage_io opencv_videoio opencv_imgcodecs opencv_imgproc)
 
-# The resumable workspace (workspace/): database.db (SQLite) and report.json.
+# The resumable workspace (workspace/): database.db (SQLite) and report.json;
+# COLMAP 3.8's database.db read and written (colmap_database.cc).
 add_library(vantage_workspace
+  workspace/colmap_database.cc
   workspace/sqlite_database.cc
   workspace/workspace_blobs.cc
   workspace/workspace_database.cc

@@ -57,9 +57,11 @@ target_link_libraries(vantage_sfm
 # The stages on the resumable workspace, with progress: features, matching
 # (pair selection, verification, the focal check), the mapper's input,
 # `vantage reconstruct` chaining them, the exported model folder, a video's
-# frames chosen into the workspace.
+# frames chosen into the workspace, COLMAP databases in and out.
 add_library(vantage_stages
   stages/camera_prior.cc
+  stages/colmap_database_export.cc
+  stages/colmap_database_import.cc
   stages/cluster_task.cc
   stages/feature_stage.cc
   stages/focal_check_stage.cc

@@ -23,6 +23,8 @@ add_library(vantage_cli STATIC
   cli/status_command.cc
   cli/evaluate_command.cc
   cli/export_command.cc
+  cli/export_colmap_db_command.cc
+  cli/import_colmap_db_command.cc
   cli/inspect_command.cc
   cli/option_parsing.cc
   cli/pair_selection_options.cc

@@ -6,7 +6,9 @@
 // Tables (blob layouts in io/workspace/workspace_blobs.h):
 //   meta                 key -> value: schema_version, vantage_version,
 //                        extraction_options, matching_options (JSON
-//                        objects of option name -> value), image_dir
+//                        objects of option name -> value), image_dir,
+//                        imported_from (features and matches imported
+//                        from a COLMAP database: the stages keep them)
 //   cameras              camera_id, model, width, height, params (float64),
 //                        prior_focal_length, grouping_key
 //   images               image_id, name UNIQUE, camera_id, width, height,
@@ -162,8 +164,9 @@ class WorkspaceDatabase {
   std::vector<WorkspaceCamera> ReadCameras();
   std::vector<WorkspaceImage> ReadImages();  // by image id
   // In one transaction: `new_camera` if not null, the image row (its id the
-  // next free one, returned), keypoints and descriptors; forgets an earlier
-  // failure of the same name. Throws InputError if the name exists.
+  // next free one, returned), keypoints and descriptors (one row per
+  // keypoint, or none: imported features without descriptors); forgets an
+  // earlier failure of the same name. Throws InputError if the name exists.
   ImageId AddImage(const WorkspaceCamera* new_camera,
                    const WorkspaceImage& image, const ImageFeatures& features);
   std::vector<Keypoint> ReadKeypoints(ImageId image_id);

@@ -95,8 +95,11 @@ std::vector<WorkspaceImage> WorkspaceDatabase::ReadImages() {
 ImageId WorkspaceDatabase::AddImage(const WorkspaceCamera* new_camera,
                                     const WorkspaceImage& image,
                                     const ImageFeatures& features) {
-  if (features.descriptors.rows() !=
-      static_cast<Eigen::Index>(features.keypoints.size())) {
+  // No descriptors at all is allowed: features imported without them
+  // (hloc's databases), which only the mapper, never the matcher, reads.
+  if (features.descriptors.rows() != 0 &&
+      features.descriptors.rows() !=
+          static_cast<Eigen::Index>(features.keypoints.size())) {
     throw std::logic_error("AddImage: keypoints and descriptors differ");
   }
   SqliteTransaction transaction(db_.get());

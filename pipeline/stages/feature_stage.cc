@@ -13,6 +13,7 @@
 #include "io/workspace/workspace_report.h"
 #include "pipeline/base/error.h"
 #include "pipeline/base/process_memory.h"
+#include "pipeline/stages/colmap_database_transfer.h"
 #include "pipeline/stages/option_text.h"
 #include "pipeline/stages/shard_spec.h"
 
@@ -215,6 +216,26 @@ void FillFeatureCounts(WorkspaceDatabase& db, FeatureStageSummary* summary) {
   summary->features_max = counts.back();
 }
 
+// A workspace imported from a COLMAP database keeps COLMAP's features:
+// ours, from another detector, would match nothing of theirs, and the
+// matching stage leaves imported matches alone too. Photos of the folder
+// not in the workspace are counted, not extracted.
+FeatureStageSummary KeepImportedFeatures(WorkspaceDatabase& db,
+                                         size_t images_found,
+                                         const std::string& source,
+                                         std::ostream& log, ProgressMode mode) {
+  FeatureStageSummary summary;
+  FillFeatureCounts(db, &summary);
+  summary.images_found = static_cast<int>(images_found);
+  summary.images_skipped = summary.images_in_workspace;
+  Progress progress("features", "images", 0, log, mode);
+  progress.Info("features: the workspace's " +
+                std::to_string(summary.images_in_workspace) +
+                " images and features were imported (" + source +
+                "); not extracting");
+  return summary;
+}
+
 }  // namespace
 
 std::string FeatureStageOptions::Check() const {
@@ -289,6 +310,10 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
   }
   WorkspaceDatabase db(folder, WorkspaceDatabase::OpenMode::kCreate,
                        options.overwrite);
+  if (std::optional<std::string> source = db.ReadMeta(kImportedFromKey)) {
+    return KeepImportedFeatures(db, mine.size(), *source, log,
+                                options.progress);
+  }
   db.CheckExtractionOptions(options.Fingerprint());
   db.WriteMeta("image_dir", image_dir);
   if (options.shard) BeginShard(db, "features", *options.shard, image_dir);

@@ -15,6 +15,7 @@
 #include "pipeline/base/process_memory.h"
 #include "pipeline/base/stopwatch.h"
 #include "pipeline/stages/camera_prior.h"
+#include "pipeline/stages/colmap_database_transfer.h"
 #include "pipeline/stages/focal_check_stage.h"
 #include "pipeline/stages/image_diagnosis.h"
 #include "pipeline/stages/option_text.h"
@@ -297,6 +298,28 @@ MatchingStageSummary RunMatchingShard(const MatchingStageOptions& options,
   return summary;
 }
 
+// A workspace imported from a COLMAP database keeps COLMAP's verified
+// matches as they are: no pairs of ours, no re-verification by the focal
+// check (which would replace COLMAP's geometry with ours).
+MatchingStageSummary KeepImportedMatches(WorkspaceDatabase& db,
+                                         const std::string& source,
+                                         std::ostream& log, ProgressMode mode) {
+  MatchingStageSummary summary;
+  summary.num_images = static_cast<int>(db.ReadImages().size());
+  std::vector<PairId> all;
+  const std::vector<PairSummary> stored = db.ReadPairSummaries();
+  for (const PairSummary& pair : stored) all.push_back(pair.pair_id);
+  summary.pairs_selected = static_cast<int>(all.size());
+  summary.pairs_skipped = summary.pairs_selected;
+  CountSelectedPairs(stored, all, &summary);
+  Progress progress("match", "pairs", 0, log, mode);
+  progress.Info("match: the workspace's " + std::to_string(all.size()) +
+                " pairs (" + std::to_string(summary.pairs_verified) +
+                " verified) were imported (" + source + "); not matching");
+  summary.seconds = progress.ElapsedSeconds();
+  return summary;
+}
+
 }  // namespace
 
 uint64_t PairSeed(uint64_t seed, PairId pair_id) {
@@ -378,6 +401,9 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   if (options.shard) return RunMatchingShard(options, log);
   WorkspaceDatabase db(options.workspace,
                        WorkspaceDatabase::OpenMode::kExisting);
+  if (std::optional<std::string> source = db.ReadMeta(kImportedFromKey)) {
+    return KeepImportedMatches(db, *source, log, options.progress);
+  }
   MatchingStageSummary summary;
 
   std::vector<WorkspaceImage> by_name = db.ReadImages();

@@ -6,6 +6,7 @@ vantage_add_test(io_tests
 
 vantage_add_test(workspace_tests
   SOURCES workspace/workspace_database_test.cc workspace/workspace_lock_test.cc
+          workspace/colmap_database_test.cc
   LIBS vantage_workspace SQLite::SQLite3)
 
 # libexiv2 is not linked: the EXIF the tests need is written by hand.

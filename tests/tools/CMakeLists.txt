@@ -16,6 +16,21 @@ target_compile_definitions(reconstruct_cli_tests PRIVATE
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(reconstruct_cli_tests vantage)
 
+# `vantage export-colmap-db` / `import-colmap-db` on the embedded sample:
+# COLMAP 3.8's mapper on our export (the sample_radial_model fixture's
+# workspace), our mapper on COLMAP's own database; skipped without colmap.
+add_executable(colmap_database_cli_tests cli/colmap_database_cli_test.cc)
+target_link_libraries(colmap_database_cli_tests PRIVATE vantage_workspace
+  vantage_datasets vantage_io nlohmann_json::nlohmann_json SQLite::SQLite3
+  GTest::gtest GTest::gtest_main)
+target_compile_definitions(colmap_database_cli_tests PRIVATE
+  VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VANTAGE_SAMPLE_MODEL="${VANTAGE_SAMPLE_MODEL}"
+  VANTAGE_BINARY="$<TARGET_FILE:vantage>")
+add_dependencies(colmap_database_cli_tests vantage)
+gtest_discover_tests(colmap_database_cli_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED sample_radial_model)
+
 # `vantage reconstruct VIDEO` end to end on synthetic videos written by
 # OpenCV's FFmpeg writer (skipped if it cannot write them), and files that
 # are no video.

@@ -17,6 +17,8 @@ void RegisterAllCommands(CLI::App& app) {
   RegisterInspectCommand(app);
   RegisterUndistortCommand(app);
   RegisterExportCommand(app);
+  RegisterExportColmapDbCommand(app);
+  RegisterImportColmapDbCommand(app);
 }
 
 }  // namespace vantage::cli

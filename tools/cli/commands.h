@@ -20,6 +20,8 @@ void RegisterReconstructCommand(CLI::App& app);
 void RegisterInspectCommand(CLI::App& app);
 void RegisterUndistortCommand(CLI::App& app);
 void RegisterExportCommand(CLI::App& app);
+void RegisterExportColmapDbCommand(CLI::App& app);
+void RegisterImportColmapDbCommand(CLI::App& app);
 
 // Every subcommand above, as vantage-full offers them.
 void RegisterAllCommands(CLI::App& app);

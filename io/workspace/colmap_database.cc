@@ -1,0 +1,590 @@
+#include "io/workspace/colmap_database.h"
+
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "io/workspace/sqlite_database.h"
+#include "io/workspace/workspace_blobs.h"
+#include "io/workspace/workspace_database.h"
+#include "pipeline/base/error.h"
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+using io_internal::BlobSource;
+
+// COLMAP 3.8's tables, as its Database::CreateTables makes them (the
+// column types and constraints are COLMAP's, so that COLMAP's own
+// checks, e.g. the image id range, hold for the file we write).
+constexpr const char* kSchema = R"sql(
+CREATE TABLE cameras
+  (camera_id INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
+   model INTEGER NOT NULL, width INTEGER NOT NULL, height INTEGER NOT NULL,
+   params BLOB, prior_focal_length INTEGER NOT NULL);
+CREATE TABLE images
+  (image_id INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
+   name TEXT NOT NULL UNIQUE, camera_id INTEGER NOT NULL,
+   prior_qw REAL, prior_qx REAL, prior_qy REAL, prior_qz REAL,
+   prior_tx REAL, prior_ty REAL, prior_tz REAL,
+   CONSTRAINT image_id_check CHECK(image_id >= 0 and image_id < 2147483647),
+   FOREIGN KEY(camera_id) REFERENCES cameras(camera_id));
+CREATE UNIQUE INDEX index_name ON images(name);
+CREATE TABLE keypoints
+  (image_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
+   cols INTEGER NOT NULL, data BLOB,
+   FOREIGN KEY(image_id) REFERENCES images(image_id) ON DELETE CASCADE);
+CREATE TABLE descriptors
+  (image_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
+   cols INTEGER NOT NULL, data BLOB,
+   FOREIGN KEY(image_id) REFERENCES images(image_id) ON DELETE CASCADE);
+CREATE TABLE matches
+  (pair_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
+   cols INTEGER NOT NULL, data BLOB);
+CREATE TABLE two_view_geometries
+  (pair_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
+   cols INTEGER NOT NULL, data BLOB, config INTEGER NOT NULL,
+   F BLOB, E BLOB, H BLOB, qvec BLOB, tvec BLOB);
+PRAGMA user_version = 3800;
+)sql";
+
+// What the reader needs of each table; a table or column missing means
+// another schema (or no COLMAP database at all).
+const std::map<std::string, std::vector<std::string>>& RequiredColumns() {
+  static const std::map<std::string, std::vector<std::string>> required = {
+      {"cameras",
+       {"camera_id", "model", "width", "height", "params",
+        "prior_focal_length"}},
+      {"images", {"image_id", "name", "camera_id"}},
+      {"keypoints", {"image_id", "rows", "cols", "data"}},
+      {"two_view_geometries",
+       {"pair_id", "rows", "cols", "data", "config", "F", "E", "H", "qvec",
+        "tvec"}},
+  };
+  return required;
+}
+
+std::set<std::string> Tables(SqliteDatabase& db) {
+  std::set<std::string> tables;
+  SqliteStatement select =
+      db.Prepare("SELECT name FROM sqlite_master WHERE type = 'table'");
+  while (select.Step()) tables.insert(select.ColumnText(0));
+  return tables;
+}
+
+std::set<std::string> Columns(SqliteDatabase& db, const std::string& table) {
+  std::set<std::string> columns;
+  // PRAGMA table_info takes no bound parameter; the names are ours.
+  SqliteStatement select =
+      db.Prepare(("PRAGMA table_info(" + table + ")").c_str());
+  while (select.Step()) columns.insert(select.ColumnText(1));
+  return columns;
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+void CheckBlob(std::string_view blob, int64_t rows, int64_t cols,
+               size_t value_bytes, const std::string& path, const char* table,
+               int64_t row_id) {
+  if (rows < 0 || cols < 0 ||
+      blob.size() != static_cast<size_t>(rows * cols) * value_bytes) {
+    throw InputError(path + ": " + table + " of " + std::to_string(row_id) +
+                     ": blob has " + std::to_string(blob.size()) +
+                     " bytes for " + std::to_string(rows) + " x " +
+                     std::to_string(cols) + " values of " +
+                     std::to_string(value_bytes) + " bytes (damaged database)");
+  }
+}
+
+// uint32 idx1, idx2 rows (the workspace's layout too).
+std::vector<FeatureMatch> DecodeMatchBlob(std::string_view blob, int64_t rows,
+                                          const std::string& path,
+                                          const char* table, int64_t id) {
+  CheckBlob(blob, rows, 2, sizeof(uint32_t), path, table, id);
+  return io_internal::DecodeMatches(blob, rows, BlobSource{path, table, id});
+}
+
+// A 3x3 or 3- / 4-vector float64 blob; zero when empty or NULL (COLMAP
+// writes empty blobs for a pair without inliers).
+template <int R, int C>
+Eigen::Matrix<double, R, C> OptionalMatrix(std::string_view blob,
+                                           const std::string& path,
+                                           const char* table, int64_t id) {
+  if (blob.empty()) return Eigen::Matrix<double, R, C>::Zero();
+  return io_internal::DecodeMatrix<R, C>(blob, BlobSource{path, table, id});
+}
+
+// Our orientation is in [0, 2 pi) (features/extraction).
+float WrapOrientation(double radians) {
+  const double two_pi = 2 * M_PI;
+  double wrapped = std::fmod(radians, two_pi);
+  if (wrapped < 0) wrapped += two_pi;
+  return static_cast<float>(wrapped >= two_pi ? 0 : wrapped);
+}
+
+// The COLMAP models we have, by COLMAP id, and how many parameters
+// COLMAP stores for each.
+struct ColmapModel {
+  int id;
+  const char* name;
+  int num_params;
+};
+constexpr ColmapModel kColmapModels[] = {
+    {0, "SIMPLE_PINHOLE", 3},
+    {1, "PINHOLE", 4},
+    {2, "SIMPLE_RADIAL", 4},
+    {3, "RADIAL", 5},
+    {4, "OPENCV", 8},
+    {5, "OPENCV_FISHEYE", 8},
+    {6, "FULL_OPENCV", 12},
+    {7, "FOV", 5},
+    {8, "SIMPLE_RADIAL_FISHEYE", 4},
+    {9, "RADIAL_FISHEYE", 5},
+    {10, "THIN_PRISM_FISHEYE", 12},
+};
+
+std::string ColmapModelName(int id) {
+  for (const ColmapModel& m : kColmapModels) {
+    if (m.id == id) return m.name;
+  }
+  return "unknown model " + std::to_string(id);
+}
+
+}  // namespace
+
+std::optional<int> ColmapModelIdOf(CameraModelId model) {
+  switch (model) {
+    case CameraModelId::kPinhole:
+      return 1;
+    case CameraModelId::kSimpleRadial:
+      return 2;
+    case CameraModelId::kRadial:
+      return 3;
+    case CameraModelId::kBal:
+      break;
+  }
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------- reader
+
+ColmapDatabaseReader::ColmapDatabaseReader(const std::string& path)
+    : path_(path) {
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) {
+    throw InputError(path + ": no such file");
+  }
+  // Nobody writes the file while we read it: immutable, so no journal or
+  // lock file appears beside someone else's database.
+  db_ = std::make_unique<SqliteDatabase>(path,
+                                         SqliteDatabase::ReadOnlySnapshot{});
+  try {
+    CheckSchema();
+  } catch (const SqliteError& e) {
+    // The first query is where SQLite finds out the file is no database.
+    throw InputError(
+        path + ": not a COLMAP database (SQLite: " + e.sqlite_message() + ")");
+  }
+}
+
+ColmapDatabaseReader::~ColmapDatabaseReader() = default;
+
+void ColmapDatabaseReader::CheckSchema() {
+  const std::set<std::string> tables = Tables(*db_);
+  if (tables.count("meta") && tables.count("failed_images")) {
+    throw InputError(path_ +
+                     ": a Vantage workspace database, not a COLMAP one "
+                     "(map it with `vantage map IMAGES -w FOLDER`)");
+  }
+  if (tables.count("rigs") || tables.count("frames")) {
+    throw InputError(path_ +
+                     ": a COLMAP database of a later schema (tables rigs "
+                     "and frames, COLMAP 3.12 or newer); Vantage reads "
+                     "COLMAP 3.8's");
+  }
+  if (tables.count("inlier_matches") && !tables.count("two_view_geometries")) {
+    throw InputError(path_ +
+                     ": a COLMAP database of an older schema (inlier_matches, "
+                     "no two_view_geometries); open it once with COLMAP 3.8 "
+                     "to upgrade it");
+  }
+  for (const auto& [table, columns] : RequiredColumns()) {
+    if (!tables.count(table)) {
+      throw InputError(path_ + ": not COLMAP 3.8's database schema: no table " +
+                       table);
+    }
+    const std::set<std::string> have = Columns(*db_, table);
+    std::vector<std::string> missing;
+    for (const std::string& c : columns) {
+      if (!have.count(c)) missing.push_back(c);
+    }
+    if (!missing.empty()) {
+      throw InputError(path_ + ": not COLMAP 3.8's database schema: table " +
+                       table + " has no column " + Join(missing));
+    }
+  }
+  has_matches_ = tables.count("matches") > 0;
+  has_descriptors_ = tables.count("descriptors") > 0;
+  user_version_ = std::stoi(db_->QueryText("PRAGMA user_version"));
+}
+
+std::vector<ColmapDbCamera> ColmapDatabaseReader::ReadCameras() {
+  SqliteStatement select = db_->Prepare(
+      "SELECT camera_id, model, width, height, params, prior_focal_length "
+      "FROM cameras ORDER BY camera_id");
+  std::vector<ColmapDbCamera> cameras;
+  while (select.Step()) {
+    ColmapDbCamera c;
+    const int64_t id = select.ColumnInt(0);
+    const int model = static_cast<int>(select.ColumnInt(1));
+    const std::string_view blob = select.ColumnBlob(4);
+    const std::string where = path_ + ": camera " + std::to_string(id);
+    if (id < 1 || id > 2147483647) {
+      throw InputError(where + ": camera id out of range");
+    }
+    std::vector<double> params(blob.size() / sizeof(double));
+    if (blob.size() % sizeof(double) != 0) {
+      throw InputError(where + ": params blob of " +
+                       std::to_string(blob.size()) + " bytes (damaged)");
+    }
+    if (!blob.empty()) std::memcpy(params.data(), blob.data(), blob.size());
+    switch (model) {
+      case 0:  // SIMPLE_PINHOLE f, cx, cy: a PINHOLE with fx = fy
+        c.camera.model = CameraModelId::kPinhole;
+        if (params.size() == 3)
+          params = {params[0], params[0], params[1], params[2]};
+        break;
+      case 1:
+        c.camera.model = CameraModelId::kPinhole;
+        break;
+      case 2:
+        c.camera.model = CameraModelId::kSimpleRadial;
+        break;
+      case 3:
+        c.camera.model = CameraModelId::kRadial;
+        break;
+      default:
+        throw InputError(where + ": model " + ColmapModelName(model) +
+                         " is not one Vantage has (SIMPLE_PINHOLE, PINHOLE, "
+                         "SIMPLE_RADIAL, RADIAL)");
+    }
+    const int expected = ModelInfo(c.camera.model).num_params;
+    if (static_cast<int>(params.size()) != expected) {
+      throw InputError(where + ": " + std::to_string(params.size()) +
+                       " parameters for model " + ColmapModelName(model));
+    }
+    c.camera.camera_id = static_cast<CameraId>(id);
+    c.camera.width = static_cast<int>(select.ColumnInt(2));
+    c.camera.height = static_cast<int>(select.ColumnInt(3));
+    if (c.camera.width <= 0 || c.camera.height <= 0) {
+      throw InputError(where + ": image size " +
+                       std::to_string(c.camera.width) + " x " +
+                       std::to_string(c.camera.height));
+    }
+    c.camera.params = params;
+    c.prior_focal_length = select.ColumnInt(5) != 0;
+    cameras.push_back(std::move(c));
+  }
+  return cameras;
+}
+
+std::vector<ColmapDbImage> ColmapDatabaseReader::ReadImages() {
+  SqliteStatement select = db_->Prepare(
+      "SELECT image_id, name, camera_id FROM images ORDER BY image_id");
+  std::vector<ColmapDbImage> images;
+  while (select.Step()) {
+    ColmapDbImage image;
+    const int64_t id = select.ColumnInt(0);
+    if (id < 1 || id >= 2147483647) {
+      throw InputError(path_ + ": image id " + std::to_string(id) +
+                       " out of range");
+    }
+    image.image_id = static_cast<ImageId>(id);
+    image.name = select.ColumnText(1);
+    image.camera_id = static_cast<CameraId>(select.ColumnInt(2));
+    if (image.name.empty()) {
+      throw InputError(path_ + ": image " + std::to_string(id) +
+                       " has no name");
+    }
+    images.push_back(std::move(image));
+  }
+  return images;
+}
+
+std::vector<Keypoint> ColmapDatabaseReader::ReadKeypoints(ImageId image_id) {
+  SqliteStatement select =
+      db_->Prepare("SELECT rows, cols, data FROM keypoints WHERE image_id = ?");
+  select.BindInt(1, image_id);
+  if (!select.Step()) return {};
+  const int64_t rows = select.ColumnInt(0), cols = select.ColumnInt(1);
+  const std::string_view blob = select.ColumnBlob(2);
+  if (rows > 0 && cols != 2 && cols != 4 && cols != 6) {
+    throw InputError(path_ + ": keypoints of image " +
+                     std::to_string(image_id) + ": " + std::to_string(cols) +
+                     " columns (COLMAP writes 2, 4 or 6)");
+  }
+  CheckBlob(blob, rows, cols, sizeof(float), path_, "keypoints", image_id);
+  std::vector<Keypoint> keypoints(static_cast<size_t>(rows));
+  std::vector<float> row(static_cast<size_t>(cols));
+  for (int64_t i = 0; i < rows; ++i) {
+    std::memcpy(row.data(), blob.data() + i * cols * sizeof(float),
+                cols * sizeof(float));
+    Keypoint& k = keypoints[static_cast<size_t>(i)];
+    k.x = row[0];
+    k.y = row[1];
+    if (cols == 4) {
+      k.scale = row[2];
+      k.orientation = WrapOrientation(row[3]);
+    } else if (cols == 6) {
+      // COLMAP's FeatureKeypoint: the affine shape [a11 a12; a21 a22] maps
+      // the unit circle onto the feature; its scale is the mean length of
+      // the two columns, its orientation the angle of the first.
+      const double a11 = row[2], a12 = row[3], a21 = row[4], a22 = row[5];
+      k.scale = static_cast<float>(
+          0.5 * (std::hypot(a11, a21) + std::hypot(a12, a22)));
+      k.orientation = WrapOrientation(std::atan2(a21, a11));
+    }
+  }
+  return keypoints;
+}
+
+std::optional<Descriptors> ColmapDatabaseReader::ReadDescriptors(
+    ImageId image_id) {
+  if (!has_descriptors_) return std::nullopt;
+  SqliteStatement select = db_->Prepare(
+      "SELECT rows, cols, data FROM descriptors WHERE image_id = ?");
+  select.BindInt(1, image_id);
+  if (!select.Step()) return std::nullopt;
+  const int64_t rows = select.ColumnInt(0), cols = select.ColumnInt(1);
+  if (cols != 128) return std::nullopt;
+  const std::string_view blob = select.ColumnBlob(2);
+  CheckBlob(blob, rows, cols, 1, path_, "descriptors", image_id);
+  Descriptors descriptors(rows, 128);
+  if (!blob.empty()) std::memcpy(descriptors.data(), blob.data(), blob.size());
+  return descriptors;
+}
+
+std::vector<FeatureMatch> ColmapDatabaseReader::ReadMatches(PairId pair_id) {
+  if (!has_matches_) return {};
+  SqliteStatement select =
+      db_->Prepare("SELECT rows, cols, data FROM matches WHERE pair_id = ?");
+  select.BindInt(1, static_cast<int64_t>(pair_id));
+  if (!select.Step()) return {};
+  const int64_t rows = select.ColumnInt(0), cols = select.ColumnInt(1);
+  if (rows == 0) return {};
+  if (cols != 2) {
+    throw InputError(path_ + ": matches of pair " + std::to_string(pair_id) +
+                     ": " + std::to_string(cols) + " columns, not 2");
+  }
+  return DecodeMatchBlob(select.ColumnBlob(2), rows, path_, "matches",
+                         static_cast<int64_t>(pair_id));
+}
+
+void ColmapDatabaseReader::ForEachTwoViewGeometry(
+    const std::function<void(const ColmapDbTwoViewGeometry&)>& visit) {
+  SqliteStatement select = db_->Prepare(
+      "SELECT pair_id, rows, cols, data, config, F, E, H, qvec, tvec FROM "
+      "two_view_geometries ORDER BY pair_id");
+  while (select.Step()) {
+    const int64_t id = select.ColumnInt(0);
+    if (id < 0) {
+      throw InputError(path_ + ": two_view_geometries: pair id " +
+                       std::to_string(id) + " out of range");
+    }
+    const PairId pair_id = static_cast<PairId>(id);
+    ColmapDbTwoViewGeometry g;
+    std::tie(g.image_id1, g.image_id2) = ImageIdsFromPairId(pair_id);
+    const int64_t rows = select.ColumnInt(1), cols = select.ColumnInt(2);
+    if (rows > 0) {
+      if (cols != 2) {
+        throw InputError(path_ + ": two_view_geometries of pair " +
+                         std::to_string(pair_id) + ": " + std::to_string(cols) +
+                         " columns, not 2");
+      }
+      g.inlier_matches = DecodeMatchBlob(select.ColumnBlob(3), rows, path_,
+                                         "two_view_geometries", id);
+    }
+    g.config = static_cast<int>(select.ColumnInt(4));
+    const char* t = "two_view_geometries";
+    g.F = OptionalMatrix<3, 3>(select.ColumnBlob(5), path_, t, id);
+    g.E = OptionalMatrix<3, 3>(select.ColumnBlob(6), path_, t, id);
+    g.H = OptionalMatrix<3, 3>(select.ColumnBlob(7), path_, t, id);
+    const Eigen::Vector4d q =
+        OptionalMatrix<4, 1>(select.ColumnBlob(8), path_, t, id);
+    const Eigen::Vector3d tvec =
+        OptionalMatrix<3, 1>(select.ColumnBlob(9), path_, t, id);
+    // A pose is a unit quaternion and a baseline; hloc's placeholder (an
+    // identity and a zero tvec) and empty blobs are none.
+    if (std::abs(q.norm() - 1) < 1e-6 && tvec.norm() > 0 && tvec.allFinite()) {
+      g.has_relative_pose = true;
+      g.R = Eigen::Quaterniond(q[0], q[1], q[2], q[3])
+                .normalized()
+                .toRotationMatrix();
+      g.t = tvec.normalized();
+    }
+    visit(g);
+  }
+}
+
+// ---------------------------------------------------------------- writer
+
+ColmapDatabaseWriter::ColmapDatabaseWriter(const std::string& path,
+                                           bool overwrite)
+    : path_(path), tmp_path_(path + ".partial-" + std::to_string(getpid())) {
+  std::error_code error;
+  if (fs::exists(path, error) && !overwrite) {
+    throw InputError(path + ": exists (use --overwrite to replace it)");
+  }
+  if (fs::is_directory(path, error)) {
+    throw InputError(path + ": is a folder, not a database file");
+  }
+  fs::remove(tmp_path_, error);  // a killed run's leftover of this pid
+  db_ = std::make_unique<SqliteDatabase>(tmp_path_, true);
+  // One transaction, no journal: the file is private until the rename.
+  db_->Execute("PRAGMA journal_mode = OFF; PRAGMA synchronous = OFF;");
+  db_->Execute(kSchema);
+  db_->Execute("BEGIN");
+}
+
+ColmapDatabaseWriter::~ColmapDatabaseWriter() {
+  if (committed_) return;
+  db_.reset();
+  std::error_code ignored;
+  fs::remove(tmp_path_, ignored);
+}
+
+void ColmapDatabaseWriter::WriteCamera(const Camera& camera,
+                                       bool prior_focal_length) {
+  const std::optional<int> model = ColmapModelIdOf(camera.model);
+  if (!model) {
+    throw InputError(path_ + ": camera " + std::to_string(camera.camera_id) +
+                     " is a " + ModelInfo(camera.model).name +
+                     " camera, which COLMAP does not have");
+  }
+  db_->Prepare(
+         "INSERT INTO cameras (camera_id, model, width, height, params, "
+         "prior_focal_length) VALUES (?, ?, ?, ?, ?, ?)")
+      .BindInt(1, camera.camera_id)
+      .BindInt(2, *model)
+      .BindInt(3, camera.width)
+      .BindInt(4, camera.height)
+      .BindBlob(5, io_internal::EncodeDoubles(camera.params.data(),
+                                              camera.params.size()))
+      .BindInt(6, prior_focal_length ? 1 : 0)
+      .Run();
+}
+
+void ColmapDatabaseWriter::WriteImage(const ColmapDbImage& image) {
+  // The pose priors stay NULL: COLMAP writes its NaN "no prior" that way.
+  db_->Prepare(
+         "INSERT INTO images (image_id, name, camera_id) VALUES (?, ?, "
+         "?)")
+      .BindInt(1, image.image_id)
+      .BindText(2, image.name)
+      .BindInt(3, image.camera_id)
+      .Run();
+}
+
+void ColmapDatabaseWriter::WriteKeypoints(
+    ImageId image_id, const std::vector<Keypoint>& keypoints) {
+  std::vector<float> values;
+  values.reserve(keypoints.size() * 6);
+  for (const Keypoint& k : keypoints) {
+    // COLMAP's FeatureKeypoint(x, y, scale, orientation): a rotation by
+    // the orientation scaled by the scale.
+    const double c = std::cos(k.orientation), s = std::sin(k.orientation);
+    const float a[6] = {k.x,
+                        k.y,
+                        static_cast<float>(k.scale * c),
+                        static_cast<float>(-k.scale * s),
+                        static_cast<float>(k.scale * s),
+                        static_cast<float>(k.scale * c)};
+    values.insert(values.end(), a, a + 6);
+  }
+  db_->Prepare(
+         "INSERT INTO keypoints (image_id, rows, cols, data) VALUES (?, ?, "
+         "6, ?)")
+      .BindInt(1, image_id)
+      .BindInt(2, static_cast<int64_t>(keypoints.size()))
+      .BindBlob(3,
+                std::string_view(reinterpret_cast<const char*>(values.data()),
+                                 values.size() * sizeof(float)))
+      .Run();
+}
+
+void ColmapDatabaseWriter::WriteDescriptors(ImageId image_id,
+                                            const Descriptors& descriptors) {
+  db_->Prepare(
+         "INSERT INTO descriptors (image_id, rows, cols, data) VALUES (?, ?, "
+         "128, ?)")
+      .BindInt(1, image_id)
+      .BindInt(2, descriptors.rows())
+      .BindBlob(3, io_internal::EncodeDescriptors(descriptors))
+      .Run();
+}
+
+void ColmapDatabaseWriter::WriteMatches(
+    PairId pair_id, const std::vector<FeatureMatch>& matches) {
+  db_->Prepare(
+         "INSERT INTO matches (pair_id, rows, cols, data) VALUES (?, ?, 2, "
+         "?)")
+      .BindInt(1, static_cast<int64_t>(pair_id))
+      .BindInt(2, static_cast<int64_t>(matches.size()))
+      .BindBlob(3, io_internal::EncodeMatches(matches))
+      .Run();
+}
+
+void ColmapDatabaseWriter::WriteTwoViewGeometry(
+    const ColmapDbTwoViewGeometry& g) {
+  const PairId pair_id = PairIdFromImageIds(g.image_id1, g.image_id2);
+  SqliteStatement insert = db_->Prepare(
+      "INSERT INTO two_view_geometries (pair_id, rows, cols, data, config, "
+      "F, E, H, qvec, tvec) VALUES (?, ?, 2, ?, ?, ?, ?, ?, ?, ?)");
+  insert.BindInt(1, static_cast<int64_t>(pair_id))
+      .BindInt(2, static_cast<int64_t>(g.inlier_matches.size()))
+      .BindBlob(3, io_internal::EncodeMatches(g.inlier_matches))
+      .BindInt(4, g.config);
+  if (g.inlier_matches.empty()) {
+    // As COLMAP: no model, empty blobs.
+    for (int i = 5; i <= 9; ++i) insert.BindBlob(i, std::string_view());
+  } else {
+    const Eigen::Quaterniond q(g.R);
+    const Eigen::Vector4d qvec =
+        g.has_relative_pose ? Eigen::Vector4d(q.w(), q.x(), q.y(), q.z())
+                            : Eigen::Vector4d(1, 0, 0, 0);
+    const Eigen::Vector3d tvec =
+        g.has_relative_pose ? g.t : Eigen::Vector3d::Zero();
+    insert.BindBlob(5, io_internal::EncodeMatrix<3, 3>(g.F))
+        .BindBlob(6, io_internal::EncodeMatrix<3, 3>(g.E))
+        .BindBlob(7, io_internal::EncodeMatrix<3, 3>(g.H))
+        .BindBlob(8, io_internal::EncodeMatrix<4, 1>(qvec))
+        .BindBlob(9, io_internal::EncodeMatrix<3, 1>(tvec));
+  }
+  insert.Run();
+}
+
+void ColmapDatabaseWriter::Commit() {
+  db_->Execute("COMMIT");
+  db_.reset();  // closed before it is renamed
+  std::error_code error;
+  fs::rename(tmp_path_, path_, error);
+  if (error) {
+    const std::string why = error.message();
+    fs::remove(tmp_path_, error);
+    throw IoError(path_ + ": cannot rename into place: " + why);
+  }
+  committed_ = true;
+}
+
+}  // namespace vantage
