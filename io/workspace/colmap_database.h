@@ -37,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "io/workspace/workspace_database.h"
 #include "pipeline/model/camera_model.h"
 #include "pipeline/model/feature_types.h"
 #include "pipeline/model/types.h"

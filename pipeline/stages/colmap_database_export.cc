@@ -1,5 +1,6 @@
 // `vantage export-colmap-db`: the workspace as COLMAP 3.8's database.db.
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <map>
 
 #include "io/workspace/colmap_database.h"

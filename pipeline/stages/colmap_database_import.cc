@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <Eigen/LU>
 #include <opencv2/core.hpp>
 
 #include "io/files/staged_output_folder.h"
