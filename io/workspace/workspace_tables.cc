@@ -142,7 +142,7 @@ ImageId WorkspaceDatabase::AddImage(const WorkspaceCamera* new_camera,
   db_->Prepare(
          "INSERT INTO descriptors (image_id, rows, data) VALUES (?, ?, ?)")
       .BindInt(1, image_id)
-      .BindInt(2, rows)
+      .BindInt(2, features.descriptors.rows())
       .BindBlob(3, io_internal::EncodeDescriptors(features.descriptors))
       .Run();
   db_->Prepare("DELETE FROM failed_images WHERE name = ?")

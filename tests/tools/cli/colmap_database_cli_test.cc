@@ -55,7 +55,11 @@ bool RunColmap(const std::string& args, const fs::path& log, int seconds) {
 }
 
 // Every image of the sample registered, and the pose errors against the
-// ground truth (printed; bounded as the sample's other tests bound ours).
+// ground truth, printed. Bounded a little above what our own pipeline gets
+// on the sample with self-calibrated intrinsics (`vantage reconstruct`
+// without --intrinsics: median 0.19 deg, 0.04 % of the extent; README
+// "COLMAP databases"), so that a model of the same quality passes and a
+// wrong mapping of keypoints, pairs or cameras (degrees, percents) fails.
 PoseEvaluation EvaluateSampleModel(const Reconstruction& model,
                                    const std::string& who) {
   EXPECT_EQ(model.images().size(), 11u) << who;
@@ -75,8 +79,8 @@ PoseEvaluation EvaluateSampleModel(const Reconstruction& model,
             << " % of the extent (max "
             << 100 * eval->max_position / eval->scene_extent << " %)\n";
   EXPECT_TRUE(eval->missing.empty()) << who;
-  EXPECT_LT(eval->median_rotation_deg, 0.2) << who;
-  EXPECT_LT(eval->median_position, 0.01 * eval->scene_extent) << who;
+  EXPECT_LT(eval->median_rotation_deg, 0.25) << who;
+  EXPECT_LT(eval->median_position, 0.005 * eval->scene_extent) << who;
   return *eval;
 }
 
@@ -133,12 +137,17 @@ TEST(ColmapDatabaseCli, OurMapperRegistersTheSampleFromColmapsDatabase) {
   const fs::path db = dir.path() / "database.db";
   // COLMAP's own database of the sample, one thread, no GPU: one camera
   // for the folder (the photos carry no EXIF), as a user would set it.
+  // At most 1,024 SIFT locations from the image's own octave up (COLMAP's
+  // default of 8,192 from the doubled image takes minutes to match on one
+  // thread): ~9 s of extraction and ~12 s of matching here.
   const auto start = std::chrono::steady_clock::now();
   ASSERT_TRUE(RunColmap("feature_extractor --database_path " + db.string() +
                             " --image_path " + kSample +
                             "/images --ImageReader.single_camera 1 "
                             "--SiftExtraction.use_gpu 0 "
-                            "--SiftExtraction.num_threads 1",
+                            "--SiftExtraction.num_threads 1 "
+                            "--SiftExtraction.max_num_features 1024 "
+                            "--SiftExtraction.first_octave 0",
                         dir.path() / "extract.log", 300));
   const double extraction = SecondsSince(start);
   ASSERT_TRUE(RunColmap("exhaustive_matcher --database_path " + db.string() +
@@ -255,7 +264,47 @@ TEST(ColmapDatabaseCli, ImportRefusesOtherFilesAndWritesNothing) {
   for (const auto& entry : fs::directory_iterator(dir.path())) {
     left.push_back(entry.path().filename().string());
   }
+  std::sort(left.begin(), left.end());
   EXPECT_EQ(left, (std::vector<std::string>{"notes.db", "small.db"}));
+}
+
+// hloc's kind of database: keypoints and verified matches, no
+// descriptors. The workspace holds them, and the matching stage keeps the
+// imported pair instead of matching (it could not: no descriptors).
+TEST(ColmapDatabaseCli, ImportsADatabaseWithoutDescriptors) {
+  ScopedTempDir dir("colmap-import-hloc");
+  const std::string db = SmallDatabase(dir.path(), PairKind::kVerified);
+  const fs::path workspace = dir.path() / "workspace";
+  const CommandRun import = RunVantage("import-colmap-db " + db + " -w " +
+                                       workspace.string() + " --quiet");
+  ASSERT_EQ(import.exit_code, 0) << import.output;
+  {
+    WorkspaceDatabase ws(workspace.string(),
+                         WorkspaceDatabase::OpenMode::kExisting);
+    const std::vector<WorkspaceImage> images = ws.ReadImages();
+    ASSERT_EQ(images.size(), 2u);
+    EXPECT_EQ(images[1].name, "2.jpg");
+    EXPECT_EQ(images[1].num_keypoints, 30);
+    EXPECT_EQ(ws.ReadDescriptors(images[0].image_id).rows(), 0);
+    const std::vector<PairSummary> pairs = ws.ReadPairSummaries();
+    ASSERT_EQ(pairs.size(), 1u);
+    EXPECT_EQ(pairs[0].type, TwoViewGeometryType::kUncalibrated);
+    EXPECT_EQ(pairs[0].num_inliers, 30);
+    EXPECT_TRUE(ws.ReadMeta("imported_from").has_value());
+  }
+  const CommandRun match = RunVantage("match -w " + workspace.string());
+  EXPECT_EQ(match.exit_code, 0) << match.output;
+  EXPECT_NE(match.output.find("were imported"), std::string::npos)
+      << match.output;
+  // And back out: our export of it is COLMAP's schema again.
+  const CommandRun out =
+      RunVantage("export-colmap-db " + workspace.string() + " -o " +
+                 (dir.path() / "again.db").string());
+  ASSERT_EQ(out.exit_code, 0) << out.output;
+  ColmapDatabaseReader again((dir.path() / "again.db").string());
+  EXPECT_EQ(again.ReadImages().size(), 2u);
+  EXPECT_FALSE(again.ReadDescriptors(1).has_value() &&
+               again.ReadDescriptors(1)->rows() > 0);
 }
 
 TEST(ColmapDatabaseCli, ExportRefusesAWorkspaceWithoutMatches) {
