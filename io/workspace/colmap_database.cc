@@ -185,6 +185,15 @@ ColmapDatabaseReader::ColmapDatabaseReader(const std::string& path)
   if (!fs::is_regular_file(path, error)) {
     throw InputError(path + ": no such file");
   }
+  // COLMAP keeps its database in WAL mode: a non-empty -wal file holds
+  // rows the main file does not have yet (COLMAP still running, or
+  // killed), which an immutable reader would not see.
+  const std::string wal = path + "-wal";
+  if (fs::exists(wal, error) && fs::file_size(wal, error) > 0) {
+    throw InputError(path + ": has changes not yet written into it (" + wal +
+                     "): is COLMAP still running on it? Let it finish, or "
+                     "open the database once with COLMAP");
+  }
   // Nobody writes the file while we read it: immutable, so no journal or
   // lock file appears beside someone else's database.
   db_ = std::make_unique<SqliteDatabase>(path,

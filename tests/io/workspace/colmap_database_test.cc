@@ -262,6 +262,13 @@ TEST(ColmapDatabase, RefusesFilesThatAreNoDatabase) {
             }).find(missing + ": no such file"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(missing));
+  // A database COLMAP is still writing: rows in its -wal file.
+  const std::string busy = WriteSmallDatabase(dir.path());
+  std::ofstream(busy + "-wal") << "pending";
+  EXPECT_NE(InputErrorOf([&] {
+              ColmapDatabaseReader in(busy);
+            }).find(busy + ": has changes not yet written into it"),
+            std::string::npos);
 }
 
 TEST(ColmapDatabase, RefusesCamerasAndBlobsItCannotRead) {
