@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -154,6 +155,17 @@ constexpr ColmapModel kColmapModels[] = {
     {10, "THIN_PRISM_FISHEYE", 12},
 };
 
+// The pinhole part of a camera's intrinsics.
+Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
+  const CameraModelInfo& info = ModelInfo(camera.model);
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  K(0, 0) = camera.params[info.focal_indices.front()];
+  K(1, 1) = camera.params[info.focal_indices.back()];
+  K(0, 2) = camera.params[info.principal_point_indices[0]];
+  K(1, 2) = camera.params[info.principal_point_indices[1]];
+  return K;
+}
+
 std::string ColmapModelName(int id) {
   for (const ColmapModel& m : kColmapModels) {
     if (m.id == id) return m.name;
@@ -175,6 +187,20 @@ std::optional<int> ColmapModelIdOf(CameraModelId model) {
       break;
   }
   return std::nullopt;
+}
+
+Eigen::Matrix3d HomographyToPixels(const Eigen::Matrix3d& normalized,
+                                   const Camera& camera1,
+                                   const Camera& camera2) {
+  return CalibrationMatrix(camera2) * normalized *
+         CalibrationMatrix(camera1).inverse();
+}
+
+Eigen::Matrix3d HomographyToNormalized(const Eigen::Matrix3d& pixels,
+                                       const Camera& camera1,
+                                       const Camera& camera2) {
+  return CalibrationMatrix(camera2).inverse() * pixels *
+         CalibrationMatrix(camera1);
 }
 
 // ---------------------------------------------------------------- reader

@@ -78,6 +78,16 @@ struct ColmapDbTwoViewGeometry {
 // does not have.
 std::optional<int> ColmapModelIdOf(CameraModelId model);
 
+// COLMAP's H acts on pixels; ours, when both focal lengths are known, on
+// normalised coordinates (feature_types.h). The conversions use the
+// pinhole part of the intrinsics, so they are exact without distortion.
+Eigen::Matrix3d HomographyToPixels(const Eigen::Matrix3d& normalized,
+                                   const Camera& camera1,
+                                   const Camera& camera2);
+Eigen::Matrix3d HomographyToNormalized(const Eigen::Matrix3d& pixels,
+                                       const Camera& camera1,
+                                       const Camera& camera2);
+
 class ColmapDatabaseReader {
  public:
   // Opens `path` read-only and checks its schema (above). Throws InputError

@@ -1,6 +1,4 @@
 // `vantage export-colmap-db`: the workspace as COLMAP 3.8's database.db.
-#include <Eigen/Geometry>
-#include <Eigen/LU>
 #include <map>
 
 #include "io/workspace/colmap_database.h"
@@ -11,22 +9,6 @@
 #include "pipeline/stages/focal_check_stage.h"
 
 namespace vantage {
-namespace {
-
-// The pinhole part of a camera's intrinsics.
-Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
-  const CameraModelInfo& info = ModelInfo(camera.model);
-  const double fx = camera.params[info.focal_indices.front()];
-  const double fy = camera.params[info.focal_indices.back()];
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  K(0, 0) = fx;
-  K(1, 1) = fy;
-  K(0, 2) = camera.params[info.principal_point_indices[0]];
-  K(1, 2) = camera.params[info.principal_point_indices[1]];
-  return K;
-}
-
-}  // namespace
 
 nlohmann::json ColmapExportSummary::ToJson() const {
   return {{"cameras", cameras},
@@ -100,10 +82,7 @@ ColmapExportSummary ExportColmapDatabase(const ColmapExportOptions& options) {
       const WorkspaceCamera& c1 = *camera_of.at(g.image_id1);
       const WorkspaceCamera& c2 = *camera_of.at(g.image_id2);
       if (c1.prior_focal_length && c2.prior_focal_length) {
-        // Ours acts on normalised coordinates when the intrinsics were
-        // known, COLMAP's always on pixels (exact without distortion).
-        g.H = CalibrationMatrix(c2.camera) * geometry->H *
-              CalibrationMatrix(c1.camera).inverse();
+        g.H = HomographyToPixels(geometry->H, c1.camera, c2.camera);
       }
       g.has_relative_pose = geometry->has_relative_pose;
       g.R = geometry->R;

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <Eigen/LU>
 #include <opencv2/core.hpp>
 
 #include "io/files/staged_output_folder.h"
@@ -48,16 +47,6 @@ TwoViewGeometryType TypeOfConfig(int config, const std::string& path,
                        std::to_string(pair_id) + ": unknown config " +
                        std::to_string(config));
   }
-}
-
-Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
-  const CameraModelInfo& info = ModelInfo(camera.model);
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  K(0, 0) = camera.params[info.focal_indices.front()];
-  K(1, 1) = camera.params[info.focal_indices.back()];
-  K(0, 2) = camera.params[info.principal_point_indices[0]];
-  K(1, 2) = camera.params[info.principal_point_indices[1]];
-  return K;
 }
 
 // The pixel's colour under a keypoint (centres at +0.5), as extraction
@@ -250,10 +239,7 @@ ColmapImportSummary ImportColmapDatabase(const ColmapImportOptions& options) {
       const ColmapDbCamera& c1 = *camera_of.at(g.image_id1);
       const ColmapDbCamera& c2 = *camera_of.at(g.image_id2);
       if (c1.prior_focal_length && c2.prior_focal_length) {
-        // COLMAP's H acts on pixels; ours, with known intrinsics, on
-        // normalised coordinates (exact without distortion).
-        t.H = CalibrationMatrix(c2.camera).inverse() * g.H *
-              CalibrationMatrix(c1.camera);
+        t.H = HomographyToNormalized(g.H, c1.camera, c2.camera);
       }
       t.has_relative_pose = g.has_relative_pose && IsVerified(t.type);
       t.R = g.R;

@@ -210,6 +210,27 @@ TEST(ColmapDatabase, ReadsHlocsVariant) {
   });
 }
 
+// A plane seen by two pinhole cameras: the pixel homography converted to
+// normalised coordinates maps normalised points as the pixel one maps
+// pixels, and back.
+TEST(ColmapDatabase, HomographyConversionsAgreeWithTheIntrinsics) {
+  Camera c1, c2;
+  c1.model = CameraModelId::kPinhole;
+  c1.params = {800, 820, 320, 240};
+  c2.model = CameraModelId::kSimpleRadial;
+  c2.params = {600, 300, 200, 0};
+  Eigen::Matrix3d h_pixels;
+  h_pixels << 1.1, 0.02, 15, -0.01, 0.95, -7, 1e-5, 2e-5, 1;
+  const Eigen::Matrix3d h_normalized = HomographyToNormalized(h_pixels, c1, c2);
+  const Eigen::Vector3d x1_px(100, 50, 1);
+  const Eigen::Vector3d x1_n((100 - 320) / 800.0, (50 - 240) / 820.0, 1);
+  const Eigen::Vector3d x2_px = h_pixels * x1_px;
+  const Eigen::Vector3d x2_n = h_normalized * x1_n;
+  EXPECT_NEAR(x2_n.x() / x2_n.z(), (x2_px.x() / x2_px.z() - 300) / 600, 1e-12);
+  EXPECT_NEAR(x2_n.y() / x2_n.z(), (x2_px.y() / x2_px.z() - 200) / 600, 1e-12);
+  EXPECT_LT((HomographyToPixels(h_normalized, c1, c2) - h_pixels).norm(), 1e-9);
+}
+
 TEST(ColmapDatabase, RefusesOtherSchemasNamingTheFile) {
   struct Case {
     const char* what;
