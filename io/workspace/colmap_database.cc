@@ -98,7 +98,10 @@ std::string Join(const std::vector<std::string>& names) {
 void CheckBlob(std::string_view blob, int64_t rows, int64_t cols,
                size_t value_bytes, const std::string& path, const char* table,
                int64_t row_id) {
-  if (rows < 0 || cols < 0 ||
+  // Bounded before multiplying: the counts are the file's, any size.
+  const bool plausible = rows >= 0 && cols >= 0 && cols <= 4096 &&
+                         rows <= static_cast<int64_t>(blob.size());
+  if (!plausible ||
       blob.size() != static_cast<size_t>(rows * cols) * value_bytes) {
     throw InputError(path + ": " + table + " of " + std::to_string(row_id) +
                      ": blob has " + std::to_string(blob.size()) +

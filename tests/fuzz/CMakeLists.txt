@@ -41,6 +41,7 @@ vantage_add_fuzzer(strecha_camera vantage_datasets)
 vantage_add_fuzzer(middlebury_par vantage_datasets)
 vantage_add_fuzzer(image_file vantage_images)
 vantage_add_fuzzer(workspace vantage_workspace)
+vantage_add_fuzzer(colmap_database vantage_workspace)
 vantage_add_fuzzer(cli_options SLOW_BUILD vantage_cli)
 
 get_property(fuzzers GLOBAL PROPERTY VANTAGE_FUZZERS)
