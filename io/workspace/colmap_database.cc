@@ -443,6 +443,12 @@ void ColmapDatabaseReader::ForEachTwoViewGeometry(
     const PairId pair_id = static_cast<PairId>(id);
     ColmapDbTwoViewGeometry g;
     std::tie(g.image_id1, g.image_id2) = ImageIdsFromPairId(pair_id);
+    if (g.image_id1 >= g.image_id2) {
+      throw InputError(path_ + ": two_view_geometries: pair id " +
+                       std::to_string(pair_id) +
+                       " does not name two images, the first one first "
+                       "(damaged database)");
+    }
     const int64_t rows = select.ColumnInt(1), cols = select.ColumnInt(2);
     if (rows > 0) {
       if (cols != 2) {

@@ -93,8 +93,9 @@ nlohmann::json ColmapImportSummary::ToJson() const {
 }
 
 ColmapImportSummary ImportColmapDatabase(const ColmapImportOptions& options) {
-  // Everything that can be checked before a byte is written is: the
-  // schema, the cameras and images, and that there is a verified pair.
+  // What can be checked before a byte is written is: the schema, the
+  // cameras, the images (and their photos, when given). The rest is checked
+  // as it is copied into the staging folder, which any error removes.
   ColmapDatabaseReader colmap(options.database);
   const std::string& path = colmap.path();
   const std::vector<ColmapDbCamera> cameras = colmap.ReadCameras();
