@@ -54,9 +54,11 @@ target_link_libraries(vantage_video
   PRIVATE vantage_io opencv_videoio opencv_imgcodecs opencv_imgproc)
 
 # The resumable workspace (workspace/): database.db (SQLite) and report.json;
-# COLMAP 3.8's database.db read and written (colmap_database.cc).
+# COLMAP 3.8's database.db read and written (colmap_database*.cc).
 add_library(vantage_workspace
   workspace/colmap_database.cc
+  workspace/colmap_database_reader.cc
+  workspace/colmap_database_writer.cc
   workspace/sqlite_database.cc
   workspace/workspace_blobs.cc
   workspace/workspace_database.cc
