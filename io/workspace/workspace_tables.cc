@@ -95,8 +95,11 @@ std::vector<WorkspaceImage> WorkspaceDatabase::ReadImages() {
 ImageId WorkspaceDatabase::AddImage(const WorkspaceCamera* new_camera,
                                     const WorkspaceImage& image,
                                     const ImageFeatures& features) {
-  if (features.descriptors.rows() !=
-      static_cast<Eigen::Index>(features.keypoints.size())) {
+  // No descriptors at all is allowed: features imported without them
+  // (hloc's databases), which only the mapper, never the matcher, reads.
+  if (features.descriptors.rows() != 0 &&
+      features.descriptors.rows() !=
+          static_cast<Eigen::Index>(features.keypoints.size())) {
     throw std::logic_error("AddImage: keypoints and descriptors differ");
   }
   SqliteTransaction transaction(db_.get());
@@ -139,7 +142,7 @@ ImageId WorkspaceDatabase::AddImage(const WorkspaceCamera* new_camera,
   db_->Prepare(
          "INSERT INTO descriptors (image_id, rows, data) VALUES (?, ?, ?)")
       .BindInt(1, image_id)
-      .BindInt(2, rows)
+      .BindInt(2, features.descriptors.rows())
       .BindBlob(3, io_internal::EncodeDescriptors(features.descriptors))
       .Run();
   db_->Prepare("DELETE FROM failed_images WHERE name = ?")

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include "features/extraction/image_usability.h"
@@ -15,6 +16,7 @@
 #include "io/workspace/workspace_report.h"
 #include "pipeline/base/error.h"
 #include "pipeline/base/process_memory.h"
+#include "pipeline/stages/colmap_database_transfer.h"
 #include "pipeline/stages/option_text.h"
 #include "pipeline/stages/shard_spec.h"
 
@@ -216,9 +218,13 @@ OptionsFingerprint WithoutMasks(OptionsFingerprint options) {
 std::unique_ptr<WorkspaceDatabase> OpenForExtraction(
     const std::string& folder, bool overwrite,
     const OptionsFingerprint& fingerprint, bool quiet, std::ostream& log,
-    bool* reextracted) {
+    bool* reextracted, std::optional<std::string>* imported_from) {
   auto db = std::make_unique<WorkspaceDatabase>(
       folder, WorkspaceDatabase::OpenMode::kCreate, overwrite);
+  // A workspace of COLMAP's features (import-colmap-db) keeps them: its
+  // options are COLMAP's, not ours to check.
+  *imported_from = db->ReadMeta(kImportedFromKey);
+  if (*imported_from) return db;
   const std::optional<std::string> stored = db->ReadMeta("extraction_options");
   if (stored) {
     OptionsFingerprint before;
@@ -263,6 +269,26 @@ void FillFeatureCounts(WorkspaceDatabase& db, FeatureStageSummary* summary) {
   summary->features_min = counts.front();
   summary->features_median = counts[counts.size() / 2];
   summary->features_max = counts.back();
+}
+
+// A workspace imported from a COLMAP database keeps COLMAP's features:
+// ours, from another detector, would match nothing of theirs, and the
+// matching stage leaves imported matches alone too. Photos of the folder
+// not in the workspace are counted, not extracted.
+FeatureStageSummary KeepImportedFeatures(WorkspaceDatabase& db,
+                                         size_t images_found,
+                                         const std::string& source,
+                                         std::ostream& log, ProgressMode mode) {
+  FeatureStageSummary summary;
+  FillFeatureCounts(db, &summary);
+  summary.images_found = static_cast<int>(images_found);
+  summary.images_skipped = summary.images_in_workspace;
+  Progress progress("features", "images", 0, log, mode);
+  progress.Info("features: the workspace's " +
+                std::to_string(summary.images_in_workspace) +
+                " images and features were imported (" + source +
+                "); not extracting");
+  return summary;
 }
 
 }  // namespace
@@ -352,11 +378,16 @@ FeatureStageSummary RunFeatureStage(const FeatureStageOptions& options,
   if (!summary.masks.digest.empty()) {
     fingerprint["masks"] = summary.masks.digest;
   }
+  std::optional<std::string> imported_from;
   const std::unique_ptr<WorkspaceDatabase> opened =
       OpenForExtraction(folder, options.overwrite, fingerprint,
                         options.progress == ProgressMode::kQuiet, log,
-                        &summary.reextracted_for_masks);
+                        &summary.reextracted_for_masks, &imported_from);
   WorkspaceDatabase& db = *opened;
+  if (imported_from) {
+    return KeepImportedFeatures(db, mine.size(), *imported_from, log,
+                                options.progress);
+  }
   db.WriteMeta("image_dir", image_dir);
   if (options.shard) BeginShard(db, "features", *options.shard, image_dir);
 
