@@ -38,6 +38,7 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
+find_package(PROJ REQUIRED CONFIG)  # libproj-dev: geodetic frames, CRSs
 find_package(assimp REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -42,10 +42,12 @@ void AdjustBundleNative(const BundleAdjustmentOptions& options,
 // Ceres' minimizer; the diagnosis evaluates the Jacobians at its solution.
 void AdjustBundleCeres(const BundleAdjustmentOptions& options,
                        LinearSolver solver, internal::BaLayout* layout,
-                       BundleAdjustmentSummary* out) {
+                       BundleAdjustmentSummary* out,
+                       const std::map<Point3DId, PointPrior>& priors) {
   bool hit_min_radius = false;
-  internal::AdjustBundleCeres(options, solver, layout, out, &hit_min_radius);
-  if (!options.diagnose || !out->usable) return;
+  internal::AdjustBundleCeres(options, solver, layout, out, &hit_min_radius,
+                              &priors);
+  if (!options.diagnose || !out->usable || !priors.empty()) return;
   const Stopwatch start;
   out->diagnosis =
       internal::DiagnoseSolution(options, solver, *out, hit_min_radius, layout);
@@ -80,13 +82,16 @@ BundleAdjustmentSummary AdjustBundle(const BundleAdjustmentConfig& config,
   out.linear_solver = ToString(solver);
   // Sparse Cholesky of the whole system has no native implementation (the
   // point of the native solver is the Schur elimination): Ceres runs it.
+  // Point priors (the ground control points of a georeferenced model)
+  // are terms our Schur elimination does not carry: Ceres runs those too.
   const bool native = options.backend == BaBackend::kNative &&
-                      solver != LinearSolver::kSparseCholesky;
+                      solver != LinearSolver::kSparseCholesky &&
+                      config.point_priors.empty();
   out.backend = native ? "native" : "ceres";
   if (native) {
     AdjustBundleNative(options, solver, &layout, &out);
   } else {
-    AdjustBundleCeres(options, solver, &layout, &out);
+    AdjustBundleCeres(options, solver, &layout, &out, config.point_priors);
   }
   layout.CopyBack();
   out.peak_memory_bytes = PeakMemoryBytes();

@@ -54,6 +54,21 @@ target_link_libraries(vantage_sfm
          nlohmann_json::nlohmann_json
   PRIVATE opencv_calib3d opencv_core)
 
+# Georeferencing a finished model: EXIF GPS or ground control points, the
+# local east-north-up frame and the projected CRS through PROJ.
+add_library(vantage_georeference
+  georeference/gcp_georeference.cc
+  georeference/gcp_list.cc
+  georeference/geodetic_frame.cc
+  georeference/georeference.cc
+  georeference/georeference_outputs.cc
+  georeference/robust_similarity.cc)
+target_include_directories(vantage_georeference PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_georeference
+  PUBLIC vantage_sfm vantage_ba vantage_model vantage_base
+         nlohmann_json::nlohmann_json
+  PRIVATE vantage_io PROJ::proj)
+
 # The stages on the resumable workspace, with progress: features, matching
 # (pair selection, verification, the focal check), the mapper's input,
 # `vantage reconstruct` chaining them, the exported model folder, a video's
@@ -76,7 +91,8 @@ add_library(vantage_stages
   stages/video_frames_stage.cc)
 target_include_directories(vantage_stages PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_stages
-  PUBLIC vantage_sfm vantage_features vantage_keyframes vantage_workspace
+  PUBLIC vantage_sfm vantage_georeference vantage_features vantage_keyframes
+         vantage_workspace
          vantage_images vantage_video vantage_io vantage_model vantage_base
          nlohmann_json::nlohmann_json)
 

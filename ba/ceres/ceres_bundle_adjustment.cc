@@ -79,10 +79,14 @@ void SetLinearSolver(LinearSolver solver, CeresProblem& ba,
   options->linear_solver_ordering = ba.SchurOrdering();
 }
 
-// Plain (non-robust) RMS reprojection error over the problem's residuals.
-double RmsError(ceres::Problem& problem, int num_observations) {
+// Plain (non-robust) RMS reprojection error over the problem's pixel
+// residuals (with priors, the reprojection blocks only).
+double RmsError(CeresProblem& ba) {
+  ceres::Problem& problem = ba.problem();
+  const int num_observations = ba.num_observations();
   if (num_observations == 0) return 0;
   ceres::Problem::EvaluateOptions eval;
+  eval.residual_blocks = ba.reprojection_blocks();
   eval.apply_loss_function = false;
   eval.num_threads = kCeresThreads;
   double cost = 0;
@@ -94,16 +98,17 @@ double RmsError(ceres::Problem& problem, int num_observations) {
 
 void AdjustBundleCeres(const BundleAdjustmentOptions& options,
                        LinearSolver solver, BaLayout* layout,
-                       BundleAdjustmentSummary* out, bool* hit_min_radius) {
+                       BundleAdjustmentSummary* out, bool* hit_min_radius,
+                       const std::map<Point3DId, PointPrior>* priors) {
   const Stopwatch setup_start;
-  CeresProblem ba(options, layout);
+  CeresProblem ba(options, layout, priors);
   ceres::Problem& ceres_problem = ba.problem();
   out->num_parameters = ceres_problem.NumParameters();
   ceres::Solver::Options solver_options = MakeLmSolverOptions(options);
   SetLinearSolver(solver, ba, options, &solver_options);
   CostTrace trace(out);
   solver_options.callbacks.push_back(&trace);
-  out->initial_rms_px = RmsError(ceres_problem, ba.num_observations());
+  out->initial_rms_px = RmsError(ba);
   out->setup_seconds += setup_start.Seconds();
 
   std::string why;
@@ -124,7 +129,7 @@ void AdjustBundleCeres(const BundleAdjustmentOptions& options,
   out->residual_seconds = summary.residual_evaluation_time_in_seconds;
   out->linear_solver_seconds = summary.linear_solver_time_in_seconds;
   out->total_seconds = summary.total_time_in_seconds;
-  out->final_rms_px = RmsError(ceres_problem, ba.num_observations());
+  out->final_rms_px = RmsError(ba);
   *hit_min_radius =
       summary.message.find("Minimum trust region radius") != std::string::npos;
 

@@ -5,6 +5,8 @@
 // reference the native backend is compared against.
 #pragma once
 
+#include <map>
+
 #include "ba/problem/ba_layout.h"
 #include "ba/problem/bundle_adjustment_summary.h"
 
@@ -16,6 +18,7 @@ namespace vantage::internal {
 // stopped with lambda at its ceiling (for the diagnosis).
 void AdjustBundleCeres(const BundleAdjustmentOptions& options,
                        LinearSolver solver, BaLayout* layout,
-                       BundleAdjustmentSummary* out, bool* hit_min_radius);
+                       BundleAdjustmentSummary* out, bool* hit_min_radius,
+                       const std::map<Point3DId, PointPrior>* priors = nullptr);
 
 }  // namespace vantage::internal

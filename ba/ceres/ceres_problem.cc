@@ -2,6 +2,7 @@
 
 #include <ceres/manifold.h>
 #include <ceres/ordered_groups.h>
+#include <ceres/sized_cost_function.h>
 
 #include "ba/ceres/reprojection_cache.h"
 
@@ -32,10 +33,32 @@ void HoldCoordinates(ceres::Problem* problem, double* data, int size,
   }
 }
 
+// (xyz - X) / sigma: a point's measured position, in units of its
+// standard deviation.
+class PointPriorCost : public ceres::SizedCostFunction<3, 3> {
+ public:
+  explicit PointPriorCost(const PointPrior& prior) : prior_(prior) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double w = 1.0 / prior_.sigma;
+    for (int k = 0; k < 3; ++k) {
+      residuals[k] = w * (parameters[0][k] - prior_.xyz[k]);
+    }
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      for (int i = 0; i < 9; ++i) jacobians[0][i] = (i % 4 == 0) ? w : 0.0;
+    }
+    return true;
+  }
+
+ private:
+  PointPrior prior_;
+};
+
 }  // namespace
 
 CeresProblem::CeresProblem(const BundleAdjustmentOptions& options,
-                           BaLayout* layout)
+                           BaLayout* layout,
+                           const std::map<Point3DId, PointPrior>* priors)
     : layout_(layout),
       loss_(MakeLoss(options.loss, options.loss_scale)),
       cache_(std::make_unique<ReprojectionCache>(options.num_threads)) {
@@ -56,10 +79,20 @@ CeresProblem::CeresProblem(const BundleAdjustmentOptions& options,
     ceres::CostFunction* cost =
         cache_->AddObservation(o.model, o.layout, pose.data, intrinsics, xyz,
                                Eigen::Vector2d(o.xy[0], o.xy[1]));
-    if (pose.merged) {
-      problem_->AddResidualBlock(cost, loss_.get(), pose.data, xyz);
-    } else {
-      problem_->AddResidualBlock(cost, loss_.get(), pose.data, intrinsics, xyz);
+    const bool keep = priors != nullptr && !priors->empty();
+    const ceres::ResidualBlockId id =
+        pose.merged
+            ? problem_->AddResidualBlock(cost, loss_.get(), pose.data, xyz)
+            : problem_->AddResidualBlock(cost, loss_.get(), pose.data,
+                                         intrinsics, xyz);
+    if (keep) reprojection_blocks_.push_back(id);
+  }
+  if (priors != nullptr) {
+    for (const auto& [id, prior] : *priors) {
+      const int64_t block = layout_->PointBlockOf(id);
+      if (block < 0) continue;  // not in the problem
+      prior_blocks_.push_back(problem_->AddResidualBlock(
+          new PointPriorCost(prior), nullptr, layout_->point_blocks()[block]));
     }
   }
   for (size_t i = 0; i < layout_->point_blocks().size(); ++i) {

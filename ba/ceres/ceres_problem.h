@@ -8,6 +8,7 @@
 #include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -19,7 +20,10 @@ class ReprojectionCache;
 
 class CeresProblem {
  public:
-  CeresProblem(const BundleAdjustmentOptions& options, BaLayout* layout);
+  // `priors` (may be null or empty): a residual block (xyz - X) / sigma per
+  // prior on a point of the layout, without the robust loss.
+  CeresProblem(const BundleAdjustmentOptions& options, BaLayout* layout,
+               const std::map<Point3DId, PointPrior>* priors = nullptr);
   ~CeresProblem();
 
   ceres::Problem& problem() { return *problem_; }
@@ -38,6 +42,14 @@ class CeresProblem {
     return layout_->num_variable_pose_blocks();
   }
 
+  // The prior blocks (empty without priors): left out of the pixel RMS.
+  const std::vector<ceres::ResidualBlockId>& prior_blocks() const {
+    return prior_blocks_;
+  }
+  const std::vector<ceres::ResidualBlockId>& reprojection_blocks() const {
+    return reprojection_blocks_;
+  }
+
   // Points in group 0, cameras in group 1, so Schur eliminates the points.
   std::shared_ptr<ceres::ParameterBlockOrdering> SchurOrdering() const;
 
@@ -46,6 +58,8 @@ class CeresProblem {
   std::unique_ptr<ceres::LossFunction> loss_;  // shared by every residual
   std::unique_ptr<ReprojectionCache> cache_;   // evaluates every residual
   std::unique_ptr<ceres::Problem> problem_;    // destroyed before both
+  std::vector<ceres::ResidualBlockId> reprojection_blocks_;
+  std::vector<ceres::ResidualBlockId> prior_blocks_;
 };
 
 }  // namespace vantage::internal

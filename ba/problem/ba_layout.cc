@@ -316,6 +316,11 @@ void BaLayout::CopyBack() {
   }
 }
 
+int64_t BaLayout::PointBlockOf(Point3DId id) const {
+  const int64_t k = lookup_->Find(id);
+  return k < 0 ? -1 : slot_of_lookup_[k];
+}
+
 int BaLayout::num_variable_pose_blocks() const {
   int n = 0;
   for (const PoseBlock& b : pose_blocks_) n += b.used && !b.constant;

@@ -84,6 +84,8 @@ class BaLayout {
   int num_observations() const {
     return static_cast<int>(observations_.size());
   }
+  // The point block of a point, or -1 if it takes no part.
+  int64_t PointBlockOf(Point3DId id) const;
   // Pose blocks with a free coordinate and an observation.
   int num_variable_pose_blocks() const;
   // The contiguous buffers every block points into: poses (with merged

@@ -4,6 +4,7 @@
 // ba/bundle_adjustment.h.
 #pragma once
 
+#include <map>
 #include <set>
 #include <string>
 
@@ -58,6 +59,16 @@ LinearSolver ParseLinearSolver(const std::string& s);
 LossType ParseLossType(const std::string& s);
 IntrinsicsRefinement ParseIntrinsicsRefinement(const std::string& s);
 
+// A measured position of a 3D point (a ground control point's surveyed
+// coordinates): the residual (xyz - X) / sigma, unweighted by the robust
+// loss, sits beside the pixel residuals, which count as one unit per
+// pixel, so a prior of sigma metres weighs like one pixel of reprojection
+// error at sigma metres of position error.
+struct PointPrior {
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+  double sigma = 1;  // standard deviation of each coordinate, world units
+};
+
 // What is variable in the problem.
 struct BundleAdjustmentConfig {
   std::set<ImageId> constant_poses;     // poses held fixed
@@ -69,6 +80,12 @@ struct BundleAdjustmentConfig {
   // the chosen images observe (local BA restricts it to the local points).
   std::set<Point3DId> points;
   GaugeFixing gauge = GaugeFixing::kNone;
+  // Position priors on points (which must take part). Only the Ceres
+  // backend adds these terms: AdjustBundle runs a problem with priors on
+  // it, whatever `options.backend` says, and without the diagnosis (whose
+  // symptoms assume pixel residuals only). The priors fix the gauge: use
+  // GaugeFixing::kNone with three or more non-collinear priors.
+  std::map<Point3DId, PointPrior> point_priors;
 };
 
 // How to solve it.

@@ -130,7 +130,14 @@ PlyHeader ParsePlyHeader(std::string_view data, const std::string& path) {
     const std::vector<std::string_view> words = SplitWords(line);
     if (words.empty()) continue;
     const std::string_view keyword = words[0];
-    if (keyword == "comment" || keyword == "obj_info") continue;
+    if (keyword == "comment") {
+      const size_t text = line.find_first_not_of(" \t", 7);
+      header.comments.emplace_back(text == std::string_view::npos
+                                       ? std::string_view()
+                                       : line.substr(text));
+      continue;
+    }
+    if (keyword == "obj_info") continue;
     if (keyword == "end_header") {
       if (!has_format) Fail(path, "PLY header has no format line");
       for (const PlyElement& element : header.elements) {

@@ -42,7 +42,8 @@ struct PlyElement {
 struct PlyHeader {
   PlyFormat format = PlyFormat::kAscii;
   std::vector<PlyElement> elements;
-  size_t body_offset = 0;  // first byte after the "end_header" line
+  size_t body_offset = 0;             // first byte after the "end_header" line
+  std::vector<std::string> comments;  // text after "comment ", in order
 
   const PlyElement* Find(std::string_view name) const;
 };

@@ -78,6 +78,19 @@ uint8_t ToColour(double value, PlyType type) {
   return static_cast<uint8_t>(std::lround(std::min(value, 255.0)));
 }
 
+// The offset of a double-precision cloud: its first point, rounded to
+// whole units so that it reads well (a non-finite one: none).
+Eigen::Vector3d RoundedOffset(const Eigen::Vector3d& first) {
+  if (!first.allFinite()) return Eigen::Vector3d::Zero();
+  return first.array().round().matrix();
+}
+
+void PutDoubleLittleEndian(double value, char* out) {
+  uint64_t bits;
+  std::memcpy(&bits, &value, sizeof(bits));
+  for (int i = 0; i < 8; ++i) out[i] = static_cast<char>(bits >> (8 * i));
+}
+
 // Indices of the colour properties of the vertex element, if all three exist.
 bool FindColour(const PlyElement& vertex, int index[3]) {
   static const char* const kNames[2][3] = {
@@ -95,7 +108,7 @@ bool FindColour(const PlyElement& vertex, int index[3]) {
 // record by record. False (nothing read) when a list property is present.
 bool ReadFixedVertices(PlyBodyReader* body, const PlyElement& vertex,
                        const int xyz[3], const int* rgb, bool big_endian,
-                       PointCloud* cloud) {
+                       bool doubles, PointCloud* cloud) {
   std::vector<size_t> offset(vertex.properties.size());
   size_t record_size = 0;
   for (size_t p = 0; p < vertex.properties.size(); ++p) {
@@ -111,9 +124,10 @@ bool ReadFixedVertices(PlyBodyReader* body, const PlyElement& vertex,
   };
   for (uint64_t i = 0; i < vertex.count; ++i) {
     const unsigned char* record = bytes + i * record_size;
-    cloud->xyz.emplace_back(static_cast<float>(value(record, xyz[0])),
-                            static_cast<float>(value(record, xyz[1])),
-                            static_cast<float>(value(record, xyz[2])));
+    const Eigen::Vector3d p(value(record, xyz[0]), value(record, xyz[1]),
+                            value(record, xyz[2]));
+    if (i == 0 && doubles) cloud->offset = RoundedOffset(p);
+    cloud->xyz.push_back((p - cloud->offset).cast<float>());
     if (rgb != nullptr) {
       std::array<uint8_t, 3> colour;
       for (int c = 0; c < 3; ++c) {
@@ -204,6 +218,11 @@ PointCloud ReadPly(const std::string& path) {
   const bool has_rgb = FindColour(*vertex, rgb);
 
   PointCloud cloud;
+  cloud.comments = header.comments;
+  bool doubles = false;
+  for (int k = 0; k < 3; ++k) {
+    doubles |= vertex->properties[xyz[k]].type == PlyType::kFloat64;
+  }
   // Each record takes at least a byte, so a lying count cannot make this
   // reserve more than the file could hold.
   const uint64_t capacity =
@@ -221,16 +240,16 @@ PointCloud ReadPly(const std::string& path) {
     if (is_vertex && header.format != io_internal::PlyFormat::kAscii &&
         ReadFixedVertices(
             &body, element, xyz, has_rgb ? rgb : nullptr,
-            header.format == io_internal::PlyFormat::kBinaryBigEndian,
+            header.format == io_internal::PlyFormat::kBinaryBigEndian, doubles,
             &cloud)) {
       continue;
     }
     for (uint64_t i = 0; i < element.count; ++i) {
       body.ReadRecord(element, i, values.data());
       if (!is_vertex) continue;
-      cloud.xyz.emplace_back(static_cast<float>(values[xyz[0]]),
-                             static_cast<float>(values[xyz[1]]),
-                             static_cast<float>(values[xyz[2]]));
+      const Eigen::Vector3d p(values[xyz[0]], values[xyz[1]], values[xyz[2]]);
+      if (i == 0 && doubles) cloud.offset = RoundedOffset(p);
+      cloud.xyz.push_back((p - cloud.offset).cast<float>());
       if (has_rgb) {
         std::array<uint8_t, 3> colour;
         for (int c = 0; c < 3; ++c) {
@@ -241,6 +260,48 @@ PointCloud ReadPly(const std::string& path) {
     }
   }
   return cloud;
+}
+
+void WriteDoublePly(const std::vector<Eigen::Vector3d>& xyz,
+                    const std::vector<std::array<uint8_t, 3>>& rgb,
+                    const std::vector<std::string>& comments,
+                    const std::string& path) {
+  if (rgb.size() != xyz.size()) {
+    throw InputError(path +
+                     ": cannot write PLY: " + std::to_string(xyz.size()) +
+                     " points but " + std::to_string(rgb.size()) + " colours");
+  }
+  OutputFile file(path, OutputFile::Compression::kNone);
+  ChunkedWriter out(&file);
+  std::string header =
+      "ply\n"
+      "format binary_little_endian 1.0\n"
+      "comment written by Vantage\n";
+  for (const std::string& c : comments) {
+    if (c.find('\n') != std::string::npos) {
+      throw InputError(path + ": a PLY comment cannot hold a line break");
+    }
+    header += "comment " + c + "\n";
+  }
+  header += "element vertex " + std::to_string(xyz.size()) +
+            "\n"
+            "property double x\n"
+            "property double y\n"
+            "property double z\n"
+            "property uchar red\n"
+            "property uchar green\n"
+            "property uchar blue\n"
+            "end_header\n";
+  out.Append(header);
+  char record[27];
+  for (size_t i = 0; i < xyz.size(); ++i) {
+    for (int k = 0; k < 3; ++k)
+      PutDoubleLittleEndian(xyz[i][k], record + 8 * k);
+    for (int c = 0; c < 3; ++c) record[24 + c] = static_cast<char>(rgb[i][c]);
+    out.Append(std::string_view(record, sizeof(record)));
+  }
+  out.Flush();
+  file.Commit();
 }
 
 PointCloud CloudFromReconstruction(const Reconstruction& reconstruction) {

@@ -17,8 +17,14 @@
 namespace vantage {
 
 struct PointCloud {
+  // Relative to `offset`: a point is offset + xyz. ReadPly sets the offset
+  // to the first vertex, rounded to whole units, when the file stores
+  // double coordinates (a georeferenced cloud: float32 resolves ~0.5 m at
+  // UTM northings, ~1 mm within 8 km of the offset); zero otherwise.
   std::vector<Eigen::Vector3f> xyz;
   std::vector<std::array<uint8_t, 3>> rgb;  // empty if the file has none
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  std::vector<std::string> comments;  // the file's header comments
 };
 
 // Writes to a temporary name and renames; throws InputError on failure.
@@ -26,6 +32,14 @@ void WritePly(const PointCloud& cloud, const std::string& path);
 // Throws InputError "FILE: problem" for a missing, truncated or non-PLY
 // file, an unsupported format, and one with no vertices (or faces only).
 PointCloud ReadPly(const std::string& path);
+// A cloud in absolute coordinates that float32 cannot hold to a
+// millimetre (a projected CRS): x y z as double, red green blue uchar,
+// binary little-endian, each of `comments` as a header comment line (the
+// CRS, the units). Through a temporary name, as WritePly.
+void WriteDoublePly(const std::vector<Eigen::Vector3d>& xyz,
+                    const std::vector<std::array<uint8_t, 3>>& rgb,
+                    const std::vector<std::string>& comments,
+                    const std::string& path);
 PointCloud CloudFromReconstruction(const Reconstruction& reconstruction);
 
 }  // namespace vantage

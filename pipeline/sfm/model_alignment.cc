@@ -61,6 +61,25 @@ Similarity3 Fit(const std::vector<Correspondence>& all,
 
 }  // namespace
 
+Similarity3 FitSimilarity(const std::vector<Eigen::Vector3d>& source,
+                          const std::vector<Eigen::Vector3d>& target) {
+  Eigen::Matrix3Xd src(3, source.size()), dst(3, target.size());
+  for (size_t i = 0; i < source.size(); ++i) {
+    src.col(i) = source[i];
+    dst.col(i) = target[i];
+  }
+  return FromUmeyama(Eigen::umeyama(src, dst, true));
+}
+
+void ApplySimilarity(const Similarity3& s, Reconstruction* reconstruction) {
+  for (auto& [id, image] : reconstruction->mutable_images()) {
+    image.pose = s.Apply(image.pose);
+  }
+  for (auto& [id, point] : reconstruction->mutable_points()) {
+    point.xyz = s.Apply(point.xyz);
+  }
+}
+
 Pose Similarity3::Apply(const Pose& pose) const {
   // x_cam = R_c X_s + t_c with X_s = R' (X_t - t) / s; the camera frame
   // scaled by s: x' = R_c R' (X_t - t) + s t_c.

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "pipeline/model/reconstruction.h"
 #include "pipeline/sfm/track_builder.h"
@@ -30,6 +31,14 @@ struct Similarity3 {
   Pose Apply(const Pose& pose) const;
   Similarity3 Inverse() const;
 };
+
+// The least-squares similarity taking `source[i]` onto `target[i]`
+// (Umeyama's closed form, Eigen); at least three pairs, not collinear.
+Similarity3 FitSimilarity(const std::vector<Eigen::Vector3d>& source,
+                          const std::vector<Eigen::Vector3d>& target);
+
+// Moves a whole model by `s`: every pose (Similarity3::Apply) and point.
+void ApplySimilarity(const Similarity3& s, Reconstruction* reconstruction);
 
 struct ModelAlignmentOptions {
   double max_reprojection_px = 4.0;  // inlier threshold, both ways

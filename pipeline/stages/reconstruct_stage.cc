@@ -11,6 +11,7 @@
 #include "pipeline/base/error.h"
 #include "pipeline/base/process_memory.h"
 #include "pipeline/base/stopwatch.h"
+#include "pipeline/georeference/georeference_outputs.h"
 #include "pipeline/sfm/reconstruction_report.h"
 #include "pipeline/stages/mapper_input_loader.h"
 #include "pipeline/stages/model_export.h"
@@ -84,6 +85,34 @@ const std::string& ReasonNotRegistered(const MatchingStageSummary& matching,
   return it != matching.degenerate_images.end() ? it->second : mapper_reason;
 }
 
+std::string Metres(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", m);
+  return buf;
+}
+
+// The folder's image names and EXIF GPS fixes, for the georeference's
+// checks before anything runs.
+GeoreferenceImages ReadGeoreferenceImages(const std::string& dir,
+                                          GeoreferenceMethod method) {
+  GeoreferenceImages images;
+  images.folder = dir;
+  for (const std::string& path : ListImageFiles(dir)) {
+    const std::string name = ImageNameInFolder(dir, path);
+    images.names.push_back(name);
+    if (method != GeoreferenceMethod::kGps) continue;
+    const ExifInfo exif = ReadExif(path);
+    if (!exif.has_gps) continue;
+    if (!exif.has_gps_altitude) {
+      ++images.gps_without_altitude;
+      continue;
+    }
+    images.gps[name] = {exif.gps_latitude_deg, exif.gps_longitude_deg,
+                        exif.gps_altitude_m};
+  }
+  return images;
+}
+
 }  // namespace
 
 std::string ReconstructOptions::Check() const {
@@ -92,6 +121,7 @@ std::string ReconstructOptions::Check() const {
   if (std::string why = mapper.Check(); !why.empty()) return why;
   if (std::string why = global_mapper.Check(); !why.empty()) return why;
   if (std::string why = video.Check(); !why.empty()) return why;
+  if (std::string why = georeference.Check(); !why.empty()) return why;
   return "";
 }
 
@@ -143,6 +173,16 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   } else {
     CheckImageFolderForReconstruction(input_path);
   }
+  // A georeference that cannot work fails here, before hours of work.
+  if (video && options.georeference.method != GeoreferenceMethod::kNone) {
+    throw InputError(input_path +
+                     ": --georeference and --gcp need a folder of photos "
+                     "(a video's frames carry no EXIF GPS nor names to mark)");
+  }
+  const PreparedGeoreference georeference = PrepareGeoreference(
+      options.georeference,
+      video ? GeoreferenceImages{}
+            : ReadGeoreferenceImages(input_path, options.georeference.method));
   // One process at a time on the workspace, for the whole run (the stages
   // below open it one after another).
   const auto workspace_lock = WorkspaceLock::Acquire(options.workspace);
@@ -169,6 +209,14 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     }
   }
   report["options"] = OptionsToJson(options, input_path);
+  report["options"]["georeference"] = {
+      {"method", ToString(options.georeference.method)},
+      {"gcp_file", options.georeference.gcp_file},
+      {"gcp_checks", options.georeference.gcp_checks},
+      {"gps_inlier_m", options.georeference.gps_inlier_m},
+      {"gcp_inlier_m", options.georeference.gcp_inlier_m},
+      {"gcp_sigma_m", options.georeference.gcp_sigma_m},
+      {"crs", options.georeference.crs}};
 
   // Features and matching, resumable in the workspace (a video's frames
   // folder is known only now).
@@ -289,6 +337,27 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
                                 ": " + why);
   }
 
+  // The largest model into the local frame (the others keep the mapper's).
+  if (georeference.options.method != GeoreferenceMethod::kNone) {
+    const Stopwatch georeference_start;
+    report["georeference"] =
+        Georeference(georeference, &result.models[0].reconstruction);
+    report["georeference"]["seconds"] = georeference_start.Seconds();
+    const nlohmann::json& g = report["georeference"];
+    if (g.contains("gps")) {
+      progress.Info(
+          "georeference: " + std::to_string(g["gps"]["inliers"].get<int>()) +
+          " of " + std::to_string(g["gps"]["registered_with_gps"].get<int>()) +
+          " GPS fixes agree, RMS " + Metres(g["gps"]["rms_m"].get<double>()) +
+          " m");
+    } else if (g.contains("gcp")) {
+      progress.Info("georeference: control RMS " +
+                    Metres(g["gcp"]["control_rms_m"].get<double>()) +
+                    " m, check RMS " +
+                    Metres(g["gcp"]["check_rms_m"].get<double>()) + " m");
+    }
+  }
+
   // Output: the largest model at the top, every model under models/N.
   const Stopwatch export_start;
   nlohmann::json models = nlohmann::json::array();
@@ -303,6 +372,8 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   }
   ExportModel(result.models[0].reconstruction, output.path(),
               options.ply_with_cameras);
+  WriteGeoreferenceOutputs(georeference, result.models[0].reconstruction,
+                           output.path());
   if (options.write_extra_outputs) {
     options.write_extra_outputs(result.models[0].reconstruction, output.path());
   }

@@ -11,6 +11,7 @@
 #include <ostream>
 #include <string>
 
+#include "pipeline/georeference/georeference.h"
 #include "pipeline/sfm/mapper_choice.h"
 #include "pipeline/stages/feature_stage.h"
 #include "pipeline/stages/matching_stage.h"
@@ -31,6 +32,10 @@ struct ReconstructOptions {
   // EXIF: --single-camera), and `auto` pair selection becomes sequential
   // with `matching.overlap` neighbours.
   VideoFrameOptions video;
+  // Georeferencing of the largest model (README "Georeferencing"): the
+  // model and points.ply in a local east-north-up frame, points in a
+  // projected CRS beside them. Checked before anything runs.
+  GeoreferenceOptions georeference;
   bool overwrite = false;         // replace the output folder
   bool ply_with_cameras = false;  // also scene.ply: points and frusta
   ProgressMode progress = ProgressMode::kAuto;

@@ -45,3 +45,35 @@ vantage_add_test(video_frames_tests
   SOURCES stages/video_frames_stage_test.cc ../support/synthetic_video.cc
   LIBS vantage_stages Eigen3::Eigen nlohmann_json::nlohmann_json
        opencv_imgcodecs opencv_imgproc opencv_videoio)
+
+# pipeline/georeference: the PROJ frames, the robust similarity, GCPs and
+# GPS on synthetic scenes with known truth, the files read back by a
+# Python reader that knows nothing of Vantage; the CLI's refusals of what
+# cannot work, before anything runs (the `vantage` binary, built first).
+vantage_add_test(georeference_tests
+  SOURCES georeference/geodetic_frame_test.cc
+          georeference/robust_similarity_test.cc
+          georeference/georeference_test.cc
+          georeference/georeference_cli_test.cc
+  LIBS vantage_georeference vantage_datasets vantage_io
+       nlohmann_json::nlohmann_json)
+add_dependencies(georeference_tests vantage)
+target_compile_definitions(georeference_tests PRIVATE
+  VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Lund's 29 phone photos georeferenced by their EXIF GPS, end to end:
+# ~150 s the first time on the shared 2-core machine (features 36 s,
+# matching 107 s), seconds once its workspace in test-fixtures/ holds the
+# features and matches; labelled slow, one full-size run at a time.
+add_executable(lund_gps_tests georeference/lund_gps_test.cc)
+target_link_libraries(lund_gps_tests PRIVATE vantage_georeference
+  vantage_images nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+add_dependencies(lund_gps_tests vantage)
+gtest_discover_tests(lund_gps_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS slow TIMEOUT ${VANTAGE_SLOW_TEST_TIMEOUT}
+  RESOURCE_LOCK full_size_reconstruction)
+target_compile_definitions(lund_gps_tests PRIVATE
+  VANTAGE_SHARED_DATASETS="${VANTAGE_SHARED_DATASETS}"
+  VANTAGE_BINARY="$<TARGET_FILE:vantage>"
+  VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VANTAGE_TEST_FIXTURES="${CMAKE_BINARY_DIR}/test-fixtures")

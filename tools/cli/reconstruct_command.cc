@@ -41,7 +41,41 @@ struct ReconstructArgs {
   int shards = 8;
   int retries = 2;
   bool no_wait = false;
+  std::string georeference;  // gps, or empty
+  std::string gcp_checks;    // NAME,NAME
 };
+
+// --georeference gps | --gcp FILE [--gcp-check NAME,...] into the options.
+void ApplyGeoreferenceArgs(const ReconstructArgs& args,
+                           GeoreferenceOptions* g) {
+  const bool gcp = !g->gcp_file.empty();
+  if (!args.georeference.empty() && args.georeference != "gps" &&
+      args.georeference != "gcp") {
+    throw InputError(
+        "--georeference: expected gps (or gcp with --gcp FILE), "
+        "got '" +
+        args.georeference + "'");
+  }
+  if (args.georeference == "gps" && gcp) {
+    throw InputError(
+        "--georeference gps and --gcp: choose one (ground "
+        "control points, when you have them, are the better "
+        "georeference)");
+  }
+  if (args.georeference == "gcp" && !gcp) {
+    throw InputError("--georeference gcp needs --gcp FILE");
+  }
+  g->method = gcp                          ? GeoreferenceMethod::kGcp
+              : args.georeference == "gps" ? GeoreferenceMethod::kGps
+                                           : GeoreferenceMethod::kNone;
+  std::string rest = args.gcp_checks;
+  while (!rest.empty()) {
+    const size_t comma = rest.find(',');
+    const std::string name = rest.substr(0, comma);
+    if (!name.empty()) g->gcp_checks.insert(name);
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  }
+}
 
 // The command line a --slurm run's jobs run: this one without the options
 // that drive the submission (and without --quiet: the jobs add it).
@@ -106,6 +140,14 @@ void RunReconstruct(ReconstructArgs& args) {
   o.matching.verification.seed = args.seed;
   o.mapper.seed = static_cast<int>(args.seed);
   o.progress = args.quiet ? ProgressMode::kQuiet : ProgressMode::kAuto;
+  ApplyGeoreferenceArgs(args, &o.georeference);
+  // The final adjustment with the GCPs refines what the mapper refined.
+  o.georeference.refine_intrinsics = o.features.camera.intrinsics
+                                         ? o.mapper.refine_known
+                                         : o.mapper.refine_unknown;
+  o.georeference.loss_scale_px = o.mapper.loss_scale_px;
+  o.georeference.threads = o.mapper.ba_threads;
+  o.georeference.seed = static_cast<uint32_t>(args.seed);
   o.write_extra_outputs = [](const Reconstruction& model,
                              const std::string& dir) {
     // One front view: the subject fills the picture (orbit tiles of a
@@ -228,6 +270,30 @@ void RegisterReconstructCommand(CLI::App& app) {
                 "reused)");
   cmd->add_flag("--ply-with-cameras", o.ply_with_cameras,
                 "Also write scene.ply with the points and camera frusta");
+  cmd->add_option("--georeference", args->georeference,
+                  "gps: the model in metres in a local east-north-up frame "
+                  "from the images' EXIF GPS (README \"Georeferencing\")");
+  cmd->add_option("--gps-inlier-m", o.georeference.gps_inlier_m,
+                  "GPS: a camera within this many metres of its fix after "
+                  "the fit is an inlier")
+      ->capture_default_str();
+  cmd->add_option("--gcp", o.georeference.gcp_file,
+                  "Ground control points, OpenDroneMap's gcp_list.txt: "
+                  "georeference by them (a final adjustment holds them)");
+  cmd->add_option("--gcp-check", args->gcp_checks,
+                  "GCP names (comma separated) kept as check points: not "
+                  "in the fit, their residuals reported");
+  cmd->add_option("--gcp-sigma", o.georeference.gcp_sigma_m,
+                  "Standard deviation of each surveyed GCP coordinate, "
+                  "metres (the prior of the final adjustment)")
+      ->capture_default_str();
+  cmd->add_option("--gcp-inlier-m", o.georeference.gcp_inlier_m,
+                  "GCPs: a control point within this many metres of its "
+                  "surveyed position after the similarity is an inlier")
+      ->capture_default_str();
+  cmd->add_option("--crs", o.georeference.crs,
+                  "Projected CRS of points_projected.ply, e.g. EPSG:25833 "
+                  "(default: the UTM zone of the origin)");
   cmd->add_flag("--quiet", args->quiet, "Only warnings and errors");
   cmd->add_flag("--slurm", args->slurm,
                 "Run the stages as Slurm jobs: features and matching as job "

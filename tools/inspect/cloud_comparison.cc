@@ -86,6 +86,13 @@ CloudComparison CompareClouds(const PointCloud& path_cloud,
     for (Eigen::Vector3f& p : moved) {
       p = (sim * p.cast<double>().homogeneous()).head<3>().cast<float>();
     }
+  } else if (path_cloud.offset != other_cloud.offset) {
+    // Double-precision clouds are held relative to their own offsets: put
+    // PATH's points relative to OTHER's.
+    const Eigen::Vector3d shift = path_cloud.offset - other_cloud.offset;
+    for (Eigen::Vector3f& p : moved) {
+      p = (p.cast<double>() + shift).cast<float>();
+    }
   }
   const NeighbourIndex other_index(other_cloud.xyz);
   out.path_to_other = Summarise(other_index.NearestDistances(moved, threads));

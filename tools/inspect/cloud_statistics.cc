@@ -22,11 +22,13 @@ void AddExtentAndCentroid(const PointCloud& cloud, CloudStatistics* s) {
     hi = hi.cwiseMax(q);
     sum += q;
   }
-  s->min = lo;
-  s->max = hi;
+  // In the file's coordinates: a double-precision cloud is held relative
+  // to its offset (io/ply/ply_io.h).
+  s->min = lo + cloud.offset;
+  s->max = hi + cloud.offset;
   s->size = hi - lo;
   s->diagonal = s->size.norm();
-  s->centroid = sum / static_cast<double>(cloud.xyz.size());
+  s->centroid = sum / static_cast<double>(cloud.xyz.size()) + cloud.offset;
   s->has_colour = !cloud.rgb.empty();
   if (s->has_colour) {
     Eigen::Vector3d colour = Eigen::Vector3d::Zero();

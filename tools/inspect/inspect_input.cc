@@ -1,5 +1,6 @@
 #include "tools/inspect/inspect_input.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +12,8 @@ namespace vantage {
 namespace {
 
 namespace fs = std::filesystem;
+
+InspectInput LoadInspectFiles(const std::string& path);
 
 nlohmann::json ReadReport(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -25,9 +28,72 @@ nlohmann::json ReadReport(const std::string& path) {
   return report;
 }
 
+// "PREFIX REST" -> REST for the first comment starting with PREFIX.
+std::string CommentValue(const std::vector<std::string>& comments,
+                         const std::string& prefix) {
+  for (const std::string& c : comments) {
+    if (c.rfind(prefix + " ", 0) == 0) return c.substr(prefix.size() + 1);
+  }
+  return "";
+}
+
+// The frame a georeference.json states for the ENU files beside it.
+bool FrameFromGeoreference(const fs::path& folder, InspectInput* input) {
+  std::error_code ec;
+  const fs::path file = folder / "georeference.json";
+  if (!fs::exists(file, ec)) return false;
+  const nlohmann::json g = ReadReport(file.string());
+  const nlohmann::json& o = g["frame"]["origin"];
+  char text[256];
+  std::snprintf(text, sizeof(text),
+                "local east-north-up (x east, y north, z up), origin "
+                "%.7f N %.7f E %.2f m (WGS84, ellipsoidal); projected copy "
+                "%s in %s (%s)",
+                o.value("latitude_deg", 0.0), o.value("longitude_deg", 0.0),
+                o.value("height_m", 0.0),
+                g["projected"].value("points", "").c_str(),
+                g["projected"].value("crs", "").c_str(),
+                g["projected"].value("name", "").c_str());
+  input->frame = text;
+  input->units = g["frame"].value("units", "metre");
+  return true;
+}
+
+void DescribeFrame(InspectInput* input) {
+  const std::string crs = CommentValue(input->cloud.comments, "crs");
+  if (!crs.empty()) {
+    input->frame = crs;
+    const std::string units = CommentValue(input->cloud.comments, "units");
+    input->units = units.empty() ? "not stated" : units;
+    return;
+  }
+  const fs::path path(input->path);
+  std::error_code ec;
+  const fs::path folder =
+      fs::is_directory(path, ec) ? path : path.parent_path();
+  if (FrameFromGeoreference(folder, input)) return;
+  if (input->report) {
+    input->frame =
+        "the mapper's own (not georeferenced: origin, orientation and scale "
+        "arbitrary; reconstruct --georeference gps or --gcp for metres)";
+    input->units = "arbitrary";
+  } else {
+    input->frame = "not stated in the file";
+    input->units = "not stated";
+  }
+}
+
 }  // namespace
 
 InspectInput LoadInspectInput(const std::string& path) {
+  InspectInput input = LoadInspectFiles(path);
+  DescribeFrame(&input);
+  return input;
+}
+
+namespace {
+
+InspectInput LoadInspectFiles(const std::string& path) {
   InspectInput input;
   input.path = path;
   std::error_code ec;
@@ -69,4 +135,5 @@ InspectInput LoadInspectInput(const std::string& path) {
   return input;
 }
 
+}  // namespace
 }  // namespace vantage

@@ -22,6 +22,11 @@ struct InspectInput {
   PointCloud cloud;
   std::optional<Reconstruction> model;
   std::optional<nlohmann::json> report;
+  // The coordinate frame and units, as far as the files say: a folder's
+  // georeference.json (reconstruct --georeference / --gcp), a PLY's "crs"
+  // and "units" comments (points_projected.ply), else not stated.
+  std::string frame;
+  std::string units;
 
   bool IsReconstruction() const { return model.has_value(); }
 };

@@ -135,6 +135,8 @@ json ComparisonJson(const CloudComparison& c, const std::string& other) {
 nlohmann::json InspectReportToJson(const InspectReport& report) {
   json j = {{"path", report.path},
             {"kind", report.model ? "reconstruction" : "cloud"},
+            {"frame", report.frame},
+            {"units", report.units},
             {"cloud", CloudJson(report.cloud)},
             {"load_seconds", report.load_seconds},
             {"seconds", report.seconds}};

@@ -10,6 +10,8 @@ InspectReport BuildInspectReport(
   report.path = input.path;
   report.model_dir = input.model_dir;
   report.report_path = input.report_path;
+  report.frame = input.frame;
+  report.units = input.units;
   report.cloud = ComputeCloudStatistics(input.cloud, cloud_options);
   if (input.model) {
     report.model = ComputeReconstructionStatistics(

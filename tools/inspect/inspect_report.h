@@ -18,6 +18,8 @@ struct InspectReport {
   std::string path;
   std::string model_dir;    // empty for a cloud
   std::string report_path;  // report.json used, if any
+  std::string frame;        // the coordinate frame, as the files state it
+  std::string units;
   CloudStatistics cloud;
   std::optional<ReconstructionStatistics> model;
   std::string other_path;  // --compare

@@ -207,6 +207,8 @@ void PrintInspectReport(const InspectReport& r, std::ostream& out) {
     out << " (point cloud)";
   }
   out << "\n";
+  out << "frame: " << r.frame << "\n";
+  out << "units: " << r.units << "\n";
   out << "cloud\n";
   PrintCloud(r.cloud, out);
   if (r.model) {
