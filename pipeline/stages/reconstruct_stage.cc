@@ -181,8 +181,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   }
   const PreparedGeoreference georeference = PrepareGeoreference(
       options.georeference,
-      video ? GeoreferenceImages{}
-            : ReadGeoreferenceImages(input_path, options.georeference.method));
+      video || options.georeference.method == GeoreferenceMethod::kNone
+          ? GeoreferenceImages{}
+          : ReadGeoreferenceImages(input_path, options.georeference.method));
   // One process at a time on the workspace, for the whole run (the stages
   // below open it one after another).
   const auto workspace_lock = WorkspaceLock::Acquire(options.workspace);

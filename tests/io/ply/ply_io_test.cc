@@ -187,9 +187,42 @@ TEST_F(PlyIoTest, ReadsBigEndianDoubles) {
   WriteText(Path("be.ply"), bytes);
   const PointCloud cloud = ReadPly(Path("be.ply"));
   ASSERT_EQ(cloud.xyz.size(), 2u);
-  EXPECT_EQ(cloud.xyz[0], Eigen::Vector3f(1, -2, 3.5f));
-  EXPECT_EQ(cloud.xyz[1], Eigen::Vector3f(4, 5, -6.25f));
+  // Doubles are held relative to the first point, rounded.
+  EXPECT_EQ(cloud.offset, Eigen::Vector3d(1, -2, 4));
+  EXPECT_EQ(cloud.xyz[0].cast<double>() + cloud.offset,
+            Eigen::Vector3d(1, -2, 3.5));
+  EXPECT_EQ(cloud.xyz[1].cast<double>() + cloud.offset,
+            Eigen::Vector3d(4, 5, -6.25));
   EXPECT_TRUE(cloud.rgb.empty());
+}
+
+TEST_F(PlyIoTest, DoublePlyKeepsUtmCoordinatesToAMillimetre) {
+  // UTM 33N at Lund: float32 steps 0.5 m at 6.17e6; the file holds
+  // doubles, our reader an offset and floats relative to it.
+  const std::vector<Eigen::Vector3d> xyz = {{386557.6603, 6173999.5898, 36.78},
+                                            {386557.6614, 6173999.5911, 36.79},
+                                            {385519.6541, 6174853.2724, -4.12}};
+  const std::vector<std::array<uint8_t, 3>> rgb = {
+      {{1, 2, 3}}, {{4, 5, 6}}, {{7, 8, 9}}};
+  WriteDoublePly(xyz, rgb,
+                 {"crs EPSG:32633 (WGS 84 / UTM zone 33N)", "units metre"},
+                 Path("utm.ply"));
+  const std::string text = ReadText(Path("utm.ply"));
+  EXPECT_NE(text.find("property double x\n"), std::string::npos);
+  EXPECT_NE(text.find("comment crs EPSG:32633"), std::string::npos);
+  const PointCloud cloud = ReadPly(Path("utm.ply"));
+  ASSERT_EQ(cloud.xyz.size(), 3u);
+  EXPECT_EQ(cloud.offset, Eigen::Vector3d(386558, 6174000, 37));
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_LT((cloud.xyz[i].cast<double>() + cloud.offset - xyz[i]).norm(),
+              1e-3)
+        << i;
+    EXPECT_EQ(cloud.rgb[i], rgb[i]);
+  }
+  // The two points 1.7 mm apart stay apart (float32 would merge them).
+  EXPECT_GT((cloud.xyz[1] - cloud.xyz[0]).norm(), 1.2e-3);
+  EXPECT_EQ(cloud.comments.size(), 3u);  // "written by Vantage" first
+  EXPECT_EQ(cloud.comments[1], "crs EPSG:32633 (WGS 84 / UTM zone 33N)");
 }
 
 TEST_F(PlyIoTest, CloudFromReconstructionFollowsPointIds) {
