@@ -2,8 +2,8 @@
 """Reads a georeferenced PLY as a tool that knows nothing of Vantage would:
 the PLY header by hand, the vertex records with NumPy, the CRS from
 crs.wkt (WKT2) beside it, else the .prj (ESRI WKT1) of the same name. Prints one JSON object: the point
-count, the CRS name and units from the WKT, the first point, the bounding
-box and whether it lies in UTM's range (easting 100-900 km, northing
+count, the CRS name and units from the WKT, the first point, the median, the
+bounding box and whether it lies in UTM's range (easting 100-900 km, northing
 0-10,000 km). Used by the tests; usage: read_projected_ply.py FILE.ply"""
 import json
 import os
@@ -61,6 +61,7 @@ def main():
                  else (units[-1] if units else ""),
         "comments": comments,
         "first": xyz[0].tolist(),
+        "median": np.median(xyz, axis=0).tolist(),
         "min": lo.tolist(),
         "max": hi.tolist(),
         "utm_range": bool(lo[0] > 1e5 and hi[0] < 9e5 and lo[1] >= 0

@@ -52,6 +52,8 @@ GcpList ReadGcpList(const std::string& path) {
   int line = 0;
   while (std::getline(in, raw)) {
     ++line;
+    // A byte-order mark, as Windows editors write one.
+    if (line == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
     const std::string text = Trim(raw.substr(0, raw.find('#')));
     if (text.empty()) continue;
     const std::string where = path + ":" + std::to_string(line);

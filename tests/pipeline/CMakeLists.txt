@@ -53,6 +53,7 @@ vantage_add_test(video_frames_tests
 vantage_add_test(georeference_tests
   SOURCES georeference/geodetic_frame_test.cc
           georeference/robust_similarity_test.cc
+          georeference/gcp_list_test.cc
           georeference/georeference_test.cc
           georeference/georeference_cli_test.cc
   LIBS vantage_georeference vantage_datasets vantage_io

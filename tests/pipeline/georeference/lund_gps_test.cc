@@ -26,7 +26,7 @@ nlohmann::json ReadJson(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
-std::string Run(const std::string& command) {
+std::string RunShell(const std::string& command) {
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   std::string out;
   char buffer[4096];
@@ -94,16 +94,23 @@ TEST(LundGps, CamerasWithinTheStatedRmsOfTheirFixesInUtm) {
 
   // A reader that knows nothing of Vantage: UTM coordinates, in metres.
   const std::string read =
-      Run("/usr/bin/python3 " + std::string(VANTAGE_SOURCE_DIR) +
-          "/tools/read_projected_ply.py " + out + "/points_projected.ply");
+      RunShell("/usr/bin/python3 " + std::string(VANTAGE_SOURCE_DIR) +
+               "/tools/read_projected_ply.py " + out + "/points_projected.ply");
   const nlohmann::json cloud = nlohmann::json::parse(read);
   EXPECT_TRUE(cloud["utm_range"].get<bool>()) << read;
   EXPECT_EQ(cloud["units"], "metre");
   EXPECT_NE(cloud["crs_name"].get<std::string>().find("UTM zone 33N"),
             std::string::npos);
-  // Lund: ~347 km east, ~6,175 km north in zone 33N.
-  EXPECT_NEAR(cloud["min"][0].get<double>(), 3.47e5, 5e3) << read;
-  EXPECT_NEAR(cloud["min"][1].get<double>(), 6.175e6, 1e4) << read;
+  // Where the photos were taken: the points' median within 300 m of the
+  // first photo's EXIF fix in UTM 33N (the street is ~170 m long).
+  const ExifInfo first = ReadExif(images + "/01.jpg");
+  const Eigen::Vector3d at =
+      ProjectedCrs::FromDefinition("EPSG:32633", "test")
+          .FromGeodetic({first.gps_latitude_deg, first.gps_longitude_deg, 0});
+  EXPECT_NEAR(cloud["median"][0].get<double>(), at.x(), 300) << read;
+  EXPECT_NEAR(cloud["median"][1].get<double>(), at.y(), 300) << read;
+  EXPECT_GT(at.x(), 3.8e5);  // zone 33N, 1.8 degrees west of 15 E
+  EXPECT_NEAR(at.y(), 6.174e6, 1e3);
 
   // `vantage inspect` names the frame and the units.
   const testing::CommandRun inspect = testing::RunVantage("inspect " + out);
