@@ -78,10 +78,16 @@ uint8_t ToColour(double value, PlyType type) {
   return static_cast<uint8_t>(std::lround(std::min(value, 255.0)));
 }
 
-// The offset of a double-precision cloud: its first point, rounded to
-// whole units so that it reads well (a non-finite one: none).
+// The offset of a double-precision cloud whose coordinates float32 cannot
+// hold to a millimetre (its step reaches 1 mm at 8,192 units from zero):
+// its first point, rounded to whole units so that it reads well. None for
+// a cloud near its origin or a non-finite first point.
 Eigen::Vector3d RoundedOffset(const Eigen::Vector3d& first) {
-  if (!first.allFinite()) return Eigen::Vector3d::Zero();
+  constexpr double kFloatMillimetreRange = 8192;
+  if (!first.allFinite() ||
+      first.cwiseAbs().maxCoeff() < kFloatMillimetreRange) {
+    return Eigen::Vector3d::Zero();
+  }
   return first.array().round().matrix();
 }
 

@@ -19,8 +19,9 @@ namespace vantage {
 struct PointCloud {
   // Relative to `offset`: a point is offset + xyz. ReadPly sets the offset
   // to the first vertex, rounded to whole units, when the file stores
-  // double coordinates (a georeferenced cloud: float32 resolves ~0.5 m at
-  // UTM northings, ~1 mm within 8 km of the offset); zero otherwise.
+  // double coordinates beyond float32's millimetre range (8,192 units: a
+  // georeferenced cloud, where float32 resolves only ~0.5 m at UTM
+  // northings); zero otherwise, so xyz is then the file's coordinates.
   std::vector<Eigen::Vector3f> xyz;
   std::vector<std::array<uint8_t, 3>> rgb;  // empty if the file has none
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();

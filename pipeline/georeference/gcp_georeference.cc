@@ -1,5 +1,6 @@
 #include "pipeline/georeference/gcp_georeference.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -127,8 +128,18 @@ nlohmann::json GeoreferenceByGcps(const PreparedGeoreference& prepared,
                      "registered images; three are needed" +
                      (not_usable.empty() ? "" : "; not usable: " + not_usable));
   }
+  // The model's drift before any control grows with the site: up to ~1%
+  // of its extent for an unconstrained SfM model, so the threshold is at
+  // least 2% of the control points' extent (a 500 m survey: 10 m); gross
+  // errors (a wrong coordinate, a mark on another object) stay above it.
+  double extent = 0;
+  for (const Eigen::Vector3d& a : surveyed) {
+    for (const Eigen::Vector3d& b : surveyed)
+      extent = std::max(extent, (a - b).norm());
+  }
+  const double threshold = std::max(options.gcp_inlier_m, 0.02 * extent);
   RobustSimilarityOptions ransac;
-  ransac.inlier_threshold_m = options.gcp_inlier_m;
+  ransac.inlier_threshold_m = threshold;
   ransac.seed = options.seed;
   const RobustSimilarity fit = FitRobustSimilarity(model_xyz, surveyed, ransac);
   if (!fit.found) {
@@ -231,7 +242,8 @@ nlohmann::json GeoreferenceByGcps(const PreparedGeoreference& prepared,
   return {{"file", options.gcp_file},
           {"file_crs", prepared.gcp_crs_name},
           {"sigma_m", options.gcp_sigma_m},
-          {"inlier_threshold_m", options.gcp_inlier_m},
+          {"inlier_threshold_m", threshold},
+          {"control_extent_m", extent},
           {"similarity_inliers", fit.inliers},
           {"similarity_rms_m", fit.rms_m},
           {"adjustment",

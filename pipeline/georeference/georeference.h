@@ -41,9 +41,11 @@ struct GeoreferenceOptions {
   // tens of metres multipath and a cold start make.
   double gps_inlier_m = 10;
   // GCPs: a triangulated control point is an inlier of the similarity
-  // within this distance of its surveyed position. A wrong coordinate or a
-  // marker clicked on the wrong object is off by metres; surveyed points
-  // (centimetres) and a sound model (decimetres of drift) agree within 1 m.
+  // within this distance of its surveyed position, or 2% of the control
+  // points' extent if that is more (an SfM model drifts up to ~1% of the
+  // site before any control). A wrong coordinate or a marker clicked on
+  // the wrong object is off by more; surveyed points (centimetres) and a
+  // small site's model (decimetres) agree within 1 m.
   double gcp_inlier_m = 1;
   // Standard deviation of each surveyed GCP coordinate, metres: GNSS-RTK
   // surveys are good to 1-3 cm horizontally, 2-5 cm vertically. Weighs the

@@ -6,5 +6,5 @@ vantage_add_test(ba_tests
           native/native_solver_test.cc native/dense_cholesky_test.cc
           native/reference_step_test.cc
           ceres/trilateration_test.cc
-          bundle_adjustment_test.cc ba_diagnosis_test.cc
+          bundle_adjustment_test.cc ba_diagnosis_test.cc point_prior_test.cc
   LIBS vantage_ba vantage_datasets)

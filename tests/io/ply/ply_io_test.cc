@@ -187,12 +187,10 @@ TEST_F(PlyIoTest, ReadsBigEndianDoubles) {
   WriteText(Path("be.ply"), bytes);
   const PointCloud cloud = ReadPly(Path("be.ply"));
   ASSERT_EQ(cloud.xyz.size(), 2u);
-  // Doubles are held relative to the first point, rounded.
-  EXPECT_EQ(cloud.offset, Eigen::Vector3d(1, -2, 4));
-  EXPECT_EQ(cloud.xyz[0].cast<double>() + cloud.offset,
-            Eigen::Vector3d(1, -2, 3.5));
-  EXPECT_EQ(cloud.xyz[1].cast<double>() + cloud.offset,
-            Eigen::Vector3d(4, 5, -6.25));
+  // Small doubles need no offset.
+  EXPECT_EQ(cloud.offset, Eigen::Vector3d::Zero());
+  EXPECT_EQ(cloud.xyz[0], Eigen::Vector3f(1, -2, 3.5f));
+  EXPECT_EQ(cloud.xyz[1], Eigen::Vector3f(4, 5, -6.25f));
   EXPECT_TRUE(cloud.rgb.empty());
 }
 
