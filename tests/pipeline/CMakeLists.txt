@@ -78,3 +78,17 @@ target_compile_definitions(lund_gps_tests PRIVATE
   VANTAGE_BINARY="$<TARGET_FILE:vantage>"
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VANTAGE_TEST_FIXTURES="${CMAKE_BINARY_DIR}/test-fixtures")
+
+# The embedded sample georeferenced by ground control points placed in its
+# ground truth's frame, end to end (the sample_radial_model fixture's
+# workspace: only the mapper runs).
+add_executable(sample_gcp_tests georeference/sample_gcp_test.cc)
+target_link_libraries(sample_gcp_tests PRIVATE vantage_georeference
+  vantage_datasets nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+add_dependencies(sample_gcp_tests vantage)
+target_compile_definitions(sample_gcp_tests PRIVATE
+  VANTAGE_SAMPLE_MODEL="${VANTAGE_SAMPLE_MODEL}"
+  VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VANTAGE_BINARY="$<TARGET_FILE:vantage>")
+gtest_discover_tests(sample_gcp_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED sample_radial_model)
