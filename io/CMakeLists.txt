@@ -17,6 +17,7 @@ add_library(vantage_io
   ply/ply_mesh.cc
   models/bal_io.cc
   models/colmap_binary_model.cc
+  models/colmap_binary_model_reader.cc
   models/colmap_model.cc
   models/colmap_model_folder.cc
   models/colmap_model_parts.cc

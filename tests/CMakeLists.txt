@@ -65,6 +65,7 @@ add_subdirectory(features)
 add_subdirectory(ba)
 add_subdirectory(tools)
 add_subdirectory(fuzz)
+add_subdirectory(python)
 
 # Everything the sanitize-fast label needs built, and nothing more.
 get_property(vantage_fuzz_replays GLOBAL PROPERTY VANTAGE_SANITIZE_FAST_FUZZERS)

@@ -83,3 +83,6 @@ target_link_libraries(vantage_bench
 add_executable(vantage_make_sample make_sample.cc)
 target_link_libraries(vantage_make_sample PRIVATE vantage_datasets
   vantage_base CLI11::CLI11 opencv_core opencv_imgcodecs opencv_imgproc)
+
+# `import vantage` (pybind11): the same calls as the CLI, from Python.
+add_subdirectory(python)

@@ -1,6 +1,7 @@
 // COLMAP's binary model: cameras.bin, images.bin and points3D.bin, as
 // COLMAP 3.8 writes and reads them (Reconstruction::Write*Binary), for the
-// tools that read only the binary form. Same content as the text model
+// tools that read only the binary form, and read back (`vantage`'s Python
+// Reconstruction.read). Same content as the text model
 // (io/models/colmap_model.h): registered images, of each point the track
 // elements in registered images, our ids, world-to-camera poses.
 //
@@ -25,5 +26,14 @@ namespace vantage {
 // temporary name and a rename. Throws InputError as WriteColmapText does.
 void WriteColmapBinary(const Reconstruction& reconstruction,
                        const std::string& dir);
+
+// Reads DIR/cameras.bin, images.bin and points3D.bin (ours or COLMAP's),
+// as ReadColmapText reads the text model (io/models/colmap_model.h): ids
+// kept, points renumbered in file order, SIMPLE_PINHOLE read as PINHOLE.
+// Throws InputError "FILE: byte N: problem" for a missing or truncated
+// file, a count larger than the file, a non-finite number, an unsupported
+// camera model, a duplicate id, trailing data, or a track and a 2D point
+// that disagree.
+Reconstruction ReadColmapBinary(const std::string& dir);
 
 }  // namespace vantage

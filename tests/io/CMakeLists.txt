@@ -17,7 +17,8 @@ vantage_add_test(image_reader_tests
 # independent reader; the COLMAP interop test runs `colmap` if installed.
 vantage_add_test(colmap_model_tests
   SOURCES models/colmap_model_test.cc models/colmap_model_errors_test.cc
-          models/colmap_binary_model_test.cc ply/camera_frusta_test.cc
+          models/colmap_binary_model_test.cc
+          models/colmap_binary_model_reader_test.cc ply/camera_frusta_test.cc
   LIBS vantage_io vantage_datasets assimp::assimp)
 
 # vantage export's files read back by assimp's importers (the exporter is

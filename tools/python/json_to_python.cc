@@ -1,0 +1,40 @@
+#include "tools/python/json_to_python.h"
+
+namespace py = pybind11;
+
+namespace vantage::python {
+
+py::object JsonToPython(const nlohmann::json& value) {
+  switch (value.type()) {
+    case nlohmann::json::value_t::null:
+    case nlohmann::json::value_t::discarded:
+      return py::none();
+    case nlohmann::json::value_t::boolean:
+      return py::bool_(value.get<bool>());
+    case nlohmann::json::value_t::number_integer:
+      return py::int_(value.get<int64_t>());
+    case nlohmann::json::value_t::number_unsigned:
+      return py::int_(value.get<uint64_t>());
+    case nlohmann::json::value_t::number_float:
+      return py::float_(value.get<double>());
+    case nlohmann::json::value_t::string:
+      return py::str(value.get_ref<const std::string&>());
+    case nlohmann::json::value_t::array: {
+      py::list list;
+      for (const nlohmann::json& item : value) list.append(JsonToPython(item));
+      return std::move(list);
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict dict;
+      for (const auto& [key, item] : value.items()) {
+        dict[py::str(key)] = JsonToPython(item);
+      }
+      return std::move(dict);
+    }
+    case nlohmann::json::value_t::binary:
+      break;
+  }
+  return py::none();  // binary: none of our reports holds any
+}
+
+}  // namespace vantage::python
