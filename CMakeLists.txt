@@ -15,6 +15,14 @@ if(VANTAGE_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra)
+# The Python module (tools/python) links our static libraries into a shared
+# object, which needs position-independent code in all of them (Debian's
+# compilers already build PIE executables; what -fPIC adds is the
+# thread_local access model of a shared object).
+# -fno-semantic-interposition keeps the inlining PIE allows: nothing of
+# ours is interposed at load time.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 # Hardening builds, each in its own build folder (tools/test --sanitize,
 # tools/fuzz). VANTAGE_SANITIZE: AddressSanitizer and UndefinedBehavior-

@@ -68,7 +68,11 @@ def test_write_then_read_gives_the_same_model(model, tmp_path, binary):
     assert sorted(p.name for p in out.iterdir()) == [
         f"cameras{suffix}", f"images{suffix}", f"points3D{suffix}"]
     again = vantage.Reconstruction.read(out)
-    np.testing.assert_array_equal(again.images["R"], model.images["R"])
+    # Poses pass through a quaternion and back (angle-axis in memory): equal
+    # to the last bit or two; coordinates and colours exactly.
+    np.testing.assert_allclose(again.images["R"], model.images["R"], atol=1e-15)
+    np.testing.assert_allclose(again.images["t"], model.images["t"], rtol=1e-14)
+    assert again.images["name"] == model.images["name"]
     np.testing.assert_array_equal(again.points["xyz"], model.points["xyz"])
     np.testing.assert_array_equal(again.points["rgb"], model.points["rgb"])
     # An existing folder is replaced only when asked.

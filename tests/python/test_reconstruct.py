@@ -60,9 +60,10 @@ def test_sample_poses_match_ground_truth(sample_run):
     # The bounds of the CLI's test of the same run (reconstruct_cli_test.cc).
     assert np.median(rotation) < 0.2
     assert np.median(position) < 0.01 * extent
-    # And every image, not only the median: measured 0.1 deg and 0.3 %.
-    assert rotation.max() < 0.5
-    assert position.max() < 0.02 * extent
+    # And every image, not only the median: measured 0.07 deg and 0.04 % of
+    # the extent; bounds about three times that.
+    assert rotation.max() < 0.25
+    assert position.max() < 0.002 * extent
 
 
 def test_progress_reports_every_stage_with_counts(sample_run):
