@@ -96,16 +96,25 @@ target_compile_definitions(viewer_sample_tests PRIVATE
 gtest_discover_tests(viewer_sample_tests DISCOVERY_TIMEOUT 60
   PROPERTIES FIXTURES_REQUIRED sample_radial_model)
 
+# The Python module's place under the install prefix, when it is built
+# (tools/python): both install tests expect it there.
+set(vantage_installed_module)
+if(TARGET vantage_python)
+  set(vantage_installed_module
+      ${VANTAGE_PYTHON_INSTALL_DIR}/$<TARGET_FILE_NAME:vantage_python>)
+endif()
+
 # `cmake --install` into a temporary prefix; the installed vantage
 # reconstructs the embedded sample with the source and build trees hidden.
 add_test(NAME install_prefix_reconstructs_the_sample
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
-          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${vantage_installed_module})
 set_tests_properties(install_prefix_reconstructs_the_sample PROPERTIES
   TIMEOUT ${VANTAGE_SLOW_TEST_TIMEOUT})
 
 # The .deb that `cpack` makes from the same install rules.
 add_test(NAME deb_package_holds_the_installed_programs
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_test.sh ${CMAKE_BINARY_DIR})
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_test.sh ${CMAKE_BINARY_DIR}
+          ${vantage_installed_module})
 set_tests_properties(deb_package_holds_the_installed_programs PROPERTIES
   TIMEOUT 300)

@@ -36,9 +36,13 @@ Reconstruction Model() {
   return r;
 }
 
-// Bit-for-bit the same model: poses pass through the same quaternion
-// conversion in both formats, and both keep every double exactly.
-void ExpectSameModel(const Reconstruction& a, const Reconstruction& b) {
+// The same model, bit for bit: poses pass through the same quaternion
+// conversion in both formats, and both keep every double exactly. Points
+// are compared through the features that observe them, since the readers
+// number points in file order and COLMAP writes them in an order of its
+// own.
+void ExpectSameModel(const Reconstruction& a, const Reconstruction& b,
+                     double pose_tolerance = 0) {
   ASSERT_EQ(a.cameras().size(), b.cameras().size());
   for (const auto& [id, camera] : a.cameras()) {
     EXPECT_EQ(camera.model, b.camera(id).model);
@@ -46,25 +50,28 @@ void ExpectSameModel(const Reconstruction& a, const Reconstruction& b) {
     EXPECT_EQ(camera.params, b.camera(id).params);
   }
   ASSERT_EQ(a.images().size(), b.images().size());
+  ASSERT_EQ(a.points().size(), b.points().size());
   for (const auto& [id, image] : a.images()) {
     const Image& other = b.image(id);
     EXPECT_EQ(image.name, other.name);
     EXPECT_EQ(image.camera_id, other.camera_id);
-    EXPECT_EQ(image.pose.params, other.pose.params) << image.name;
+    for (int p = 0; p < 6; ++p) {
+      EXPECT_NEAR(image.pose.params[p], other.pose.params[p], pose_tolerance)
+          << image.name;
+    }
     ASSERT_EQ(image.observations.size(), other.observations.size());
     for (size_t k = 0; k < image.observations.size(); ++k) {
-      EXPECT_EQ(image.observations[k].xy, other.observations[k].xy);
-      EXPECT_EQ(image.observations[k].point3d_id,
-                other.observations[k].point3d_id);
+      const Observation& obs = image.observations[k];
+      EXPECT_EQ(obs.xy, other.observations[k].xy);
+      ASSERT_EQ(obs.HasPoint3D(), other.observations[k].HasPoint3D());
+      if (!obs.HasPoint3D()) continue;
+      const Point3D& point = a.point(obs.point3d_id);
+      const Point3D& seen = b.point(other.observations[k].point3d_id);
+      EXPECT_EQ(point.xyz, seen.xyz);
+      EXPECT_EQ(point.color, seen.color);
+      EXPECT_EQ(point.error, seen.error);
+      EXPECT_EQ(point.track.size(), seen.track.size());
     }
-  }
-  ASSERT_EQ(a.points().size(), b.points().size());
-  for (const auto& [id, point] : a.points()) {
-    const Point3D& other = b.point(id);
-    EXPECT_EQ(point.xyz, other.xyz);
-    EXPECT_EQ(point.color, other.color);
-    EXPECT_EQ(point.error, other.error);
-    ASSERT_EQ(point.track.size(), other.track.size());
   }
 }
 
@@ -88,8 +95,10 @@ TEST_F(ColmapBinaryReaderTest, ReadsColmapsBinaryModel) {
                               (dir_ / "theirs").string() +
                               " --output_type BIN >/dev/null 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  // COLMAP normalises the quaternions it reads again: the last bit of a
+  // pose may differ.
   ExpectSameModel(ReadColmapBinary((dir_ / "theirs").string()),
-                  ReadColmapText((dir_ / "text").string()));
+                  ReadColmapText((dir_ / "text").string()), 1e-14);
 }
 
 std::string ErrorOf(const fs::path& dir) {
@@ -106,10 +115,15 @@ TEST_F(ColmapBinaryReaderTest, DamagedFilesAreOneLineErrors) {
   const fs::path images = dir_ / "images.bin";
   const std::string good = ReadText(images);
 
-  WriteText(images, good.substr(0, good.size() / 2));
-  EXPECT_EQ(ErrorOf(dir_).rfind(images.string() + ": byte ", 0), 0u)
-      << ErrorOf(dir_);
-  EXPECT_NE(ErrorOf(dir_).find("truncated file"), std::string::npos);
+  // A cut in the last camera's last parameter; a cut images.bin fails at
+  // the first count that no longer fits, tested below.
+  const fs::path cameras = dir_ / "cameras.bin";
+  const std::string cameras_good = ReadText(cameras);
+  WriteText(cameras, cameras_good.substr(0, cameras_good.size() - 3));
+  EXPECT_EQ(ErrorOf(dir_), cameras.string() + ": byte " +
+                               std::to_string(cameras_good.size() - 8) +
+                               ": truncated file (reading camera parameter)");
+  WriteText(cameras, cameras_good);
 
   WriteText(images, good + "x");
   EXPECT_NE(ErrorOf(dir_).find("1 bytes of trailing data"), std::string::npos);
@@ -125,8 +139,7 @@ TEST_F(ColmapBinaryReaderTest, DamagedFilesAreOneLineErrors) {
   WriteText(images, good);
 
   // Camera model id 4 (COLMAP's OPENCV), after the count and the id.
-  const fs::path cameras = dir_ / "cameras.bin";
-  std::string opencv = ReadText(cameras);
+  std::string opencv = cameras_good;
   const int32_t model = 4;
   std::memcpy(opencv.data() + 12, &model, sizeof(model));
   WriteText(cameras, opencv);

@@ -3,9 +3,12 @@
 # installs (under /usr) and depends on the Debian libraries the programs
 # are linked against (dpkg-shlibdeps): SuiteSparse, OpenCV, exiv2, SQLite
 # (Ceres is a static library in Debian, so it is inside the programs).
-#   deb_test.sh BUILD_DIR
+# With PYTHON_MODULE (its path under the prefix, when tools/python is
+# built), the package holds it under /usr too.
+#   deb_test.sh BUILD_DIR [PYTHON_MODULE]
 set -euo pipefail
 build_dir=$(readlink -f "$1")
+python_module=${2:-}
 work=$(mktemp -d "${TMPDIR:-/tmp}/vantage_deb_XXXXXX")
 trap 'rm -rf "$work"' EXIT
 fail() {
@@ -20,7 +23,8 @@ deb=$(ls "$work"/vantage_*.deb 2>/dev/null | head -1)
 [ -n "$deb" ] || fail "no vantage_*.deb in $work"
 
 files=$(dpkg-deb -c "$deb" | awk '$1 !~ /^d/ {print $NF}' | sort | tr '\n' ' ')
-expected="./usr/bin/vantage ./usr/bin/vantage-ba ./usr/bin/vantage-full ./usr/share/vantage/plot_cost_time.py "
+expected=$(printf '%s\n' ./usr/bin/vantage ./usr/bin/vantage-ba ./usr/bin/vantage-full \
+  ./usr/share/vantage/plot_cost_time.py ${python_module:+"./usr/$python_module"} | sort | tr '\n' ' ')
 [ "$files" = "$expected" ] || fail "the package holds '$files', expected '$expected'"
 depends=$(dpkg-deb -f "$deb" Depends)
 for lib in libcholmod3 libopencv-imgcodecs libexiv2 libsqlite3; do

@@ -5,10 +5,13 @@
 # so nothing it needs may live there. Checks: only the three programs in
 # bin/, nothing of the tests or benchmarks installed, all 11 images
 # registered, median rotation error against the ground truth below 0.5 deg.
-#   install_test.sh SOURCE_DIR BUILD_DIR
+# With PYTHON_MODULE (its path under the prefix, when tools/python is
+# built), that file is installed too and Debian's python3 imports it.
+#   install_test.sh SOURCE_DIR BUILD_DIR [PYTHON_MODULE]
 set -euo pipefail
 source_dir=$(readlink -f "$1")
 build_dir=$(readlink -f "$2")
+python_module=${3:-}
 sample=$source_dir/datasets/sample/fountain-P11
 work=$(mktemp -d "${TMPDIR:-/tmp}/vantage_install_XXXXXX")
 trap 'rm -rf "$work"' EXIT
@@ -20,8 +23,14 @@ fail() {
 
 cmake --install "$build_dir" --prefix "$work/prefix" >"$work/install.log"
 installed=$(cd "$work/prefix" && find . -type f | sort | tr '\n' ' ')
-expected="./bin/vantage ./bin/vantage-ba ./bin/vantage-full ./share/vantage/plot_cost_time.py "
+expected=$(printf '%s\n' ./bin/vantage ./bin/vantage-ba ./bin/vantage-full \
+  ./share/vantage/plot_cost_time.py ${python_module:+"./$python_module"} | sort | tr '\n' ' ')
 [ "$installed" = "$expected" ] || fail "installed '$installed', expected '$expected'"
+if [ -n "$python_module" ]; then
+  (cd "$work" && PYTHONPATH="$work/prefix/$(dirname "$python_module")" \
+    /usr/bin/python3 -c 'import vantage, sys; sys.exit(not vantage.__file__.startswith(sys.argv[1]))' \
+    "$work/prefix/") || fail "python3 does not import vantage from $work/prefix"
+fi
 
 # Everything the run reads is copied out of the source tree first.
 cp -r "$sample/images" "$work/images"
