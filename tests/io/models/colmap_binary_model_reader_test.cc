@@ -115,8 +115,9 @@ TEST_F(ColmapBinaryReaderTest, DamagedFilesAreOneLineErrors) {
   const fs::path images = dir_ / "images.bin";
   const std::string good = ReadText(images);
 
-  // A cut in the last camera's last parameter; a cut images.bin fails at
-  // the first count that no longer fits, tested below.
+  // A cut in the last camera's last parameter. (A cut images.bin fails
+  // earlier, at the first count that no longer fits, as the huge count
+  // below does.)
   const fs::path cameras = dir_ / "cameras.bin";
   const std::string cameras_good = ReadText(cameras);
   WriteText(cameras, cameras_good.substr(0, cameras_good.size() - 3));
