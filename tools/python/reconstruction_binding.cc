@@ -193,7 +193,8 @@ void RegisterReconstruction(py::module_& m) {
           },
           py::arg("path"),
           "A reconstruct output folder, a COLMAP model folder, text or binary "
-          "(itself, sparse/ or sparse/0/) or a BAL problem file (.txt or .bz2). "
+          "(itself, sparse/ or sparse/0/) or a BAL problem file (.txt or "
+          ".bz2). "
           "Raises vantage.InputError naming the file and the problem.")
       .def(
           "write",
