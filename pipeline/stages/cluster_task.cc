@@ -1,6 +1,7 @@
 #include "pipeline/stages/cluster_task.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include "io/images/image_reader.h"
@@ -158,10 +159,17 @@ void RunClusterTask(const ReconstructOptions& given, const ClusterTask& task,
       RunMatchingStage(matching, log);
       return;
     }
-    case ClusterTask::Kind::kPrepare:
-      MergeShards(options.workspace, log, options.progress);
+    case ClusterTask::Kind::kPrepare: {
+      // Shards to fold in, unless matching ran whole (by hand, one
+      // machine) and left none.
+      std::error_code error;
+      if (std::filesystem::is_directory(
+              std::filesystem::path(options.workspace) / "shards", error)) {
+        MergeShards(options.workspace, log, options.progress);
+      }
       RunMatchingStage(options.matching, log);
       return;
+    }
     case ClusterTask::Kind::kCluster:
       MapOneCluster(options, task.shard.index, task.shard.count, log);
       return;

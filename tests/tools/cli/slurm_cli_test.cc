@@ -164,9 +164,17 @@ TEST_F(SlurmRun, ClusteredMappingRunsEachClusterAsItsOwnJob) {
     const std::string id = task.substr(0, task.find_first_of(" \n"));
     int code = 0;
     Shell("scontrol requeue " + id, &code);
-    if (code == 0) {
-      Shell("scontrol update JobId=" + id + " StartTime=now");
-      requeued = true;
+    if (code != 0) continue;
+    requeued = true;
+    // Released once Slurm has it pending again (an update while it is
+    // still completing is lost, and it would wait its BeginTime).
+    for (int i = 0; i < 400; ++i) {
+      const std::string state = Shell("squeue -h -j " + id + " -o %T");
+      if (state.rfind("PENDING", 0) == 0) {
+        Shell("scontrol update JobId=" + id + " StartTime=now");
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
   const testing::CommandRun slurm = run.get();
