@@ -1,5 +1,4 @@
 #include "io/images/image_mask.h"
-
 #include <openssl/evp.h>
 
 #include <cerrno>
@@ -11,6 +10,7 @@
 #include <stdexcept>
 
 #include "io/images/image_file_check.h"
+#include "io/images/image_reader.h"
 #include "pipeline/base/error.h"
 
 namespace vantage {
@@ -31,21 +31,6 @@ std::string SizeText(int width, int height) {
 std::string MaskPathFor(const std::string& mask_dir,
                         const std::string& image_name) {
   return (fs::path(mask_dir) / (image_name + ".png")).string();
-}
-
-std::vector<uint8_t> ReadMaskFileBytes(const std::string& path) {
-  std::error_code error;
-  if (fs::is_directory(path, error)) Fail(path, "is a folder, not a mask");
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) Fail(path, std::string("cannot open: ") + std::strerror(errno));
-  const std::streamoff size = in.tellg();
-  std::vector<uint8_t> bytes(size > 0 ? static_cast<size_t>(size) : 0);
-  in.seekg(0);
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()),
-                                 static_cast<std::streamsize>(bytes.size()))) {
-    Fail(path, "cannot read the whole file");
-  }
-  return bytes;
 }
 
 std::string Sha256Hex(const std::vector<uint8_t>& bytes) {
@@ -101,7 +86,7 @@ cv::Mat DecodeImageMask(const std::string& path,
 
 cv::Mat ReadImageMask(const std::string& path, int width, int height,
                       const std::string& image_name) {
-  return DecodeImageMask(path, ReadMaskFileBytes(path), width, height,
+  return DecodeImageMask(path, ReadWholeFile(path, "a mask"), width, height,
                          image_name);
 }
 

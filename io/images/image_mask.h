@@ -16,9 +16,6 @@ namespace vantage {
 std::string MaskPathFor(const std::string& mask_dir,
                         const std::string& image_name);
 
-// The whole file; throws InputError "PATH: reason" if it cannot be read.
-std::vector<uint8_t> ReadMaskFileBytes(const std::string& path);
-
 // SHA-256 of the bytes as 64 hex digits (OpenSSL): what tells a changed
 // mask from the same one.
 std::string Sha256Hex(const std::vector<uint8_t>& bytes);

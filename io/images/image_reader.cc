@@ -31,21 +31,6 @@ bool HasImageSuffix(const fs::path& file) {
          ext == ".tiff";
 }
 
-std::vector<uint8_t> ReadFileBytes(const std::string& path) {
-  std::error_code error;
-  if (fs::is_directory(path, error)) Fail(path, "is a folder, not an image");
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) Fail(path, std::string("cannot open: ") + std::strerror(errno));
-  const std::streamoff size = in.tellg();
-  std::vector<uint8_t> bytes(size > 0 ? static_cast<size_t>(size) : 0);
-  in.seekg(0);
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()),
-                                 static_cast<std::streamsize>(bytes.size()))) {
-    Fail(path, "cannot read the whole file");
-  }
-  return bytes;
-}
-
 // OpenCV's decoders give 8 or 16 bit with 1-4 channels for what the reader
 // lets through; the pipeline wants 8-bit grey or BGR.
 cv::Mat ToEightBitGreyOrBgr(const std::string& path, cv::Mat image) {
@@ -75,6 +60,22 @@ cv::Mat ToEightBitGreyOrBgr(const std::string& path, cv::Mat image) {
 }
 
 }  // namespace
+
+std::vector<uint8_t> ReadWholeFile(const std::string& path,
+                                   const std::string& what) {
+  std::error_code error;
+  if (fs::is_directory(path, error)) Fail(path, "is a folder, not " + what);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) Fail(path, std::string("cannot open: ") + std::strerror(errno));
+  const std::streamoff size = in.tellg();
+  std::vector<uint8_t> bytes(size > 0 ? static_cast<size_t>(size) : 0);
+  in.seekg(0);
+  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()),
+                                 static_cast<std::streamsize>(bytes.size()))) {
+    Fail(path, "cannot read the whole file");
+  }
+  return bytes;
+}
 
 namespace {
 
@@ -137,7 +138,7 @@ std::string ImageNameInFolder(const std::string& dir, const std::string& path) {
 }
 
 cv::Mat ReadImage(const std::string& path, ImageInfo* info) {
-  const std::vector<uint8_t> bytes = ReadFileBytes(path);
+  const std::vector<uint8_t> bytes = ReadWholeFile(path, "an image");
   CheckImageFile(path, bytes);
   cv::Mat decoded;
   try {

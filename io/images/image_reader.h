@@ -3,6 +3,7 @@
 // orientation is recorded, never applied.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -58,6 +59,11 @@ struct ImageInfo {
 // folder: report.json and sparse/; a workspace: database.db) are skipped.
 // Throws InputError if `dir` is not a readable folder.
 std::vector<std::string> ListImageFiles(const std::string& dir);
+
+// The whole file (an image, a mask: `what`, for the message); throws
+// InputError "PATH: reason" if it is a folder or cannot be read.
+std::vector<uint8_t> ReadWholeFile(const std::string& path,
+                                   const std::string& what);
 
 // Whether ListImageFiles would list `path`: a .jpg/.jpeg/.png/.tif/.tiff
 // suffix in any case.

@@ -126,7 +126,7 @@ ImageMasks FindImageMasks(const std::string& mask_dir,
     if (!fs::exists(path, missing)) return;  // used whole, as COLMAP
     MaskCheck& check = checks[i];
     try {
-      const std::vector<uint8_t> bytes = ReadMaskFileBytes(path);
+      const std::vector<uint8_t> bytes = ReadWholeFile(path, "a mask");
       check.sha256 = Sha256Hex(bytes);
       if (!checked.count(all_paths[i])) return;  // another shard's
       const std::optional<cv::Mat> keep =

@@ -8,28 +8,14 @@
 
 #include <map>
 
-#include "datasets/synthetic_mapper_input.h"
 #include "pipeline/global/view_graph_partition.h"
-#include "pipeline/sfm/relative_rotations.h"
+#include "tests/support/synthetic_street.h"
 
 namespace vantage {
 namespace {
 
 SyntheticMapperData Street(int images) {
-  SyntheticSceneOptions o;
-  o.num_cameras = images;
-  o.num_points = images * 150;
-  o.model = CameraModelId::kPinhole;
-  o.width = 1024;
-  o.height = 768;
-  o.focal = 800;
-  o.noise_px = 0.5;
-  o.mean_track_length = 5;
-  o.seed = 1;
-  auto data = MakeSyntheticMapperInput(o, 0.02, 1);
-  EstimateMissingRelativePoses(&data.input, MapperOptions().init_max_error_px,
-                               2, 1);
-  return data;
+  return testing::SyntheticStreet(images, 1);
 }
 
 TEST(ViewGraphPartition, CutsIntoOverlappingClustersCoveringEveryImage) {

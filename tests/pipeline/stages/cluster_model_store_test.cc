@@ -11,10 +11,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "datasets/synthetic_mapper_input.h"
 #include "pipeline/base/error.h"
 #include "pipeline/sfm/clustered_mapper.h"
-#include "pipeline/sfm/relative_rotations.h"
+#include "tests/support/synthetic_street.h"
 #include "tests/support/temp_dir.h"
 
 namespace vantage {
@@ -23,20 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 SyntheticMapperData Street(int images) {
-  SyntheticSceneOptions o;
-  o.num_cameras = images;
-  o.num_points = images * 150;
-  o.model = CameraModelId::kPinhole;
-  o.width = 1024;
-  o.height = 768;
-  o.focal = 800;
-  o.noise_px = 0.5;
-  o.mean_track_length = 5;
-  o.seed = 3;
-  auto data = MakeSyntheticMapperInput(o, 0.02, 1);
-  EstimateMissingRelativePoses(&data.input, MapperOptions().init_max_error_px,
-                               2, 1);
-  return data;
+  return testing::SyntheticStreet(images, 3);
 }
 
 void ExpectSameModel(const Reconstruction& a, const Reconstruction& b) {
