@@ -354,20 +354,34 @@ void PrintRunStatus(const std::string& workspace, std::ostream& out) {
   if (!in) {
     // No Slurm run: the shards run by hand or by another scheduler, by
     // whether each wrote its end (a shard's report is written last).
+    // The clustered mapper's kept results likewise (a cluster's file
+    // appears whole when it is mapped).
     const fs::path shards = fs::path(workspace) / "shards";
+    const fs::path clusters = fs::path(workspace) / "clusters";
     std::error_code error;
-    if (!fs::is_directory(shards, error)) {
+    const bool has_shards = fs::is_directory(shards, error);
+    const bool has_clusters = fs::is_directory(clusters, error);
+    if (!has_shards && !has_clusters) {
       throw InputError(workspace + ": no Slurm run recorded (no " +
-                       path.string() + ") and no shards");
+                       path.string() + "), no shards and no clusters");
     }
     std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(shards)) {
-      names.push_back(entry.path().filename().string());
+    if (has_shards) {
+      for (const auto& entry : fs::directory_iterator(shards)) {
+        names.push_back(entry.path().filename().string());
+      }
     }
     std::sort(names.begin(), names.end());
     for (const std::string& name : names) {
       const bool finished = fs::exists(shards / name / "report.json", error);
       out << name << ": " << (finished ? "finished" : "not finished") << "\n";
+    }
+    if (has_clusters) {
+      int kept = 0;
+      for (const auto& entry : fs::directory_iterator(clusters)) {
+        kept += entry.path().extension() == ".bin";
+      }
+      out << "clusters: " << kept << " mapped (" << clusters.string() << ")\n";
     }
     return;
   }

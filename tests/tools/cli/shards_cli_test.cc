@@ -247,5 +247,39 @@ TEST(Shards, MergeRefusesBadShardsByName) {
   }
 }
 
+// --mapper clustered on one machine keeps each cluster's result in the
+// workspace: `vantage status` counts them, and a rerun after one was lost
+// (a run killed before that cluster finished) maps only that one and gives
+// the same model to the byte.
+TEST(ClusteredOnOneMachine, ARerunMapsOnlyTheClustersNotKept) {
+  const fs::path dir = testing::MakeTempDir("clustered");
+  const fs::path ws = dir / "ws";
+  const std::string run = "reconstruct " + kImages + " -w " + ws.string() +
+                          " --mapper clustered --cluster-images 6 --quiet -o ";
+  const testing::CommandRun first =
+      testing::RunVantage(run + (dir / "a").string());
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const testing::CommandRun status =
+      testing::RunVantage("status " + ws.string());
+  EXPECT_NE(status.output.find("clusters: 2 mapped"), std::string::npos)
+      << status.output;
+  std::vector<fs::path> kept;
+  for (const auto& entry : fs::directory_iterator(ws / "clusters")) {
+    kept.push_back(entry.path());
+  }
+  ASSERT_EQ(kept.size(), 2u);
+  fs::remove(kept[0]);
+  const testing::CommandRun second =
+      testing::RunVantage(run + (dir / "b").string());
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_NE(ReadFile(dir / "b" / "report.json").find("\"mapped_before\": 1"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(kept[0]));  // mapped again and kept
+  const std::string ply = ReadFile(dir / "a" / "points.ply");
+  EXPECT_GT(ply.size(), 10000u);
+  EXPECT_EQ(ply, ReadFile(dir / "b" / "points.ply"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace vantage
