@@ -98,4 +98,6 @@ target_compile_definitions(sample_gcp_tests PRIVATE
   VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VANTAGE_BINARY="$<TARGET_FILE:vantage>")
 gtest_discover_tests(sample_gcp_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES FIXTURES_REQUIRED sample_radial_model)
+  PROPERTIES FIXTURES_REQUIRED sample_radial_model
+  # One process at a time on the fixture's workspace (its lock).
+  RESOURCE_LOCK sample_radial_workspace)

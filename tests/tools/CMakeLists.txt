@@ -29,7 +29,9 @@ target_compile_definitions(colmap_database_cli_tests PRIVATE
   VANTAGE_BINARY="$<TARGET_FILE:vantage>")
 add_dependencies(colmap_database_cli_tests vantage)
 gtest_discover_tests(colmap_database_cli_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES FIXTURES_REQUIRED sample_radial_model)
+  PROPERTIES FIXTURES_REQUIRED sample_radial_model
+  # One process at a time on the fixture's workspace (its lock).
+  RESOURCE_LOCK sample_radial_workspace)
 
 # `vantage reconstruct VIDEO` end to end on synthetic videos written by
 # OpenCV's FFmpeg writer (skipped if it cannot write them), and files that
