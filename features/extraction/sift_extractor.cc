@@ -97,20 +97,6 @@ cv::Mat GreyForExtraction(const cv::Mat& image, int max_image_size) {
   return small;
 }
 
-std::array<uint8_t, 3> ColourAt(const cv::Mat& image, float x, float y) {
-  // x, y have pixel centres at +0.5: the pixel containing them is floor().
-  const int col =
-      std::clamp(static_cast<int>(std::floor(x)), 0, image.cols - 1);
-  const int row =
-      std::clamp(static_cast<int>(std::floor(y)), 0, image.rows - 1);
-  if (image.channels() == 1) {
-    const uint8_t grey = image.at<uint8_t>(row, col);
-    return {grey, grey, grey};
-  }
-  const cv::Vec3b& bgr = image.at<cv::Vec3b>(row, col);
-  return {bgr[2], bgr[1], bgr[0]};
-}
-
 // OpenCV's descriptor rows hold round(512 * u) (capped at 255) of the
 // clipped, L2-normalised SIFT vector u, as floats. RootSIFT is taken from
 // those: L1 shares do not depend on the 512 scale.
@@ -153,6 +139,20 @@ bool Kept(const cv::Mat& keep, float x, float y) {
 }
 
 }  // namespace
+
+std::array<uint8_t, 3> ColourAt(const cv::Mat& image, float x, float y) {
+  // x, y have pixel centres at +0.5: the pixel containing them is floor().
+  const int col =
+      std::clamp(static_cast<int>(std::floor(x)), 0, image.cols - 1);
+  const int row =
+      std::clamp(static_cast<int>(std::floor(y)), 0, image.rows - 1);
+  if (image.channels() == 1) {
+    const uint8_t grey = image.at<uint8_t>(row, col);
+    return {grey, grey, grey};
+  }
+  const cv::Vec3b& bgr = image.at<cv::Vec3b>(row, col);
+  return {bgr[2], bgr[1], bgr[0]};
+}
 
 std::string SiftOptions::Check() const {
   // Written as !(x > 0) so that NaN is rejected too.

@@ -1,6 +1,8 @@
 // SIFT keypoints and RootSIFT descriptors through OpenCV's cv::SIFT.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -35,6 +37,11 @@ struct SiftOptions {
 // size (io/images/image_mask.h): no keypoint lies on a zero pixel of it
 // (the pixel that holds the keypoint's full-resolution position), and the
 // cap counts only the keypoints kept. Deterministic.
+// The RGB of the pixel under a keypoint at x, y (pixel centres at +0.5,
+// COLMAP's convention) of a grey or BGR image, clamped to the image: the
+// colour a keypoint is stored with.
+std::array<uint8_t, 3> ColourAt(const cv::Mat& image, float x, float y);
+
 ImageFeatures ExtractSift(const cv::Mat& image, const SiftOptions& options,
                           const cv::Mat& keep = cv::Mat());
 

@@ -20,21 +20,6 @@ using io_internal::IsWritten;
 using io_internal::NumWrittenElements;
 using io_internal::OutputFile;
 
-// COLMAP's ids of the camera models (colmap/base/camera_models.h).
-int32_t ColmapModelId(CameraModelId model) {
-  switch (model) {
-    case CameraModelId::kPinhole:
-      return 1;
-    case CameraModelId::kSimpleRadial:
-      return 2;
-    case CameraModelId::kRadial:
-      return 3;
-    case CameraModelId::kBal:
-      break;
-  }
-  return -1;  // PrepareColmapFolder refused BAL cameras already
-}
-
 // COLMAP's kInvalidPoint3DId.
 constexpr uint64_t kNoPoint = std::numeric_limits<uint64_t>::max();
 
@@ -71,7 +56,9 @@ void WriteCameras(const Reconstruction& reconstruction,
   out.Put<uint64_t>(reconstruction.cameras().size());
   for (const auto& [camera_id, camera] : reconstruction.cameras()) {
     out.Put<uint32_t>(camera_id)
-        .Put<int32_t>(ColmapModelId(camera.model))
+        .Put<int32_t>(
+            // PrepareColmapFolder refused BAL cameras already.
+            ColmapModelId(camera.model).value_or(-1))
         .Put<uint64_t>(camera.width)
         .Put<uint64_t>(camera.height);
     for (double param : camera.params) out.Put<double>(param);

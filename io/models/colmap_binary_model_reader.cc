@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -104,26 +105,13 @@ Camera ReadCamera(BinaryReader& in) {
   Camera camera;
   camera.camera_id = in.Read<uint32_t>("camera id");
   const int32_t model = in.Read<int32_t>("camera model");
-  int num_params = 0;
-  switch (model) {
-    case 0:
-      num_params = 3;
-      camera.model = CameraModelId::kPinhole;
-      break;
-    case 1:
-      camera.model = CameraModelId::kPinhole;
-      break;
-    case 2:
-      camera.model = CameraModelId::kSimpleRadial;
-      break;
-    case 3:
-      camera.model = CameraModelId::kRadial;
-      break;
-    default:
-      in.Fail("unsupported camera model id " + std::to_string(model) +
-              " (supported: SIMPLE_PINHOLE 0, PINHOLE 1, SIMPLE_RADIAL 2, "
-              "RADIAL 3)");
+  const std::optional<CameraModelId> ours = ModelFromColmapId(model);
+  if (!ours) {
+    in.Fail("unsupported camera model id " + std::to_string(model) +
+            " (supported: SIMPLE_PINHOLE 0, PINHOLE 1, SIMPLE_RADIAL 2, "
+            "RADIAL 3)");
   }
+  camera.model = *ours;
   const uint64_t width = in.Read<uint64_t>("width");
   const uint64_t height = in.Read<uint64_t>("height");
   if (width < 1 || height < 1 || width > (1u << 30) || height > (1u << 30)) {
@@ -132,7 +120,7 @@ Camera ReadCamera(BinaryReader& in) {
   }
   camera.width = static_cast<int>(width);
   camera.height = static_cast<int>(height);
-  if (num_params == 0) num_params = ModelInfo(camera.model).num_params;
+  const int num_params = model == 0 ? 3 : ModelInfo(camera.model).num_params;
   for (int i = 0; i < num_params; ++i) {
     camera.params.push_back(in.Number("camera parameter"));
   }

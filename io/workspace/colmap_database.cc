@@ -21,20 +21,6 @@ Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
 
 }  // namespace
 
-std::optional<int> ColmapModelIdOf(CameraModelId model) {
-  switch (model) {
-    case CameraModelId::kPinhole:
-      return 1;
-    case CameraModelId::kSimpleRadial:
-      return 2;
-    case CameraModelId::kRadial:
-      return 3;
-    case CameraModelId::kBal:
-      break;
-  }
-  return std::nullopt;
-}
-
 Eigen::Matrix3d HomographyToPixels(const Eigen::Matrix3d& normalized,
                                    const Camera& camera1,
                                    const Camera& camera2) {

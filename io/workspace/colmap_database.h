@@ -74,10 +74,6 @@ struct ColmapDbTwoViewGeometry {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
-// COLMAP's model ids of our camera models; nullopt for BAL, which COLMAP
-// does not have.
-std::optional<int> ColmapModelIdOf(CameraModelId model);
-
 // COLMAP's H acts on pixels; ours, when both focal lengths are known, on
 // normalised coordinates (feature_types.h). The conversions use the
 // pinhole part of the intrinsics, so they are exact without distortion.

@@ -219,25 +219,16 @@ std::vector<ColmapDbCamera> ColmapDatabaseReader::ReadCameras() {
                        std::to_string(blob.size()) + " bytes (damaged)");
     }
     if (!blob.empty()) std::memcpy(params.data(), blob.data(), blob.size());
-    switch (model) {
-      case 0:  // SIMPLE_PINHOLE f, cx, cy: a PINHOLE with fx = fy
-        c.camera.model = CameraModelId::kPinhole;
-        if (params.size() == 3)
-          params = {params[0], params[0], params[1], params[2]};
-        break;
-      case 1:
-        c.camera.model = CameraModelId::kPinhole;
-        break;
-      case 2:
-        c.camera.model = CameraModelId::kSimpleRadial;
-        break;
-      case 3:
-        c.camera.model = CameraModelId::kRadial;
-        break;
-      default:
-        throw InputError(where + ": model " + ColmapModelName(model) +
-                         " is not one Vantage has (SIMPLE_PINHOLE, PINHOLE, "
-                         "SIMPLE_RADIAL, RADIAL)");
+    const std::optional<CameraModelId> ours = ModelFromColmapId(model);
+    if (!ours) {
+      throw InputError(where + ": model " + ColmapModelName(model) +
+                       " is not one Vantage has (SIMPLE_PINHOLE, PINHOLE, "
+                       "SIMPLE_RADIAL, RADIAL)");
+    }
+    c.camera.model = *ours;
+    // SIMPLE_PINHOLE f, cx, cy: a PINHOLE with fx = fy.
+    if (model == 0 && params.size() == 3) {
+      params = {params[0], params[0], params[1], params[2]};
     }
     const int expected = ModelInfo(c.camera.model).num_params;
     if (static_cast<int>(params.size()) != expected) {

@@ -79,7 +79,7 @@ ColmapDatabaseWriter::~ColmapDatabaseWriter() {
 
 void ColmapDatabaseWriter::WriteCamera(const Camera& camera,
                                        bool prior_focal_length) {
-  const std::optional<int> model = ColmapModelIdOf(camera.model);
+  const std::optional<int> model = ColmapModelId(camera.model);
   if (!model) {
     throw InputError(path_ + ": camera " + std::to_string(camera.camera_id) +
                      " is a " + ModelInfo(camera.model).name +

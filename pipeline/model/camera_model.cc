@@ -97,4 +97,32 @@ Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
   return Eigen::Vector2d::Zero();
 }
 
+std::optional<int> ColmapModelId(CameraModelId id) {
+  switch (id) {
+    case CameraModelId::kPinhole:
+      return 1;
+    case CameraModelId::kSimpleRadial:
+      return 2;
+    case CameraModelId::kRadial:
+      return 3;
+    case CameraModelId::kBal:
+      break;
+  }
+  return std::nullopt;
+}
+
+std::optional<CameraModelId> ModelFromColmapId(int id) {
+  switch (id) {
+    case 0:
+    case 1:
+      return CameraModelId::kPinhole;
+    case 2:
+      return CameraModelId::kSimpleRadial;
+    case 3:
+      return CameraModelId::kRadial;
+    default:
+      return std::nullopt;
+  }
+}
+
 }  // namespace vantage

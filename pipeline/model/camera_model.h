@@ -31,6 +31,15 @@ const CameraModelInfo& ModelInfo(CameraModelId id);
 std::optional<CameraModelId> ModelFromName(const std::string& name);
 const std::vector<CameraModelId>& AllCameraModels();
 
+// COLMAP's numeric model ids (colmap/base/camera_models.h), as its binary
+// models and database.db store them: PINHOLE 1, SIMPLE_RADIAL 2, RADIAL 3;
+// nullopt for BAL, which COLMAP lacks.
+std::optional<int> ColmapModelId(CameraModelId id);
+// The model a COLMAP id is read as: SIMPLE_PINHOLE (0: f cx cy) as
+// PINHOLE with fx = fy (the reader expands its parameters); nullopt for
+// COLMAP's models Vantage lacks (OPENCV, fisheye, ...).
+std::optional<CameraModelId> ModelFromColmapId(int id);
+
 // Projection of a camera-frame point to pixels. Templated so that the
 // autodiff reference in tests and the analytic Jacobians share one formula.
 template <typename T>

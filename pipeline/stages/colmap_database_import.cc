@@ -6,6 +6,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 
+#include "features/extraction/sift_extractor.h"
 #include "io/files/staged_output_folder.h"
 #include "io/images/image_reader.h"
 #include "io/workspace/colmap_database.h"
@@ -47,21 +48,6 @@ TwoViewGeometryType TypeOfConfig(int config, const std::string& path,
                        std::to_string(pair_id) + ": unknown config " +
                        std::to_string(config));
   }
-}
-
-// The pixel's colour under a keypoint (centres at +0.5), as extraction
-// takes it.
-std::array<uint8_t, 3> ColourAt(const cv::Mat& image, float x, float y) {
-  const int col =
-      std::clamp(static_cast<int>(std::floor(x)), 0, image.cols - 1);
-  const int row =
-      std::clamp(static_cast<int>(std::floor(y)), 0, image.rows - 1);
-  if (image.channels() == 1) {
-    const uint8_t grey = image.at<uint8_t>(row, col);
-    return {grey, grey, grey};
-  }
-  const cv::Vec3b& bgr = image.at<cv::Vec3b>(row, col);
-  return {bgr[2], bgr[1], bgr[0]};
 }
 
 void CheckIndices(const std::vector<FeatureMatch>& matches, size_t n1,
