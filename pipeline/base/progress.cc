@@ -113,6 +113,12 @@ void Progress::Show(bool force) {
   const auto now = std::chrono::steady_clock::now();
   const std::string status = StatusLocked();
   if (mode_ == ProgressMode::kLines) {
+    // A log gets a line per hundredth of the total at most (a thousand
+    // pairs make a hundred lines, not a thousand), and the last one.
+    const long percent =
+        total_ == 0 ? 100 : static_cast<long>(done_ * 100 / total_);
+    if (!force && percent == last_line_percent_) return;
+    last_line_percent_ = percent;
     out_ << label_ << ": " << status << "\n" << std::flush;
     return;
   }

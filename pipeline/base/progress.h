@@ -1,7 +1,8 @@
 // Progress of a long stage ("features: 3 / 11 images, 12 s, ETA 30 s"):
 // a carriage-return bar on a terminal, one line per update otherwise (logs,
-// pipes, CI), nothing when quiet. Warnings go through Note() so that they
-// do not tear the bar. Thread-safe: workers may call Update().
+// pipes, CI; at most one per hundredth of the total), nothing when quiet.
+// Warnings go through Note() so that they do not tear the bar. Thread-safe:
+// workers may call Update().
 #pragma once
 
 #include <chrono>
@@ -14,7 +15,7 @@ namespace vantage {
 
 enum class ProgressMode {
   kAuto,   // kBar if the stream is a terminal (stderr only), else kLines
-  kLines,  // one line per update
+  kLines,  // one line per update, at most one per hundredth of the total
   kBar,    // one line redrawn in place
   kQuiet,  // only Note() prints
 };
@@ -56,6 +57,7 @@ class Progress {
   const std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_{};
   size_t done_ = 0;
+  long last_line_percent_ = -1;  // kLines: the hundredth last printed
   bool bar_drawn_ = false;
   bool finished_ = false;
   mutable std::mutex mutex_;

@@ -468,6 +468,28 @@ MapperResult RunGlobalMapper(const MapperInput& input,
                 graph.without_rotation, loops.closed_triangles, loops.triangles,
                 loops.removed);
   internal::Note(callbacks, std::string("mapper: ") + text);
+  // Right pairs close their triangles within the three pairs' verification
+  // error, and a wrong pair breaks only the triangles it is in. When most
+  // triangles stay open, it is not a few wrong pairs but the rotations in
+  // general: focal lengths that are guesses or wrong (internet photos
+  // without EXIF, crops), strong distortion. Rotation averaging cannot
+  // repair that; the incremental mapper, which refines each camera as it
+  // registers it, takes the whole input.
+  if (loops.triangles > 0 && 2 * loops.closed_triangles < loops.triangles) {
+    char why[240];
+    std::snprintf(why, sizeof why,
+                  "only %zu of %zu triangles of pairs closed: the relative "
+                  "rotations disagree in general (focal lengths guessed or "
+                  "wrong?)",
+                  loops.closed_triangles, loops.triangles);
+    internal::Note(callbacks, std::string("mapper: global mapper: ") + why +
+                                  "; the incremental mapper takes all " +
+                                  std::to_string(input.images.size()) +
+                                  " images");
+    MapperResult incremental = RunIncrementalMapper(input, options, callbacks);
+    incremental.fallback_to_incremental = why;
+    return incremental;
+  }
 
   std::map<ImageId, std::string> failures;
   std::vector<MapperModel> models;

@@ -131,6 +131,9 @@ struct MapperResult {
   // Clusters whose result was found (MapperCallbacks::find_cluster_result)
   // rather than mapped in this call.
   size_t clusters_mapped_before = 0;
+  // The global mapper handed the whole input to the incremental mapper
+  // (why), or empty.
+  std::string fallback_to_incremental;
 };
 
 struct MapperCallbacks {

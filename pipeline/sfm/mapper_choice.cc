@@ -43,7 +43,37 @@ MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input,
   if (sequence || input.images.size() < kGlobalFromImages) {
     return MapperChoice::kIncremental;
   }
+  // The global mapper averages the pairs' relative rotations, each taken
+  // from an essential matrix made with the two cameras' focal lengths; a
+  // focal length that is only a guess (no EXIF, the pairs' data
+  // inconclusive: internet photos, crops, exports) bends those rotations
+  // by degrees, the triangle check then removes most pairs and the folder
+  // falls apart (a 150-photo internet-like folder: 98 images in 4 models
+  // against the incremental mapper's 149 in one, README "Mappers"). The
+  // incremental mapper refines each focal length as it registers. A pair
+  // is sound when both its cameras are, so with a share u of guessed
+  // images about 1 - (1 - u)^2 of the pairs are suspect; at u = 10% that
+  // is a fifth, well inside rotation averaging's measured breakdown point
+  // (35% wrong pairs).
+  constexpr double kMaxGuessedFocalShare = 0.1;
+  if (GuessedFocalShare(input) > kMaxGuessedFocalShare) {
+    return MapperChoice::kIncremental;
+  }
   return MapperChoice::kGlobal;
+}
+
+double GuessedFocalShare(const MapperInput& input) {
+  if (input.images.empty()) return 0;
+  size_t guessed = 0;
+  for (const MapperImage& image : input.images) {
+    const auto known = input.prior_focal_known.find(image.camera_id);
+    const auto given = input.calibration_given.find(image.camera_id);
+    const bool trusted =
+        (known != input.prior_focal_known.end() && known->second) ||
+        (given != input.calibration_given.end() && given->second);
+    guessed += !trusted;
+  }
+  return static_cast<double>(guessed) / input.images.size();
 }
 
 MapperResult RunMapper(const MapperInput& input, MapperChoice choice,

@@ -3,8 +3,8 @@
 // at once: cost per image that stays flat on large ones), clustered (the
 // global mapper on overlapping clusters, merged: clustered_mapper.h) or
 // auto, which
-// chooses by the folder's size (the rule and the measurements behind it
-// are in ResolveMapperChoice).
+// chooses by the folder's size and whether its focal lengths are known
+// (the rule and the measurements behind it are in ResolveMapperChoice).
 #pragma once
 
 #include <optional>
@@ -28,6 +28,10 @@ std::optional<MapperChoice> ParseMapperChoice(const std::string& text);
 // chain.
 MapperChoice ResolveMapperChoice(MapperChoice choice, const MapperInput& input,
                                  bool sequence = false);
+
+// The share of the input's images whose camera's focal length is neither
+// given nor trusted (EXIF, or measured by the focal check): a guess.
+double GuessedFocalShare(const MapperInput& input);
 
 // `choice` is used as resolved (auto: by the input's size alone).
 MapperResult RunMapper(const MapperInput& input, MapperChoice choice,

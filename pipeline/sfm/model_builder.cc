@@ -353,9 +353,19 @@ bool ModelBuilder::RegisterImage(ImageId image_id,
   }
   AbsolutePoseOptions pnp = pnp_options;
   pnp.seed = options_.seed + static_cast<int>(image_id);
+  AbsolutePoseResult result =
+      EstimateAbsolutePose(rec_.camera(image.camera_id), pixels, xyz, pnp);
+  // Verified tracks are mostly right, so PnP at a usable focal length
+  // explains most of them; below half, the guess may be what is wrong.
+  constexpr double kExplainedShare = 0.5;
+  const bool guess_explains =
+      result.success &&
+      result.inliers.size() >= kExplainedShare * pixels.size();
+  if (!guess_explains && FocalIsUntouchedGuess(image.camera_id)) {
+    result = PoseWithSampledFocal(image.camera_id, pixels, xyz, pnp,
+                                  std::move(result));
+  }
   const Camera& camera = rec_.camera(image.camera_id);
-  const AbsolutePoseResult result =
-      EstimateAbsolutePose(camera, pixels, xyz, pnp);
   if (!result.success) {
     *why_not = result.failure;
     return false;
@@ -445,6 +455,64 @@ size_t ModelBuilder::TriangulateImage(ImageId image_id) {
     }
   }
   return created;
+}
+
+bool ModelBuilder::FocalIsUntouchedGuess(CameraId camera_id) const {
+  if (auto known = input_.prior_focal_known.find(camera_id);
+      known != input_.prior_focal_known.end() && known->second) {
+    return false;
+  }
+  if (auto given = input_.calibration_given.find(camera_id);
+      given != input_.calibration_given.end() && given->second) {
+    return false;
+  }
+  // A camera some registered image uses has been adjusted with it.
+  for (const auto& [id, image] : rec_.images()) {
+    if (image.registered && image.camera_id == camera_id) return false;
+  }
+  return true;
+}
+
+AbsolutePoseResult ModelBuilder::PoseWithSampledFocal(
+    CameraId camera_id, const std::vector<Eigen::Vector2d>& pixels,
+    const std::vector<Eigen::Vector3d>& xyz, const AbsolutePoseOptions& pnp,
+    AbsolutePoseResult at_guess) {
+  // The guess (1.2 times the longest side without EXIF) can be off by a
+  // factor of two either way (a zoom, a crop), and PnP at a wrong focal
+  // length explains only the correspondences near the image centre. As
+  // COLMAP's registration does for a camera without a prior, PnP is tried
+  // over a grid of focal lengths, here 0.5 to 2 times the guess in steps
+  // of 2^(1/6) (12%: within the reach of the pose-and-intrinsics
+  // adjustment that follows), and the one with the most inliers is kept.
+  // A sampled value must beat the guess by a tenth more inliers (an
+  // equal count is noise, not evidence), so a right guess stays.
+  Camera& camera = rec_.mutable_cameras().at(camera_id);
+  const double guess = MeanFocalLength(camera.model, camera.params.data());
+  double best_focal = guess;
+  size_t best_inliers = at_guess.success ? at_guess.inliers.size() : 0;
+  const size_t to_beat = best_inliers + std::max<size_t>(1, best_inliers / 10);
+  AbsolutePoseResult best = std::move(at_guess);
+  Camera trial = camera;
+  AbsolutePoseOptions sample = pnp;
+  // Each trial is a search, not the final estimate: fewer RANSAC rounds
+  // (a right focal length leaves a high inlier ratio, found in few).
+  sample.max_iterations = std::min(pnp.max_iterations, 1000);
+  for (int step = -6; step <= 6; ++step) {
+    if (step == 0) continue;
+    const double focal = guess * std::pow(2.0, step / 6.0);
+    for (int i : ModelInfo(trial.model).focal_indices) trial.params[i] = focal;
+    AbsolutePoseResult r = EstimateAbsolutePose(trial, pixels, xyz, sample);
+    if (r.success && r.inliers.size() >= to_beat &&
+        r.inliers.size() > best_inliers) {
+      best_inliers = r.inliers.size();
+      best_focal = focal;
+      best = std::move(r);
+    }
+  }
+  for (int i : ModelInfo(camera.model).focal_indices) {
+    camera.params[i] = best_focal;
+  }
+  return best;
 }
 
 std::set<CameraId> ModelBuilder::HeldCameras() const {

@@ -89,6 +89,15 @@ class ModelBuilder {
   BundleAdjustmentOptions BaOptions() const;
   // Cameras whose intrinsics stay fixed: trusted ones, unless refined.
   std::set<CameraId> HeldCameras() const;
+  // Whether the camera's focal length is a guess no registered image has
+  // adjusted yet (no prior, not given, unused so far).
+  bool FocalIsUntouchedGuess(CameraId camera_id) const;
+  // PnP over a grid of focal lengths round the guess; sets the camera's
+  // focal length to the best one. `at_guess`: PnP at the guess.
+  AbsolutePoseResult PoseWithSampledFocal(
+      CameraId camera_id, const std::vector<Eigen::Vector2d>& pixels,
+      const std::vector<Eigen::Vector3d>& xyz, const AbsolutePoseOptions& pnp,
+      AbsolutePoseResult at_guess);
   void Register(ImageId image_id, const Pose& pose);
 
   const MapperInput& input_;

@@ -355,6 +355,11 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     }
   }
   progress.Finish();
+  if (!result.fallback_to_incremental.empty()) {
+    report["options"]["mapper"]["used"] = ToString(MapperChoice::kIncremental);
+    report["options"]["mapper"]["fallback_from_global"] =
+        result.fallback_to_incremental;
+  }
   const double mapping_seconds = mapping_start.Seconds();
   // The process's peak so far: the stages run one after another, so this
   // is the mapping stage's unless an earlier stage peaked higher.

@@ -28,6 +28,21 @@ TEST(Progress, LinesModePrintsOneLinePerUpdateWithEta) {
   EXPECT_EQ(text.substr(text.rfind("4 / 4")).find("ETA"), std::string::npos);
 }
 
+// A log of a long stage: the first line, one per hundredth of the total
+// after it, and the last.
+TEST(Progress, LinesModePrintsAtMostAHundredLines) {
+  std::ostringstream out;
+  Progress progress("match", "pairs", 1048, out, ProgressMode::kLines);
+  for (int i = 0; i < 1048; ++i) progress.Advance();
+  progress.Finish();
+  const std::string text = out.str();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 101) << text;
+  EXPECT_NE(text.find("match: 1048 / 1048 pairs"), std::string::npos);
+  EXPECT_NE(text.find("match: 1 / 1048"), std::string::npos);
+  EXPECT_EQ(text.find("match: 2 / 1048"), std::string::npos);
+  EXPECT_NE(text.find("match: 11 / 1048"), std::string::npos);  // 1%
+}
+
 TEST(Progress, BarModeRedrawsInPlaceAndEndsTheLine) {
   std::ostringstream out;
   {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "datasets/synthetic_mapper_input.h"
 #include "pipeline/sfm/mapper_choice.h"
 #include "pipeline/sfm/relative_rotations.h"
@@ -69,6 +71,47 @@ TEST_P(GlobalMapperAtResolution, AgreesWithTheIncrementalMapper) {
   EXPECT_LE(g.median_position, 1.1 * i.median_position + 1e-4 * g.scene_extent);
   EXPECT_EQ(global.models[0].final_ba.uncertainty.size(),
             data.input.images.size());
+  EXPECT_TRUE(global.fallback_to_incremental.empty());
+}
+
+// Internet photos without EXIF: every camera's focal length a guess, off
+// by up to 25% either way. The pairs' rotations, taken from essential
+// matrices made with those guesses, do not close their triangles, so the
+// global mapper hands the input to the incremental mapper, which refines
+// each focal length as it registers: every image in one model. At both
+// resolutions (the test is on the share of triangles, not on pixels).
+TEST_P(GlobalMapperAtResolution, GuessedFocalLengthsGoToTheIncrementalMapper) {
+  const auto [width, height, focal] = GetParam();
+  auto data =
+      MakeSyntheticMapperInput(SceneOptions(width, height, focal), 0.01);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> factor(0.8, 1.25);
+  for (auto& [id, camera] : data.input.cameras) {
+    camera.params[0] = camera.params[1] = focal * factor(rng);
+    data.input.prior_focal_known[id] = false;
+  }
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, data.input),
+            MapperChoice::kIncremental);
+  std::vector<std::string> notes;
+  MapperCallbacks callbacks;
+  callbacks.on_note = [&](const std::string& text) { notes.push_back(text); };
+  const MapperResult global = RunGlobalMapper(data.input, MapperOptions(),
+                                              GlobalMapperOptions(), callbacks);
+  std::cout << width << "x" << height << ": " << global.fallback_to_incremental
+            << "\n";
+  EXPECT_NE(global.fallback_to_incremental.find("triangles of pairs closed"),
+            std::string::npos);
+  bool noted = false;
+  for (const std::string& n : notes) {
+    noted = noted || n.find("the incremental mapper takes all 16 images") !=
+                         std::string::npos;
+  }
+  EXPECT_TRUE(noted);
+  ASSERT_EQ(global.models.size(), 1u);
+  EXPECT_EQ(global.models[0].reconstruction.NumRegisteredImages(),
+            data.input.images.size());
+  const PoseEvaluation g = Evaluate(global, data);
+  EXPECT_LT(g.median_rotation_deg, 0.1);
 }
 
 INSTANTIATE_TEST_SUITE_P(TwoResolutions, GlobalMapperAtResolution,
@@ -175,11 +218,12 @@ TEST(MapperChoice, ParsesAndResolves) {
             MapperChoice::kIncremental);
   MapperInput large;
   large.images.resize(250);
+  large.prior_focal_known[0] = true;  // every image's camera: focal known
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large),
             MapperChoice::kGlobal);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, large, true),
             MapperChoice::kIncremental);
-  MapperInput edge;
+  MapperInput edge = large;
   edge.images.resize(99);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, edge),
             MapperChoice::kIncremental);
@@ -187,6 +231,24 @@ TEST(MapperChoice, ParsesAndResolves) {
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, edge),
             MapperChoice::kGlobal);
   EXPECT_EQ(ResolveMapperChoice(MapperChoice::kGlobal, large, true),
+            MapperChoice::kGlobal);
+  // auto: the incremental mapper when more than a tenth of the images'
+  // focal lengths are guesses (a camera each, no EXIF: internet photos).
+  MapperInput guessed = large;
+  for (size_t i = 0; i < guessed.images.size(); ++i) {
+    guessed.images[i].camera_id = static_cast<CameraId>(i % 10);
+  }
+  for (CameraId c = 0; c < 10; ++c) guessed.prior_focal_known[c] = c != 0;
+  EXPECT_DOUBLE_EQ(GuessedFocalShare(guessed), 0.1);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, guessed),
+            MapperChoice::kGlobal);
+  guessed.prior_focal_known[1] = false;
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, guessed),
+            MapperChoice::kIncremental);
+  guessed.calibration_given[1] = true;  // given intrinsics count as known
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kAuto, guessed),
+            MapperChoice::kGlobal);
+  EXPECT_EQ(ResolveMapperChoice(MapperChoice::kGlobal, guessed),
             MapperChoice::kGlobal);
 }
 
