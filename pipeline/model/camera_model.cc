@@ -59,6 +59,10 @@ double MeanFocalLength(CameraModelId id, const double* params) {
   return sum / info.focal_indices.size();
 }
 
+void SetFocalLength(CameraModelId id, double* params, double focal) {
+  for (int i : ModelInfo(id).focal_indices) params[i] = focal;
+}
+
 Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
                                   const Eigen::Vector2d& pixel) {
   switch (id) {

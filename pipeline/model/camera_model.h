@@ -92,6 +92,8 @@ Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
 // The mean of the model's focal lengths (fx, fy for PINHOLE), in pixels:
 // the scale that turns a pixel threshold into normalised units.
 double MeanFocalLength(CameraModelId id, const double* params);
+// Sets every focal parameter of the model (fx and fy for PINHOLE) to `focal`.
+void SetFocalLength(CameraModelId id, double* params, double focal);
 
 // True when the model's camera looks down +z (all COLMAP models); BAL
 // cameras look down -z, so "in front" means z < 0 there.

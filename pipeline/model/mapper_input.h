@@ -36,4 +36,13 @@ struct MapperInput {
   std::vector<MapperPair> pairs;    // verified pairs only
 };
 
+// Whether the camera's focal length is given or trusted (EXIF, or measured
+// by the focal check) rather than a guess.
+inline bool FocalLengthTrusted(const MapperInput& input, CameraId camera) {
+  const auto known = input.prior_focal_known.find(camera);
+  const auto given = input.calibration_given.find(camera);
+  return (known != input.prior_focal_known.end() && known->second) ||
+         (given != input.calibration_given.end() && given->second);
+}
+
 }  // namespace vantage

@@ -66,12 +66,7 @@ double GuessedFocalShare(const MapperInput& input) {
   if (input.images.empty()) return 0;
   size_t guessed = 0;
   for (const MapperImage& image : input.images) {
-    const auto known = input.prior_focal_known.find(image.camera_id);
-    const auto given = input.calibration_given.find(image.camera_id);
-    const bool trusted =
-        (known != input.prior_focal_known.end() && known->second) ||
-        (given != input.calibration_given.end() && given->second);
-    guessed += !trusted;
+    guessed += !FocalLengthTrusted(input, image.camera_id);
   }
   return static_cast<double>(guessed) / input.images.size();
 }

@@ -458,14 +458,7 @@ size_t ModelBuilder::TriangulateImage(ImageId image_id) {
 }
 
 bool ModelBuilder::FocalIsUntouchedGuess(CameraId camera_id) const {
-  if (auto known = input_.prior_focal_known.find(camera_id);
-      known != input_.prior_focal_known.end() && known->second) {
-    return false;
-  }
-  if (auto given = input_.calibration_given.find(camera_id);
-      given != input_.calibration_given.end() && given->second) {
-    return false;
-  }
+  if (FocalLengthTrusted(input_, camera_id)) return false;
   // A camera some registered image uses has been adjusted with it.
   for (const auto& [id, image] : rec_.images()) {
     if (image.registered && image.camera_id == camera_id) return false;
@@ -500,7 +493,7 @@ AbsolutePoseResult ModelBuilder::PoseWithSampledFocal(
   for (int step = -6; step <= 6; ++step) {
     if (step == 0) continue;
     const double focal = guess * std::pow(2.0, step / 6.0);
-    for (int i : ModelInfo(trial.model).focal_indices) trial.params[i] = focal;
+    SetFocalLength(trial.model, trial.params.data(), focal);
     AbsolutePoseResult r = EstimateAbsolutePose(trial, pixels, xyz, sample);
     if (r.success && r.inliers.size() >= to_beat &&
         r.inliers.size() > best_inliers) {
@@ -509,9 +502,7 @@ AbsolutePoseResult ModelBuilder::PoseWithSampledFocal(
       best = std::move(r);
     }
   }
-  for (int i : ModelInfo(camera.model).focal_indices) {
-    camera.params[i] = best_focal;
-  }
+  SetFocalLength(camera.model, camera.params.data(), best_focal);
   return best;
 }
 

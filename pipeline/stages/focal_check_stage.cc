@@ -159,7 +159,8 @@ std::vector<WorkspaceCamera> ReadCalibratedCameras(WorkspaceDatabase& db) {
     if (!decisions.contains(key)) continue;
     const nlohmann::json& d = decisions.at(key);
     if (d.value("replaced", false) && d.value("data_px", 0.0) > 0) {
-      SetFocalLength(&c.camera, d.at("data_px").get<double>());
+      SetFocalLength(c.camera.model, c.camera.params.data(),
+                     d.at("data_px").get<double>());
       c.prior_focal_length = true;
     }
   }

@@ -66,12 +66,6 @@ double EssentialFitScore(const Eigen::Matrix3d& F,
   return score;
 }
 
-void SetFocalLength(Camera* camera, double focal) {
-  for (int i : ModelInfo(camera->model).focal_indices) {
-    camera->params[i] = focal;
-  }
-}
-
 std::vector<FocalEstimate> CalibrateFocalLengths(
     const FocalCalibrationInput& input,
     const FocalCalibrationOptions& options) {

@@ -110,9 +110,6 @@ std::vector<FocalEstimate> CalibrateFocalLengths(
     const FocalCalibrationInput& input,
     const FocalCalibrationOptions& options = {});
 
-// Sets every focal parameter of the camera's model to `focal`.
-void SetFocalLength(Camera* camera, double focal);
-
 // The score of one pair: F (pixels), the inlier pixels `x1`, `x2`, the
 // candidate focal lengths and principal points; the sum over inliers of
 // min(d^2, truncation^2), d the Sampson distance in pixels to the nearest

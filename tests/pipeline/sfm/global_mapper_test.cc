@@ -27,6 +27,14 @@ SyntheticSceneOptions SceneOptions(int width, int height, double focal) {
   return o;
 }
 
+bool AnyNoteSays(const std::vector<std::string>& notes,
+                 const std::string& text) {
+  for (const std::string& n : notes) {
+    if (n.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
 PoseEvaluation Evaluate(const MapperResult& result,
                         const SyntheticMapperData& data) {
   EXPECT_FALSE(result.models.empty());
@@ -101,12 +109,7 @@ TEST_P(GlobalMapperAtResolution, GuessedFocalLengthsGoToTheIncrementalMapper) {
             << "\n";
   EXPECT_NE(global.fallback_to_incremental.find("triangles of pairs closed"),
             std::string::npos);
-  bool noted = false;
-  for (const std::string& n : notes) {
-    noted = noted || n.find("the incremental mapper takes all 16 images") !=
-                         std::string::npos;
-  }
-  EXPECT_TRUE(noted);
+  EXPECT_TRUE(AnyNoteSays(notes, "the incremental mapper takes all 16 images"));
   ASSERT_EQ(global.models.size(), 1u);
   EXPECT_EQ(global.models[0].reconstruction.NumRegisteredImages(),
             data.input.images.size());
@@ -176,13 +179,8 @@ TEST(GlobalMapper, APartItCannotPlaceGoesToTheIncrementalMapper) {
                                               GlobalMapperOptions(), callbacks);
   const MapperResult incremental =
       RunIncrementalMapper(data.input, MapperOptions());
-  bool handed_over = false;
-  for (const std::string& n : notes) {
-    handed_over =
-        handed_over || n.find("the incremental mapper takes these 8 images") !=
-                           std::string::npos;
-  }
-  EXPECT_TRUE(handed_over);
+  EXPECT_TRUE(
+      AnyNoteSays(notes, "the incremental mapper takes these 8 images"));
   EXPECT_EQ(global.models.size(), incremental.models.size());
   EXPECT_EQ(global.unregistered, incremental.unregistered);
 }
