@@ -32,6 +32,16 @@ constexpr double kNullResidual = 1e-8;
 // millisecond, and as the fallback.
 constexpr int kDenseBelowColumns = 60;
 
+// With the gauge held, the dense path is used as well when S has at least
+// this share of its blocks nonzero: the sparse factor of such an S is
+// nearly full, and the simplicial factorisation and selected inversion then
+// do the dense work entry by entry, where the dense Cholesky and triangular
+// inverse run blocked. Measured on bonsai (292 images round one object,
+// 69% of S's blocks nonzero, 1,755 columns): 4.2 s sparse against 0.5 s
+// dense. The crossover is the one the BA's diagnosis uses for its own
+// dense-or-sparse choice (ba_diagnosis.cc, slow-solve: 30%).
+constexpr double kDenseAboveBlockFill = 0.30;
+
 // Moore-Penrose inverse, for a gauge left free (seven null directions).
 Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& s) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(s);
@@ -48,14 +58,26 @@ std::vector<Eigen::MatrixXd> DenseBlocks(const CovarianceColumns& columns,
                                          const BlockSymmetricMatrix& s) {
   const int n_c = columns.size;
   const Eigen::MatrixXd dense = s.ToDense();
-  Eigen::MatrixXd cov;
-  Eigen::LLT<Eigen::MatrixXd> llt(dense);
-  if (n_c > 0 && llt.info() == Eigen::Success && columns.any_pose_held) {
-    cov = llt.solve(Eigen::MatrixXd::Identity(n_c, n_c));
-  } else if (n_c > 0) {
-    cov = PseudoInverse(dense);
-  }
   std::vector<Eigen::MatrixXd> blocks(columns.pose_offset.size());
+  if (n_c == 0) return blocks;
+  Eigen::LLT<Eigen::MatrixXd> llt(dense);
+  if (llt.info() == Eigen::Success && columns.any_pose_held) {
+    // S = L L^T, so S^-1 = L^-T L^-1 and its diagonal block over columns
+    // b is (L^-1)_b^T (L^-1)_b, with (L^-1)_b the columns b of L^-1 (zero
+    // above the block, L^-1 being lower triangular): one triangular
+    // inverse, n^3 / 3 fewer operations than solving for all of S^-1.
+    Eigen::MatrixXd l_inv = Eigen::MatrixXd::Identity(n_c, n_c);
+    llt.matrixL().solveInPlace(l_inv);
+    for (size_t i = 0; i < blocks.size(); ++i) {
+      const int offset = columns.pose_offset[i];
+      const int size = static_cast<int>(columns.pose_ambient[i].size());
+      if (offset < 0) continue;
+      const auto columns_b = l_inv.block(offset, offset, n_c - offset, size);
+      blocks[i] = columns_b.transpose() * columns_b;
+    }
+    return blocks;
+  }
+  const Eigen::MatrixXd cov = PseudoInverse(dense);
   for (size_t i = 0; i < blocks.size(); ++i) {
     const int offset = columns.pose_offset[i];
     const int size = static_cast<int>(columns.pose_ambient[i].size());
@@ -166,8 +188,10 @@ std::vector<Eigen::MatrixXd> PoseBlockInverse(const BaLayout& layout,
                                               const BlockSymmetricMatrix& s,
                                               CovarianceSolver* solver) {
   if (*solver == CovarianceSolver::kAuto) {
-    *solver = columns.size < kDenseBelowColumns ? CovarianceSolver::kDense
-                                                : CovarianceSolver::kSparse;
+    const bool dense =
+        columns.size < kDenseBelowColumns ||
+        (columns.any_pose_held && s.BlockFill() >= kDenseAboveBlockFill);
+    *solver = dense ? CovarianceSolver::kDense : CovarianceSolver::kSparse;
   }
   if (*solver == CovarianceSolver::kSparse && columns.size > 0) {
     std::optional<std::vector<Eigen::MatrixXd>> blocks =

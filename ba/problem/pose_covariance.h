@@ -31,13 +31,15 @@ struct CovarianceColumns {
 };
 CovarianceColumns MakeCovarianceColumns(const BaLayout& layout);
 
-// How the pose blocks of S^-1 (S^+) are found. kDense: S dense, inverted
-// whole (LLT, or an eigen-decomposition for the free gauge), n^3 in time
-// and n^2 in memory. kSparse: a sparse LDL^T with selected inversion
-// (ba/problem/selected_inversion.h), and for the free gauge the exact move
-// to the minimum-norm gauge (ba/problem/gauge_null_space.h); it falls back
-// to kDense where S is not as expected (more null directions than the
-// gauge's). kAuto: dense below a size, sparse above.
+// How the pose blocks of S^-1 (S^+) are found. kDense: S dense (LLT and
+// the triangular inverse for a held gauge, an eigen-decomposition for the
+// free one), n^3 in time and n^2 in memory. kSparse: a sparse LDL^T with
+// selected inversion (ba/problem/selected_inversion.h), and for the free
+// gauge the exact move to the minimum-norm gauge
+// (ba/problem/gauge_null_space.h); it falls back to kDense where S is not
+// as expected (more null directions than the gauge's). kAuto: dense below
+// a size, and with the gauge held also for an S with most of its blocks
+// nonzero (ba/problem/pose_block_inverse.cc), sparse otherwise.
 enum class CovarianceSolver { kAuto, kDense, kSparse };
 
 struct PoseCovarianceResult {

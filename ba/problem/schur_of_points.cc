@@ -34,6 +34,11 @@ double* BlockSymmetricMatrix::Block(int a, int b) {
   return values_.data() + it->second;
 }
 
+double BlockSymmetricMatrix::BlockFill() const {
+  const double n = num_blocks();
+  return n > 0 ? static_cast<double>(offset_.size()) / (n * (n + 1) / 2) : 1.0;
+}
+
 Eigen::MatrixXd BlockSymmetricMatrix::ToDense() const {
   Eigen::MatrixXd s = Eigen::MatrixXd::Zero(size_, size_);
   for (const auto& [key, offset] : offset_) {

@@ -32,6 +32,10 @@ class BlockSymmetricMatrix {
   int block_of(int column) const { return block_of_[column]; }
   // Storage of block (a, b), a >= b, created zero on first use.
   double* Block(int a, int b);
+  // Share of the num_blocks (num_blocks + 1) / 2 blocks of the lower
+  // triangle (with the diagonal) that are stored: 1 when every pair of
+  // cameras shares a point (an object photographed all round).
+  double BlockFill() const;
 
   Eigen::MatrixXd ToDense() const;
   // Lower triangle (with the diagonal), as the sparse factorisations read.

@@ -184,4 +184,25 @@ double Reconstruction::RmsReprojectionError() const {
   return n ? std::sqrt(sum / n) : 0.0;
 }
 
+double Reconstruction::MeanPointReprojectionError() const {
+  double sum_of_point_means = 0;
+  size_t points_with_error = 0;
+  for (const auto& [id, point] : points_) {
+    double sum = 0;
+    size_t n = 0;
+    for (const TrackElement& element : point.track) {
+      const Image& image = images_.at(element.image_id);
+      if (!image.registered) continue;
+      if (auto r = Residual(image, image.observations[element.point2d_idx])) {
+        sum += r->norm();
+        ++n;
+      }
+    }
+    if (n == 0) continue;
+    sum_of_point_means += sum / n;
+    ++points_with_error;
+  }
+  return points_with_error ? sum_of_point_means / points_with_error : 0.0;
+}
+
 }  // namespace vantage

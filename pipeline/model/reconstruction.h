@@ -58,6 +58,13 @@ class Reconstruction {
                                           const Observation& obs) const;
   // Root mean square of the per-observation reprojection error, in pixels.
   double RmsReprojectionError() const;
+  // COLMAP's "Mean reprojection error" (model_analyzer, the mapper's log):
+  // each point's mean error over its track, then the mean over points.
+  // Every point weighs the same whatever its track length, so two-view
+  // points (which triangulation fits closely) count as much as long
+  // tracks; the per-observation mean weighs each measurement the same.
+  // Both are reported so that a comparison with COLMAP is like for like.
+  double MeanPointReprojectionError() const;
 
  private:
   std::map<CameraId, Camera> cameras_;

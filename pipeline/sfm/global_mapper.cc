@@ -161,6 +161,14 @@ class ComponentPlacer {
                                    &cameras_);
     builder.PlacePoses(poses);
     Timed("triangulation of every track", step, builder.num_registered());
+    // The linear triangulation leaves every point off its least-squares
+    // position. Moving the points alone costs a fraction of a joint
+    // iteration (no reduced camera system), and the joint adjustment that
+    // follows then starts from there: on bonsai (292 images, 640k
+    // observations) 9 joint iterations instead of 18, 1.4 s spent for
+    // 4.6 s saved.
+    builder.AdjustPoints();
+    Timed("points adjustment", step, builder.num_registered());
     char text[512];
     std::snprintf(
         text, sizeof text,

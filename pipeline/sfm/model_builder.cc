@@ -600,6 +600,19 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
   last_ba_ = AdjustBundle(config, ba, &rec_);
 }
 
+void ModelBuilder::AdjustPoints() {
+  BundleAdjustmentConfig config;
+  for (ImageId id : order_) config.constant_poses.insert(id);
+  for (const auto& [id, camera] : rec_.cameras()) {
+    config.constant_cameras.insert(id);
+  }
+  BundleAdjustmentOptions ba = BaOptions();
+  ba.refine_intrinsics = IntrinsicsRefinement::kNone;
+  ba.diagnose = false;
+  ba.function_tolerance = options_.intermediate_ba_function_tolerance;
+  AdjustBundle(config, ba, &rec_);
+}
+
 void ModelBuilder::UnlinkObservation(ImageId image_id, Point2DIdx idx) {
   const Point3DId pid = rec_.image(image_id).observations[idx].point3d_id;
   if (rec_.DeleteTrackElement(image_id, idx)) {

@@ -68,6 +68,9 @@ class ModelBuilder {
   size_t TriangulateImage(ImageId image_id);
   void AdjustLocally(ImageId image_id);
   void AdjustGlobally(bool with_covariance);
+  // Moves the points only, poses and intrinsics held: each point is then a
+  // 3x3 problem of its own, with no reduced camera system to form.
+  void AdjustPoints();
   size_t FilterPoints(const std::set<ImageId>& images);
   size_t Retriangulate();
 

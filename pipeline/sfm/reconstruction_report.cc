@@ -27,6 +27,7 @@ ModelStatistics ComputeModelStatistics(const Reconstruction& rec) {
   for (double e : errors) sum += e;
   s.mean_reprojection_px = errors.empty() ? 0 : sum / errors.size();
   s.median_reprojection_px = Median(errors);
+  s.mean_point_reprojection_px = rec.MeanPointReprojectionError();
   return s;
 }
 
@@ -93,6 +94,7 @@ nlohmann::json ModelToJson(const MapperModel& model, const MapperInput& input) {
   j["mean_track_length"] = s.mean_track_length;
   j["mean_reprojection_error_px"] = s.mean_reprojection_px;
   j["median_reprojection_error_px"] = s.median_reprojection_px;
+  j["mean_point_reprojection_error_px"] = s.mean_point_reprojection_px;
   j["sigma_px"] = std::sqrt(std::max(0.0, model.final_ba.sigma2));
   j["origin"] = model.origin;
   j["initial_pair_relaxation"] = model.init_relaxation;

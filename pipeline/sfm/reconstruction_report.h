@@ -16,6 +16,8 @@ struct ModelStatistics {
   double mean_track_length = 0;
   double mean_reprojection_px = 0;
   double median_reprojection_px = 0;
+  // COLMAP's definition (Reconstruction::MeanPointReprojectionError).
+  double mean_point_reprojection_px = 0;
 };
 
 ModelStatistics ComputeModelStatistics(const Reconstruction& reconstruction);

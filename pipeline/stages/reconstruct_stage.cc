@@ -436,6 +436,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   report["mean_track_length"] = stats.mean_track_length;
   report["mean_reprojection_error_px"] = stats.mean_reprojection_px;
   report["median_reprojection_error_px"] = stats.median_reprojection_px;
+  report["mean_point_reprojection_error_px"] = stats.mean_point_reprojection_px;
   report["tracks"] = result.num_tracks;
   report["models"] = models;
   const size_t registered_all = image_times.size();

@@ -87,6 +87,7 @@ json ModelJson(const ReconstructionStatistics& s) {
       {"mean_track_length", s.mean_track_length},
       {"mean_reprojection_error_px", s.mean_error_px},
       {"median_reprojection_error_px", s.median_error_px},
+      {"mean_point_reprojection_error_px", s.mean_point_error_px},
       {"median_image_error_px", s.median_image_error_px},
       {"median_image_observations", s.median_image_observations},
       {"median_position_std", Optional(s.median_position_std)},

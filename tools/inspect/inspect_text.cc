@@ -144,6 +144,10 @@ void PrintModel(const ReconstructionStatistics& s, std::ostream& out) {
                 s.mean_error_px, s.median_error_px,
                 Sparkline(s.reprojection_error).c_str(),
                 Range(s.reprojection_error).c_str());
+  out << Printf(
+      "                mean over points %.3f px (COLMAP's \"Mean "
+      "reprojection error\")\n",
+      s.mean_point_error_px);
   if (s.median_position_std) {
     out << Printf(
         "  uncertainty   median position std %.3g, rotation std %s deg\n",

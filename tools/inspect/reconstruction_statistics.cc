@@ -163,6 +163,7 @@ ReconstructionStatistics ComputeReconstructionStatistics(
   for (double e : errors) sum += e;
   s.mean_error_px = errors.empty() ? 0 : sum / errors.size();
   s.median_error_px = Median(errors);
+  s.mean_point_error_px = model.MeanPointReprojectionError();
   s.median_image_error_px = Median(image_errors);
   s.median_image_observations = static_cast<size_t>(Median(image_observations));
   s.median_position_std = MedianOf(s.per_image, &ImageStatistics::position_std);

@@ -51,6 +51,9 @@ struct ReconstructionStatistics {
   double mean_track_length = 0;
   double mean_error_px = 0;
   double median_error_px = 0;
+  // COLMAP's "Mean reprojection error": the mean over points of each
+  // point's mean error (Reconstruction::MeanPointReprojectionError).
+  double mean_point_error_px = 0;
   double median_image_error_px = 0;  // median of the per-image means
   size_t median_image_observations = 0;
   std::optional<double> median_position_std;

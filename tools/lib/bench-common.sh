@@ -59,6 +59,21 @@ best_colmap_model() {
   done
 }
 
+# colmap_model_errors VANTAGE BINARY_MODEL_DIR: "P / Q" with P the mean
+# reprojection error over observations (ours in report.json) and Q the mean
+# over points of each point's mean (COLMAP's "Mean reprojection error"),
+# both computed by `vantage inspect` on the model converted to text, so
+# the two tools' models are measured by one definition.
+colmap_model_errors() {
+  local txt
+  txt=$(mktemp -d)
+  colmap model_converter --input_path "$2" --output_path "$txt" \
+    --output_type TXT >/dev/null 2>&1 &&
+    "$1" inspect --json "$txt" 2>/dev/null |
+    jq -r '.reconstruction | "\(.mean_reprojection_error_px * 1000 | round / 1000) / \(.mean_point_reprojection_error_px * 1000 | round / 1000)"'
+  rm -rf "$txt"
+}
+
 # link_images FROM TO: a folder of links to the images of FROM (subfolders
 # included, names flattened with '_'), since COLMAP's feature extractor
 # tries every file it finds (K.txt, gt/...); sets num_images.

@@ -207,5 +207,55 @@ TEST(GaugeNullSpace, IsTheNullSpaceOfSWithAFocalRefined) {
   CheckNullSpace(IntrinsicsRefinement::kFocal);
 }
 
+// kAuto with the gauge held: an S whose blocks are mostly nonzero (every
+// camera sees most points, as round an object) goes to the dense inverse,
+// a street's banded S to the sparse one, and both give the exact pose
+// covariances.
+TEST(CovarianceSolverChoice, DenseForAFullSSparseForABandedOne) {
+  struct Scene {
+    int cameras;
+    double track_length;
+    int max_track;
+    bool expect_dense;
+  };
+  for (const Scene& c : {Scene{24, 20, 24, true}, Scene{120, 3, 4, false}}) {
+    SyntheticSceneOptions o;
+    o.num_cameras = c.cameras;
+    o.num_points = 60 * c.cameras;
+    o.model = CameraModelId::kPinhole;
+    o.noise_px = 0.5;
+    o.mean_track_length = c.track_length;
+    o.max_observations_per_point = c.max_track;
+    o.seed = 11;
+    SyntheticScene scene = SynthesizeScene(o);
+    const BundleAdjustmentConfig config =
+        Config(GaugeFixing::kFirstImageAndScale);
+    const BundleAdjustmentOptions options =
+        Options(IntrinsicsRefinement::kNone);
+    ASSERT_TRUE(AdjustBundle(config, options, &scene.initial).usable);
+    BaLayout layout(config, options, &scene.initial);
+    CeresProblem ba(options, &layout);
+    const CeresSchur schur = CeresSchurOfPoints(ba);
+    const double fill = schur.s.BlockFill();
+    const PoseCovarianceResult chosen =
+        EstimatePoseCovariance(ba, CovarianceSolver::kAuto);
+    std::cout << c.cameras << " cameras: " << 100 * fill
+              << "% of S's blocks nonzero, "
+              << (chosen.solver == CovarianceSolver::kDense ? "dense"
+                                                            : "sparse")
+              << "\n";
+    ASSERT_GT(schur.columns.size, 60);  // above the size-only dense range
+    EXPECT_EQ(fill >= 0.3, c.expect_dense);
+    EXPECT_EQ(chosen.solver, c.expect_dense ? CovarianceSolver::kDense
+                                            : CovarianceSolver::kSparse);
+    const std::map<ImageId, Eigen::MatrixXd> exact =
+        Reference(layout, schur, chosen.sigma2);
+    // The long street's S is the worse conditioned (its scale drifts
+    // along 120 cameras of four-view tracks): 3e-8 there, as measured.
+    EXPECT_LT(RelativeDifference(chosen, exact), c.expect_dense ? 1e-8 : 1e-7)
+        << c.cameras << " cameras";
+  }
+}
+
 }  // namespace
 }  // namespace vantage::internal

@@ -127,3 +127,41 @@ TEST(Reconstruction, TrackElementsLinkAndUnlinkFeatures) {
 
 }  // namespace
 }  // namespace vantage
+
+namespace vantage {
+namespace {
+
+// Two points seen by identity-pose cameras: one over a two-image track
+// with errors 1 and 1 px, one over four images with errors 3 px each.
+// COLMAP's figure is the mean of the point means, (1 + 3) / 2 = 2 px; the
+// per-observation mean is (2 * 1 + 4 * 3) / 6 = 2.33 px.
+TEST(Reconstruction, MeanPointErrorWeighsEveryPointTheSame) {
+  Reconstruction rec;
+  Camera cam;
+  cam.params = {100, 100, 50, 50};
+  const CameraId c = rec.AddCamera(cam);
+  std::vector<ImageId> ids;
+  for (int i = 0; i < 4; ++i) {
+    Image image;
+    image.camera_id = c;
+    ids.push_back(rec.AddImage(image));
+  }
+  Point3D point;
+  point.xyz = Eigen::Vector3d(0, 0, 10);  // projects to (50, 50)
+  const Point3DId short_track = rec.AddPoint(point);
+  const Point3DId long_track = rec.AddPoint(point);
+  for (int i = 0; i < 2; ++i) {
+    rec.AddObservation(ids[i], Eigen::Vector2d(51, 50), short_track);
+  }
+  for (int i = 0; i < 4; ++i) {
+    rec.AddObservation(ids[i], Eigen::Vector2d(50, 53), long_track);
+  }
+  EXPECT_NEAR(rec.MeanPointReprojectionError(), 2.0, 1e-12);
+  // An unregistered image's observation counts in neither.
+  rec.mutable_images().at(ids[3]).registered = false;
+  EXPECT_NEAR(rec.MeanPointReprojectionError(), 2.0, 1e-12);
+  EXPECT_NEAR(rec.RmsReprojectionError(), std::sqrt((2 + 3 * 9) / 5.0), 1e-12);
+}
+
+}  // namespace
+}  // namespace vantage
