@@ -9,6 +9,8 @@
 #include <cmath>
 #include <map>
 
+#include "pipeline/base/parallel_for.h"
+
 namespace vantage::internal {
 
 namespace {
@@ -402,7 +404,8 @@ bool ModelBuilder::RegisterImage(ImageId image_id,
   return true;
 }
 
-bool ModelBuilder::TriangulateTrackInto(TrackId track) {
+std::vector<TrackElement> ModelBuilder::RegisteredElements(
+    TrackId track) const {
   std::vector<TrackElement> elements;
   for (const TrackElement& el : tracks_.tracks[track]) {
     auto it = rec_.images().find(el.image_id);
@@ -410,9 +413,22 @@ bool ModelBuilder::TriangulateTrackInto(TrackId track) {
       elements.push_back(el);
     }
   }
+  return elements;
+}
+
+bool ModelBuilder::TriangulateTrackInto(TrackId track) {
+  const std::vector<TrackElement> elements = RegisteredElements(track);
   if (elements.size() < 2) return false;
   const auto tri = TriangulateTrack(rec_, elements, options_.triangulation);
   if (!tri) return false;
+  AddTriangulatedPoint(track, elements, *tri);
+  return true;
+}
+
+void ModelBuilder::AddTriangulatedPoint(
+    TrackId track, const std::vector<TrackElement>& elements,
+    const TriangulatedPoint& triangulated) {
+  const TriangulatedPoint* tri = &triangulated;
   Point3D point;
   point.xyz = tri->xyz;
   Eigen::Vector3d color = Eigen::Vector3d::Zero();
@@ -431,7 +447,6 @@ bool ModelBuilder::TriangulateTrackInto(TrackId track) {
   }
   SetTrackPoint(track, id);
   point_track_[id] = track;
-  return true;
 }
 
 size_t ModelBuilder::TriangulateImage(ImageId image_id) {
@@ -444,17 +459,22 @@ size_t ModelBuilder::TriangulateImage(ImageId image_id) {
       created += TriangulateTrackInto(*t);
       continue;
     }
-    // Continue an existing point's track when the feature agrees with it.
-    const Observation& obs = rec_.image(image_id).observations[k];
-    if (obs.HasPoint3D()) continue;
-    Observation candidate = obs;
-    candidate.point3d_id = track_point_[*t];
-    const auto r = rec_.Residual(rec_.image(image_id), candidate);
-    if (r && r->norm() <= options_.filter_max_reprojection_px) {
-      rec_.AddTrackElement(track_point_[*t], image_id, k);
-    }
+    ContinueTrack(image_id, k, *t);
   }
   return created;
+}
+
+void ModelBuilder::ContinueTrack(ImageId image_id, Point2DIdx k,
+                                 TrackId track) {
+  // Continue an existing point's track when the feature agrees with it.
+  const Observation& obs = rec_.image(image_id).observations[k];
+  if (obs.HasPoint3D()) return;
+  Observation candidate = obs;
+  candidate.point3d_id = track_point_[track];
+  const auto r = rec_.Residual(rec_.image(image_id), candidate);
+  if (r && r->norm() <= options_.filter_max_reprojection_px) {
+    rec_.AddTrackElement(track_point_[track], image_id, k);
+  }
 }
 
 bool ModelBuilder::FocalIsUntouchedGuess(CameraId camera_id) const {
@@ -657,8 +677,46 @@ size_t ModelBuilder::FilterPoints(const std::set<ImageId>& images) {
 }
 
 size_t ModelBuilder::Retriangulate() {
+  // Every track without a point that two registered images see, in the
+  // order the images and their features would visit them: the
+  // triangulations are independent of one another, so they run on the BA's
+  // threads and are added in that order (the same point ids on any thread
+  // count). A track that fails is tried once, where the visit by image
+  // tried it again at each of its features.
+  std::vector<TrackId> candidates;
+  std::vector<bool> seen(tracks_.tracks.size(), false);
+  for (ImageId id : order_) {
+    const size_t n = rec_.image(id).observations.size();
+    for (Point2DIdx k = 0; k < n; ++k) {
+      const TrackId* t = tracks_.Find(id, k);
+      if (!t || seen[*t] || track_point_[*t] != kNoPoint3D) continue;
+      seen[*t] = true;
+      candidates.push_back(*t);
+    }
+  }
+  std::vector<std::vector<TrackElement>> elements(candidates.size());
+  std::vector<std::optional<TriangulatedPoint>> triangulated(candidates.size());
+  ParallelFor(candidates.size(), options_.ba_threads, [&](size_t i) {
+    elements[i] = RegisteredElements(candidates[i]);
+    if (elements[i].size() < 2) return;
+    triangulated[i] =
+        TriangulateTrack(rec_, elements[i], options_.triangulation);
+  });
   size_t created = 0;
-  for (ImageId id : order_) created += TriangulateImage(id);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (!triangulated[i]) continue;
+    AddTriangulatedPoint(candidates[i], elements[i], *triangulated[i]);
+    ++created;
+  }
+  // Then every feature of a track with a point joins it if the point
+  // explains it (as TriangulateImage continues tracks).
+  for (ImageId id : order_) {
+    const size_t n = rec_.image(id).observations.size();
+    for (Point2DIdx k = 0; k < n; ++k) {
+      const TrackId* t = tracks_.Find(id, k);
+      if (t && track_point_[*t] != kNoPoint3D) ContinueTrack(id, k, *t);
+    }
+  }
   return created;
 }
 

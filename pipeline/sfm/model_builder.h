@@ -10,6 +10,7 @@
 
 #include "pipeline/sfm/incremental_mapper.h"
 #include "pipeline/sfm/track_builder.h"
+#include "pipeline/sfm/triangulation.h"
 
 namespace vantage::internal {
 
@@ -88,6 +89,15 @@ class ModelBuilder {
   // Links the features of `track` in the given registered images to a new
   // point if triangulation succeeds; returns whether it did.
   bool TriangulateTrackInto(TrackId track);
+  // The track's elements in registered images.
+  std::vector<TrackElement> RegisteredElements(TrackId track) const;
+  // Adds the point TriangulateTrack found for the track's `elements`.
+  void AddTriangulatedPoint(TrackId track,
+                            const std::vector<TrackElement>& elements,
+                            const TriangulatedPoint& triangulated);
+  // Links feature k of the image to its track's point when the point
+  // reprojects within the filter gate.
+  void ContinueTrack(ImageId image_id, Point2DIdx k, TrackId track);
   void UnlinkObservation(ImageId image_id, Point2DIdx idx);
   BundleAdjustmentOptions BaOptions() const;
   // Cameras whose intrinsics stay fixed: trusted ones, unless refined.
