@@ -58,6 +58,28 @@ TEST(IncrementalMapper, IsDeterministic) {
   }
 }
 
+// The threads split the BA's sums and the retriangulation's tracks the
+// same way on any count, so the model's bits do not depend on it.
+TEST(IncrementalMapper, GivesTheSameModelOnOneAndTwoThreads) {
+  auto data = MakeSyntheticMapperInput(SceneOptions(), 0.01);
+  MapperOptions one, two;
+  one.ba_threads = 1;
+  two.ba_threads = 2;
+  const MapperResult a = RunIncrementalMapper(data.input, one);
+  const MapperResult b = RunIncrementalMapper(data.input, two);
+  ASSERT_EQ(a.models.size(), b.models.size());
+  const auto& ra = a.models[0].reconstruction;
+  const auto& rb = b.models[0].reconstruction;
+  ASSERT_EQ(ra.points().size(), rb.points().size());
+  for (const auto& [id, point] : ra.points()) {
+    ASSERT_EQ(rb.points().count(id), 1u);
+    EXPECT_EQ(point.xyz, rb.point(id).xyz);
+  }
+  for (const auto& [id, image] : ra.images()) {
+    EXPECT_EQ(image.pose.params, rb.image(id).pose.params);
+  }
+}
+
 TEST(IncrementalMapper, DisconnectedScenesGiveTwoModels) {
   auto first = MakeSyntheticMapperInput(SceneOptions(), 0.0);
   SyntheticSceneOptions other = SceneOptions();
