@@ -16,7 +16,10 @@ photo, chosen at random and changed as photos found online differ:
   - no EXIF, and a random name, so neither the names nor the metadata say
     which photos were taken near each other.
 
-Seeded: the same input and seed give the same folder.
+Seeded: the same input and seed give the same folder. Each output line
+names the input photo, the output photo, its size, JPEG quality and the
+factor its focal length in pixels was scaled by (the truth for the focal
+check and the refined intrinsics).
 
     tools/make_internet_folder.py INPUT_DIR OUTPUT_DIR [--count N] [--seed S]
 """
@@ -55,7 +58,7 @@ def changed(img, rng):
     img = Image.fromarray((np.clip(pixels, 0, 1) * 255).round().astype(np.uint8))
     saturation = 0.0 if rng.random() < 0.1 else rng.uniform(0.5, 1.4)
     img = ImageEnhance.Color(img).enhance(saturation)
-    return img, int(rng.integers(55, 96))
+    return img, int(rng.integers(55, 96)), scale
 
 
 def main():
@@ -74,7 +77,7 @@ def main():
     os.makedirs(args.output, exist_ok=True)
     used = set()
     for i in sorted(picks):
-        img, quality = changed(Image.open(os.path.join(args.input, names[i])).convert("RGB"), rng)
+        img, quality, scale = changed(Image.open(os.path.join(args.input, names[i])).convert("RGB"), rng)
         name = "%08x.jpg" % rng.integers(0, 2**32)
         while name in used:
             name = "%08x.jpg" % rng.integers(0, 2**32)
@@ -82,7 +85,11 @@ def main():
         tmp = os.path.join(args.output, name + ".tmp")
         img.save(tmp, "JPEG", quality=quality)
         os.replace(tmp, os.path.join(args.output, name))
-        print(f"{names[i]} -> {name} {img.size[0]}x{img.size[1]} q{quality}")
+        # The resize factor: the photo's focal length in pixels is the
+        # input camera's times this (a crop keeps it), the truth to hold
+        # the focal check and the refined intrinsics to.
+        print(f"{names[i]} -> {name} {img.size[0]}x{img.size[1]} q{quality} "
+              f"focal x{scale:.5f}")
 
 
 if __name__ == "__main__":

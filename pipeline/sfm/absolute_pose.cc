@@ -3,6 +3,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "pipeline/sfm/seeded_opencv_rng.h"
+
 namespace vantage {
 
 std::string AbsolutePoseOptions::Check() const {
@@ -51,6 +53,7 @@ AbsolutePoseResult EstimateAbsolutePose(
   cv::Mat rvec, tvec, inliers;
   bool ok = false;
   try {
+    const internal::SeededOpenCvRng rng(options.seed);
     ok = cv::solvePnPRansac(object_points, image_points, k, cv::noArray(), rvec,
                             tvec, inliers, usac);
   } catch (const cv::Exception& e) {

@@ -319,22 +319,33 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   // model (the connectivity repair) and map once more if that verified
   // anything new. Unlike photos of one place rank each other low, so a
   // fixed k leaves them out; the extra pairs go only to those images.
+  // A new model can take in images that bring their own neighbours, so
+  // this repeats while a repair matches new pairs, up to
+  // kMaxMappingRepairs times (each costs a mapping): otherwise a rerun on
+  // the finished workspace would find the next round's pairs and give
+  // another model (an internet-like folder of 60 photos: 42 + 10 images
+  // after one round, all 56 placeable in one model after the next).
+  constexpr int kMaxMappingRepairs = 3;
   std::unordered_map<ImageId, std::string> name_of = NamesById(input);
-  std::set<std::string> unplaced;
-  for (const auto& [id, why] : result.unregistered) {
-    unplaced.insert(name_of[id]);
-  }
-  for (size_t m = 1; m < result.models.size(); ++m) {
-    for (const auto& [id, image] : result.models[m].reconstruction.images()) {
-      unplaced.insert(image.name);
+  for (int repair = 0; repair < kMaxMappingRepairs; ++repair) {
+    std::set<std::string> unplaced;
+    for (const auto& [id, why] : result.unregistered) {
+      unplaced.insert(name_of[id]);
     }
-  }
-  if (!unplaced.empty() && options.matching.retrieval.repair_depth > 0 &&
-      matching.selection_used == PairSelection::kRetrieval) {
+    for (size_t m = 1; m < result.models.size(); ++m) {
+      for (const auto& [id, image] : result.models[m].reconstruction.images()) {
+        unplaced.insert(image.name);
+      }
+    }
+    if (unplaced.empty() || options.matching.retrieval.repair_depth <= 0 ||
+        matching.selection_used != PairSelection::kRetrieval) {
+      break;
+    }
     MatchingStageOptions again = options.matching;
     again.unplaced_images = unplaced;
     const MatchingStageSummary repaired = RunMatchingStage(again, log);
-    if (repaired.pairs_from_repair > 0 && repaired.pairs_tried > 0) {
+    if (repaired.pairs_from_repair == 0 || repaired.pairs_tried == 0) break;
+    {
       progress.Info("mapper: " + std::to_string(unplaced.size()) +
                     " images outside the largest model: " +
                     std::to_string(repaired.pairs_tried) +
@@ -342,6 +353,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
       report["stages"]["matching"] = repaired.ToJson();
       report["stages"]["matching"]["repair_for_unplaced_images"] =
           static_cast<int>(unplaced.size());
+      report["stages"]["matching"]["mapping_repairs"] = repair + 1;
       {
         WorkspaceDatabase db(options.workspace,
                              WorkspaceDatabase::OpenMode::kExisting);

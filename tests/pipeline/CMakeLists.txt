@@ -19,7 +19,7 @@ vantage_add_test(mapper_tests
     sfm/initial_pair_test.cc sfm/mapper_completeness_test.cc
     sfm/global_mapper_test.cc sfm/pair_rotation_agreement_test.cc
     sfm/clustered_mapper_test.cc
-  LIBS vantage_sfm vantage_datasets)
+  LIBS vantage_sfm vantage_datasets opencv_core)
 
 # pipeline/stages: the feature and matching stages; the resume and
 # bad-image tests run the `vantage` binary as a child process, so it is

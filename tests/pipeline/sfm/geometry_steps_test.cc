@@ -2,6 +2,8 @@
 // triangulation and absolute pose.
 #include <gtest/gtest.h>
 
+#include <opencv2/core.hpp>
+
 #include <Eigen/Geometry>
 #include <random>
 
@@ -163,6 +165,48 @@ TEST(AbsolutePose, RecoversThePoseDespiteOutliers) {
       EstimateAbsolutePose(camera, pixels, points, AbsolutePoseOptions());
   EXPECT_FALSE(few.success);
   EXPECT_NE(few.failure.find("correspondences"), std::string::npos);
+}
+
+// OpenCV's PnP RANSAC also draws from cv::theRNG(), which lives as long as
+// the thread: without a seeded scope a registration would depend on what
+// the process ran before (a first run and a resumed one gave 42 + 10 and
+// 56 images in one model on one internet-like folder). The result must be
+// the same whatever that generator's state, and the state left as found.
+TEST(AbsolutePose, DoesNotDependOnOrMoveOpenCvsGenerator) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> noise(0, 0.7);
+  const Camera camera = TestCamera();
+  const Pose truth = RandomPose(rng);
+  Reconstruction rec;
+  rec.AddCamera(camera);
+  Image image;
+  image.camera_id = 1;
+  image.pose = truth;
+  const ImageId id = rec.AddImage(image);
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> points;
+  while (points.size() < 200) {
+    const Eigen::Vector3d cam(2 * u(rng), 1.5 * u(rng), 5 + 2 * u(rng));
+    const Eigen::Vector3d world =
+        truth.Rotation().transpose() * (cam - truth.Translation());
+    auto pixel = rec.Project(rec.image(id), world);
+    if (!pixel) continue;
+    *pixel += Eigen::Vector2d(noise(rng), noise(rng));
+    if (points.size() % 3 == 0) *pixel += Eigen::Vector2d(40 * u(rng), 50);
+    pixels.push_back(*pixel);
+    points.push_back(world);
+  }
+  std::vector<Pose> poses;
+  for (uint64_t state : {0xffffffffull, 0x123456789abcdefull}) {
+    cv::theRNG().state = state;
+    const AbsolutePoseResult r =
+        EstimateAbsolutePose(camera, pixels, points, AbsolutePoseOptions());
+    ASSERT_TRUE(r.success) << r.failure;
+    EXPECT_EQ(cv::theRNG().state, state);
+    poses.push_back(r.pose);
+  }
+  EXPECT_EQ(poses[0].params, poses[1].params);
 }
 
 }  // namespace

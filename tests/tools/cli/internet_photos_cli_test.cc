@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -68,6 +69,39 @@ TEST(InternetPhotos, RetrievalWithFewNeighboursStillGivesOneModel) {
   for (const auto& m : off["models"]) {
     EXPECT_GE(m["points"].get<int>(), 15 * m["registered_images"].get<int>());
   }
+  fs::remove_all(dir);
+}
+
+// The repair is repeated while it finds new pairs, and every registration
+// is seeded whatever ran before in the process (OpenCV's PnP also draws
+// from cv::theRNG()): a second run on the finished workspace then has
+// nothing left to repair and gives the same model, bit for bit.
+TEST(InternetPhotos, RerunOnTheFinishedWorkspaceGivesTheSameModel) {
+  if (!fs::exists(kSacreCoeur)) {
+    GTEST_SKIP() << kSacreCoeur
+                 << " not found (the shared datasets are absent)";
+  }
+  const fs::path dir = testing::MakeTempDir("internet-rerun");
+  const std::string common = "reconstruct " + kSacreCoeur + " -w " +
+                             (dir / "ws").string() +
+                             " --matcher retrieval --retrieval-k 3 "
+                             "--threads 2 --quiet -o ";
+  const testing::CommandRun first =
+      testing::RunVantage(common + (dir / "first").string());
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const testing::CommandRun again =
+      testing::RunVantage(common + (dir / "again").string());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string ply = bytes(dir / "first" / "points.ply");
+  ASSERT_FALSE(ply.empty());
+  EXPECT_EQ(ply, bytes(dir / "again" / "points.ply"));
+  std::ifstream in(dir / "again" / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["models"].size(), 1u);
   fs::remove_all(dir);
 }
 
