@@ -37,6 +37,7 @@ target_include_directories(vantage_global PRIVATE ${METIS_INCLUDE_DIR})
 # merging, the model's report.
 add_library(vantage_sfm
   sfm/absolute_pose.cc
+  sfm/camera_plausibility.cc
   sfm/clustered_mapper.cc
   sfm/global_mapper.cc
   sfm/incremental_mapper.cc

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "pipeline/base/parallel_for.h"
+#include "pipeline/sfm/camera_plausibility.h"
 
 namespace vantage::internal {
 
@@ -618,6 +619,37 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
                               ? options_.final_ba_function_tolerance
                               : options_.intermediate_ba_function_tolerance;
   last_ba_ = AdjustBundle(config, ba, &rec_);
+}
+
+size_t ModelBuilder::DeregisterImplausibleImages(
+    std::map<ImageId, std::string>* why) {
+  const std::set<CameraId> held = HeldCameras();
+  std::vector<ImageId> out;
+  for (ImageId id : order_) {
+    const CameraId camera_id = rec_.image(id).camera_id;
+    if (held.count(camera_id) || registered_per_camera_.at(camera_id) != 1) {
+      continue;
+    }
+    const Camera& prior = input_.cameras.at(camera_id);
+    const std::string reason = ImplausibleIntrinsics(
+        rec_.camera(camera_id),
+        MeanFocalLength(prior.model, prior.params.data()));
+    if (reason.empty()) continue;
+    (*why)[id] = "taken out after the adjustment: " + reason;
+    out.push_back(id);
+  }
+  for (ImageId id : out) {
+    Image& image = rec_.mutable_images().at(id);
+    for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+      if (image.observations[k].HasPoint3D()) UnlinkObservation(id, k);
+    }
+    image.registered = false;
+    --registered_per_camera_[image.camera_id];
+    rec_.mutable_cameras().at(image.camera_id).params =
+        input_.cameras.at(image.camera_id).params;
+    order_.erase(std::find(order_.begin(), order_.end(), id));
+  }
+  return out.size();
 }
 
 void ModelBuilder::AdjustPoints() {

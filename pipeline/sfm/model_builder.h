@@ -69,6 +69,13 @@ class ModelBuilder {
   size_t TriangulateImage(ImageId image_id);
   void AdjustLocally(ImageId image_id);
   void AdjustGlobally(bool with_covariance);
+  // Takes out of the model every image that is the only registered image
+  // of its camera when the adjustment left that camera implausible
+  // (pipeline/sfm/camera_plausibility.h), its camera back at its prior;
+  // `why` gets the reason per image. A camera shared by several images is
+  // held by all of them: failing there says more than one image is wrong,
+  // which taking images out one by one would not repair. Returns how many.
+  size_t DeregisterImplausibleImages(std::map<ImageId, std::string>* why);
   // Moves the points only, poses and intrinsics held: each point is then a
   // 3x3 problem of its own, with no reduced camera system to form.
   void AdjustPoints();

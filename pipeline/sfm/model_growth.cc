@@ -243,6 +243,13 @@ MapperModel GrowModel(internal::ModelBuilder& builder,
   const double first_seconds = step.Lap();
   builder.AdjustGlobally(false);
   builder.FilterPoints(all);
+  const size_t taken_out = builder.DeregisterImplausibleImages(failures);
+  if (taken_out > 0) {
+    Note(callbacks, "mapper: model " + std::to_string(model_index) + ": " +
+                        std::to_string(taken_out) +
+                        " image(s) taken out: their own camera's refined "
+                        "intrinsics are not a physical camera's");
+  }
   const double second_seconds = step.Lap();
   builder.AdjustGlobally(true);
   char timing[240];

@@ -18,7 +18,7 @@ vantage_add_test(mapper_tests
   SOURCES sfm/incremental_mapper_test.cc sfm/geometry_steps_test.cc
     sfm/initial_pair_test.cc sfm/mapper_completeness_test.cc
     sfm/global_mapper_test.cc sfm/pair_rotation_agreement_test.cc
-    sfm/clustered_mapper_test.cc
+    sfm/clustered_mapper_test.cc sfm/camera_plausibility_test.cc
   LIBS vantage_sfm vantage_datasets opencv_core)
 
 # pipeline/stages: the feature and matching stages; the resume and
