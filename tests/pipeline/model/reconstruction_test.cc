@@ -99,18 +99,26 @@ TEST(CameraModel, PixelToNormalizedInvertsProjection) {
 namespace vantage {
 namespace {
 
-TEST(Reconstruction, TrackElementsLinkAndUnlinkFeatures) {
-  Reconstruction rec;
+// A pinhole camera (f 100, principal point (50, 50)) and `count` images
+// at the identity pose, each with `features` features none triangulated.
+std::vector<ImageId> AddIdentityImages(Reconstruction* rec, int count,
+                                       size_t features) {
   Camera cam;
   cam.params = {100, 100, 50, 50};
-  const CameraId c = rec.AddCamera(cam);
+  const CameraId c = rec->AddCamera(cam);
   std::vector<ImageId> ids;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < count; ++i) {
     Image image;
     image.camera_id = c;
-    image.observations.resize(5);  // five features, none triangulated
-    ids.push_back(rec.AddImage(image));
+    image.observations.resize(features);
+    ids.push_back(rec->AddImage(image));
   }
+  return ids;
+}
+
+TEST(Reconstruction, TrackElementsLinkAndUnlinkFeatures) {
+  Reconstruction rec;
+  const std::vector<ImageId> ids = AddIdentityImages(&rec, 3, 5);
   const Point3DId p = rec.AddPoint(Point3D{});
   for (ImageId id : ids) rec.AddTrackElement(p, id, 2);
   EXPECT_EQ(rec.NumObservations(), 3u);
@@ -125,27 +133,13 @@ TEST(Reconstruction, TrackElementsLinkAndUnlinkFeatures) {
   EXPECT_GT(rec.AddPoint(Point3D{}), p);
 }
 
-}  // namespace
-}  // namespace vantage
-
-namespace vantage {
-namespace {
-
 // Two points seen by identity-pose cameras: one over a two-image track
 // with errors 1 and 1 px, one over four images with errors 3 px each.
 // COLMAP's figure is the mean of the point means, (1 + 3) / 2 = 2 px; the
 // per-observation mean is (2 * 1 + 4 * 3) / 6 = 2.33 px.
 TEST(Reconstruction, MeanPointErrorWeighsEveryPointTheSame) {
   Reconstruction rec;
-  Camera cam;
-  cam.params = {100, 100, 50, 50};
-  const CameraId c = rec.AddCamera(cam);
-  std::vector<ImageId> ids;
-  for (int i = 0; i < 4; ++i) {
-    Image image;
-    image.camera_id = c;
-    ids.push_back(rec.AddImage(image));
-  }
+  const std::vector<ImageId> ids = AddIdentityImages(&rec, 4, 0);
   Point3D point;
   point.xyz = Eigen::Vector3d(0, 0, 10);  // projects to (50, 50)
   const Point3DId short_track = rec.AddPoint(point);

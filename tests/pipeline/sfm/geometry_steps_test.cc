@@ -127,29 +127,43 @@ TEST(Triangulation, DltIsExactWithoutNoiseAndChecksRejectBadPoints) {
   EXPECT_FALSE(TriangulateTrack(rec, elements, options).has_value());
 }
 
-TEST(AbsolutePose, RecoversThePoseDespiteOutliers) {
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1, 1);
-  const Camera camera = TestCamera();
-  const Pose truth = RandomPose(rng);
+// `count` world points in front of a camera at `truth` and their pixels,
+// with Gaussian noise of `noise_px`; three in ten are gross outliers.
+struct Correspondences {
   std::vector<Eigen::Vector2d> pixels;
   std::vector<Eigen::Vector3d> points;
+};
+Correspondences PnPCorrespondences(std::mt19937& rng, const Camera& camera,
+                                   const Pose& truth, size_t count,
+                                   double noise_px) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> noise(0, noise_px > 0 ? noise_px : 1);
   Reconstruction rec;
   rec.AddCamera(camera);
   Image image;
   image.camera_id = 1;
   image.pose = truth;
   const ImageId id = rec.AddImage(image);
-  while (points.size() < 300) {
+  Correspondences c;
+  while (c.points.size() < count) {
     const Eigen::Vector3d cam(2 * u(rng), 1.5 * u(rng), 5 + 2 * u(rng));
     const Eigen::Vector3d world =
         truth.Rotation().transpose() * (cam - truth.Translation());
     auto pixel = rec.Project(rec.image(id), world);
     if (!pixel) continue;
-    if (points.size() % 10 < 3) *pixel += Eigen::Vector2d(60 * u(rng), 90);
-    pixels.push_back(*pixel);
-    points.push_back(world);
+    if (noise_px > 0) *pixel += Eigen::Vector2d(noise(rng), noise(rng));
+    if (c.points.size() % 10 < 3) *pixel += Eigen::Vector2d(60 * u(rng), 90);
+    c.pixels.push_back(*pixel);
+    c.points.push_back(world);
   }
+  return c;
+}
+
+TEST(AbsolutePose, RecoversThePoseDespiteOutliers) {
+  std::mt19937 rng(5);
+  const Camera camera = TestCamera();
+  const Pose truth = RandomPose(rng);
+  auto [pixels, points] = PnPCorrespondences(rng, camera, truth, 300, 0);
   const AbsolutePoseResult r =
       EstimateAbsolutePose(camera, pixels, points, AbsolutePoseOptions());
   ASSERT_TRUE(r.success) << r.failure;
@@ -174,29 +188,10 @@ TEST(AbsolutePose, RecoversThePoseDespiteOutliers) {
 // the same whatever that generator's state, and the state left as found.
 TEST(AbsolutePose, DoesNotDependOnOrMoveOpenCvsGenerator) {
   std::mt19937 rng(8);
-  std::uniform_real_distribution<double> u(-1, 1);
-  std::normal_distribution<double> noise(0, 0.7);
   const Camera camera = TestCamera();
   const Pose truth = RandomPose(rng);
-  Reconstruction rec;
-  rec.AddCamera(camera);
-  Image image;
-  image.camera_id = 1;
-  image.pose = truth;
-  const ImageId id = rec.AddImage(image);
-  std::vector<Eigen::Vector2d> pixels;
-  std::vector<Eigen::Vector3d> points;
-  while (points.size() < 200) {
-    const Eigen::Vector3d cam(2 * u(rng), 1.5 * u(rng), 5 + 2 * u(rng));
-    const Eigen::Vector3d world =
-        truth.Rotation().transpose() * (cam - truth.Translation());
-    auto pixel = rec.Project(rec.image(id), world);
-    if (!pixel) continue;
-    *pixel += Eigen::Vector2d(noise(rng), noise(rng));
-    if (points.size() % 3 == 0) *pixel += Eigen::Vector2d(40 * u(rng), 50);
-    pixels.push_back(*pixel);
-    points.push_back(world);
-  }
+  const auto [pixels, points] =
+      PnPCorrespondences(rng, camera, truth, 200, 0.7);
   std::vector<Pose> poses;
   for (uint64_t state : {0xffffffffull, 0x123456789abcdefull}) {
     cv::theRNG().state = state;
