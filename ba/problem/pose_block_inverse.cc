@@ -37,9 +37,10 @@ constexpr int kDenseBelowColumns = 60;
 // nearly full, and the simplicial factorisation and selected inversion then
 // do the dense work entry by entry, where the dense Cholesky and triangular
 // inverse run blocked. Measured on bonsai (292 images round one object,
-// 69% of S's blocks nonzero, 1,755 columns): 4.2 s sparse against 0.5 s
-// dense. The crossover is the one the BA's diagnosis uses for its own
-// dense-or-sparse choice (ba_diagnosis.cc, slow-solve: 30%).
+// 69% of S's blocks nonzero, 1,755 columns): the covariance step, S's
+// assembly included, 4.2 s sparse against 1.1 s dense. The crossover is the one
+// the BA's diagnosis uses for its own dense-or-sparse choice (ba_diagnosis.cc,
+// slow-solve: 30%).
 constexpr double kDenseAboveBlockFill = 0.30;
 
 // Moore-Penrose inverse, for a gauge left free (seven null directions).
@@ -65,7 +66,7 @@ std::vector<Eigen::MatrixXd> DenseBlocks(const CovarianceColumns& columns,
     // S = L L^T, so S^-1 = L^-T L^-1 and its diagonal block over columns
     // b is (L^-1)_b^T (L^-1)_b, with (L^-1)_b the columns b of L^-1 (zero
     // above the block, L^-1 being lower triangular): one triangular
-    // inverse, n^3 / 3 fewer operations than solving for all of S^-1.
+    // inverse, about half the work of solving for all of S^-1.
     Eigen::MatrixXd l_inv = Eigen::MatrixXd::Identity(n_c, n_c);
     llt.matrixL().solveInPlace(l_inv);
     for (size_t i = 0; i < blocks.size(); ++i) {

@@ -428,22 +428,21 @@ bool ModelBuilder::TriangulateTrackInto(TrackId track) {
 
 void ModelBuilder::AddTriangulatedPoint(
     TrackId track, const std::vector<TrackElement>& elements,
-    const TriangulatedPoint& triangulated) {
-  const TriangulatedPoint* tri = &triangulated;
+    const TriangulatedPoint& tri) {
   Point3D point;
-  point.xyz = tri->xyz;
+  point.xyz = tri.xyz;
   Eigen::Vector3d color = Eigen::Vector3d::Zero();
-  for (size_t i : tri->accepted) {
+  for (size_t i : tri.accepted) {
     const MapperImage* mi = input_image_.at(elements[i].image_id);
     const auto& c = mi->keypoints[elements[i].point2d_idx].color;
     color += Eigen::Vector3d(c[0], c[1], c[2]);
   }
-  color /= tri->accepted.size();
+  color /= tri.accepted.size();
   for (int i = 0; i < 3; ++i) {
     point.color[i] = static_cast<uint8_t>(std::lround(color[i]));
   }
   const Point3DId id = rec_.AddPoint(point);
-  for (size_t i : tri->accepted) {
+  for (size_t i : tri.accepted) {
     rec_.AddTrackElement(id, elements[i].image_id, elements[i].point2d_idx);
   }
   SetTrackPoint(track, id);
