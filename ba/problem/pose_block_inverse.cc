@@ -42,6 +42,11 @@ constexpr int kDenseBelowColumns = 60;
 // the BA's diagnosis uses for its own dense-or-sparse choice (ba_diagnosis.cc,
 // slow-solve: 30%).
 constexpr double kDenseAboveBlockFill = 0.30;
+// ... but only up to this many columns: the dense path holds S, its
+// factor and L^-1, 3 n^2 doubles, 0.86 GB at 6,000 columns (1,000 images)
+// and 3.5 GB at 12,000; beyond it the sparse path's memory follows the
+// factor's fill instead.
+constexpr int kDenseMaxColumns = 6000;
 
 // Moore-Penrose inverse, for a gauge left free (seven null directions).
 Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& s) {
@@ -191,7 +196,8 @@ std::vector<Eigen::MatrixXd> PoseBlockInverse(const BaLayout& layout,
   if (*solver == CovarianceSolver::kAuto) {
     const bool dense =
         columns.size < kDenseBelowColumns ||
-        (columns.any_pose_held && s.BlockFill() >= kDenseAboveBlockFill);
+        (columns.any_pose_held && columns.size <= kDenseMaxColumns &&
+         s.BlockFill() >= kDenseAboveBlockFill);
     *solver = dense ? CovarianceSolver::kDense : CovarianceSolver::kSparse;
   }
   if (*solver == CovarianceSolver::kSparse && columns.size > 0) {

@@ -17,15 +17,17 @@ struct CameraPlausibility {
   // The refined focal length over its prior (EXIF, the focal check or the
   // guess of 1.2 x the longest side) must stay within this factor either
   // way: a zoom or a crop of a photo changes it by a few times, not ten.
-  // COLMAP's bound (filter_max_focal_length_ratio).
+  // COLMAP bounds the focal length over the longest side to [0.1, 10]
+  // (Camera::HasBogusParams); without EXIF the prior is 1.2 x that side,
+  // so the two bounds nearly agree.
   double max_focal_ratio = 10;
-  // The radial distortion's magnification at the image corner against the
-  // centre, d r_distorted / d r = 1 + 3 k1 r^2 + 5 k2 r^4 at the corner's
-  // radius r = half-diagonal / focal (unitless: the same at any
-  // resolution), must stay within this factor either way: a rectilinear
-  // lens stretches or squeezes its corners by tens of percent, and beyond
-  // a third the polynomial folds (a magnification of zero is where the
-  // image turns back on itself).
+  // The radial distortion's magnification against the centre,
+  // d r_distorted / d r = 1 + 3 k1 r^2 + 5 k2 r^4 in focal units
+  // (unitless: the same at any resolution), must stay within this factor
+  // either way everywhere from the centre out to the ray that lands on the
+  // farthest image corner, and some ray must land there: a rectilinear
+  // lens stretches or squeezes its corners by tens of percent, and a
+  // magnification falling to zero is where the image folds back on itself.
   double max_corner_magnification = 3;
 };
 

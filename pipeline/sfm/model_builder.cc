@@ -637,6 +637,13 @@ size_t ModelBuilder::DeregisterImplausibleImages(
     (*why)[id] = "taken out after the adjustment: " + reason;
     out.push_back(id);
   }
+  // A model left below the smallest one kept would be dropped, and the
+  // next model would start from the same pair again: the images stay.
+  if (order_.size() - out.size() <
+      static_cast<size_t>(std::max(2, options_.min_model_images))) {
+    for (ImageId id : out) why->erase(id);
+    return 0;
+  }
   for (ImageId id : out) {
     Image& image = rec_.mutable_images().at(id);
     for (Point2DIdx k = 0; k < image.observations.size(); ++k) {

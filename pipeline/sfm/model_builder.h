@@ -74,7 +74,9 @@ class ModelBuilder {
   // (pipeline/sfm/camera_plausibility.h), its camera back at its prior;
   // `why` gets the reason per image. A camera shared by several images is
   // held by all of them: failing there says more than one image is wrong,
-  // which taking images out one by one would not repair. Returns how many.
+  // which taking images out one by one would not repair. Nothing is taken
+  // out if fewer than the smallest model kept would remain. Returns how
+  // many.
   size_t DeregisterImplausibleImages(std::map<ImageId, std::string>* why);
   // Moves the points only, poses and intrinsics held: each point is then a
   // 3x3 problem of its own, with no reduced camera system to form.

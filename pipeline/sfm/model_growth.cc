@@ -245,6 +245,9 @@ MapperModel GrowModel(internal::ModelBuilder& builder,
   builder.FilterPoints(all);
   const size_t taken_out = builder.DeregisterImplausibleImages(failures);
   if (taken_out > 0) {
+    // Points that lost those images' rays may now be too narrow.
+    builder.FilterPoints(
+        std::set<ImageId>(builder.order().begin(), builder.order().end()));
     Note(callbacks, "mapper: model " + std::to_string(model_index) + ": " +
                         std::to_string(taken_out) +
                         " image(s) taken out: their own camera's refined "

@@ -16,7 +16,8 @@ namespace vantage::internal {
 class SeededOpenCvRng {
  public:
   explicit SeededOpenCvRng(uint64_t seed) : saved_(cv::theRNG().state) {
-    // A state of zero would make the generator return zeros forever.
+    // The +1: seed 0 must not give the state zero, with which the
+    // generator would return zeros forever.
     cv::theRNG().state = seed * 0x9e3779b97f4a7c15ull + 1;
   }
   ~SeededOpenCvRng() { cv::theRNG().state = saved_; }

@@ -48,15 +48,6 @@ std::string WhyImagesFailed(const FeatureStageSummary& features) {
          ")";
 }
 
-// Registered images of the result's largest model.
-size_t LargestModelImages(const MapperResult& result) {
-  size_t largest = 0;
-  for (const MapperModel& m : result.models) {
-    largest = std::max(largest, m.reconstruction.NumRegisteredImages());
-  }
-  return largest;
-}
-
 // Each input image's name by id.
 std::unordered_map<ImageId, std::string> NamesById(const MapperInput& input) {
   std::unordered_map<ImageId, std::string> names;
@@ -333,7 +324,10 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   // kMaxMappingRepairs times (each costs a mapping): otherwise a rerun on
   // the finished workspace would find the next round's pairs and give
   // another model (an internet-like folder of 60 photos: 42 + 10 images
-  // after one round, all 56 placeable in one model after the next).
+  // after one round, all 56 placeable in one model after the next). The
+  // last mapping is the answer even if an earlier one placed more: it is
+  // the mapping of the workspace as left, so a rerun, or a run resumed
+  // after a kill, maps the same input and gives the same bits.
   constexpr int kMaxMappingRepairs = 3;
   std::unordered_map<ImageId, std::string> name_of = NamesById(input);
   for (int repair = 0; repair < kMaxMappingRepairs; ++repair) {
@@ -369,24 +363,10 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
         input = LoadMapperInput(db);
       }
       name_of = NamesById(input);
-      nlohmann::json previous_times = image_times;
       image_times = nlohmann::json::array();
       if (clustered) clusters.emplace(ClusterStoreFor(options, input));
-      MapperResult again_result = RunMapper(input, mapper_used, options.mapper,
-                                            options.global_mapper, callbacks);
-      // Each mapping is a whole answer, and more pairs do not always give
-      // a larger model (the incremental mapper's order of registrations
-      // changes with them): the one with the most images in its largest
-      // model is kept, the earlier one on a tie, and the repair goes on
-      // from it (so it stops: its images outside were already repaired).
-      if (LargestModelImages(again_result) > LargestModelImages(result)) {
-        result = std::move(again_result);
-      } else {
-        progress.Info(
-            "mapper: mapping again placed no more images in the largest "
-            "model; the previous mapping is kept");
-        image_times = std::move(previous_times);
-      }
+      result = RunMapper(input, mapper_used, options.mapper,
+                         options.global_mapper, callbacks);
     }
   }
   progress.Finish();

@@ -33,15 +33,15 @@ TEST(CameraPlausibility, SameLensSameVerdictAtTwoResolutions) {
               "")
         << w;
     EXPECT_EQ(ImplausibleIntrinsics(SimpleRadial(w, h, 2.5 * f, 0), prior), "");
-    // A distortion magnifying the corner 4x (the internet-like folder's
-    // k = 12), or one folding it (magnification below a third).
+    // A distortion magnifying the corner 3.6x (x + 3 x^3 = 1 for the
+    // corner's undistorted radius x: 1 + 9 x^2 there), or one folding so
+    // that no ray reaches the corner.
     const std::string stretched =
-        ImplausibleIntrinsics(SimpleRadial(w, h, f, 1.0 / r2), prior);
-    EXPECT_NE(stretched.find("magnifies the image corner 4x"),
-              std::string::npos)
-        << stretched;
-    EXPECT_NE(ImplausibleIntrinsics(SimpleRadial(w, h, f, -0.25 / r2), prior),
-              "");
+        ImplausibleIntrinsics(SimpleRadial(w, h, f, 3.0 / r2), prior);
+    EXPECT_NE(stretched.find("to 3.59x"), std::string::npos) << stretched;
+    const std::string folded =
+        ImplausibleIntrinsics(SimpleRadial(w, h, f, -0.25 / r2), prior);
+    EXPECT_NE(folded.find("folds"), std::string::npos) << folded;
     // Focal lengths 31x and 0.05x their prior.
     const std::string far =
         ImplausibleIntrinsics(SimpleRadial(w, h, 31 * f, 0), prior);
@@ -49,6 +49,16 @@ TEST(CameraPlausibility, SameLensSameVerdictAtTwoResolutions) {
     EXPECT_NE(ImplausibleIntrinsics(SimpleRadial(w, h, 0.05 * f, 0), prior),
               "");
   }
+  // RADIAL with k1 < 0 < k2: fine at the corner (0.6x) but folding on the
+  // way there (the magnification dips below zero near r^2 = 0.56).
+  Camera radial;
+  radial.model = CameraModelId::kRadial;
+  radial.width = 1000;
+  radial.height = 750;
+  radial.params = {625, 500, 375, -1.3, 0.7};  // the corner at r_d = 1
+  EXPECT_NE(ImplausibleIntrinsics(radial, 625), "");
+  radial.params = {625, 500, 375, -0.05, 0.01};  // a mild barrel
+  EXPECT_EQ(ImplausibleIntrinsics(radial, 625), "");
   // A pinhole camera has no distortion to judge, only its focal length.
   Camera pinhole;
   pinhole.model = CameraModelId::kPinhole;
@@ -98,7 +108,7 @@ TEST(CameraPlausibility, TheMapperTakesOutAnImageOfAFoldedOwnCamera) {
     EXPECT_FALSE(obs.HasPoint3D());
   }
   ASSERT_EQ(why.count(bad), 1u);
-  EXPECT_NE(why[bad].find("magnifies the image corner"), std::string::npos)
+  EXPECT_NE(why[bad].find("magnifies the image"), std::string::npos)
       << why[bad];
   EXPECT_EQ(builder.reconstruction().camera(camera).params,
             data.input.cameras.at(camera).params);
