@@ -243,8 +243,12 @@ MapperModel GrowModel(internal::ModelBuilder& builder,
   const double first_seconds = step.Lap();
   builder.AdjustGlobally(false);
   builder.FilterPoints(all);
-  const size_t taken_out = builder.DeregisterImplausibleImages(failures);
-  if (taken_out > 0) {
+  // Images whose own camera the adjustment left implausible go out; the
+  // last adjustment refines the intrinsics again, so it is checked once
+  // more and, if that takes images out, runs once more.
+  auto take_out_implausible = [&]() {
+    const size_t taken_out = builder.DeregisterImplausibleImages(failures);
+    if (taken_out == 0) return false;
     // Points that lost those images' rays may now be too narrow.
     builder.FilterPoints(
         std::set<ImageId>(builder.order().begin(), builder.order().end()));
@@ -252,9 +256,12 @@ MapperModel GrowModel(internal::ModelBuilder& builder,
                         std::to_string(taken_out) +
                         " image(s) taken out: their own camera's refined "
                         "intrinsics are not a physical camera's");
-  }
+    return true;
+  };
+  take_out_implausible();
   const double second_seconds = step.Lap();
   builder.AdjustGlobally(true);
+  if (take_out_implausible()) builder.AdjustGlobally(true);
   char timing[240];
   std::snprintf(timing, sizeof timing,
                 "mapper: model %zu: growth %.1f s, final refinement %.1f + "
