@@ -480,10 +480,8 @@ void ModelBuilder::ContinueTrack(ImageId image_id, Point2DIdx k,
 bool ModelBuilder::FocalIsUntouchedGuess(CameraId camera_id) const {
   if (FocalLengthTrusted(input_, camera_id)) return false;
   // A camera some registered image uses has been adjusted with it.
-  for (const auto& [id, image] : rec_.images()) {
-    if (image.registered && image.camera_id == camera_id) return false;
-  }
-  return true;
+  const auto used = registered_per_camera_.find(camera_id);
+  return used == registered_per_camera_.end() || used->second == 0;
 }
 
 AbsolutePoseResult ModelBuilder::PoseWithSampledFocal(

@@ -348,26 +348,24 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
     again.unplaced_images = unplaced;
     const MatchingStageSummary repaired = RunMatchingStage(again, log);
     if (repaired.pairs_from_repair == 0 || repaired.pairs_tried == 0) break;
+    progress.Info("mapper: " + std::to_string(unplaced.size()) +
+                  " images outside the largest model: " +
+                  std::to_string(repaired.pairs_tried) +
+                  " more pairs matched for them; mapping again");
+    report["stages"]["matching"] = repaired.ToJson();
+    report["stages"]["matching"]["repair_for_unplaced_images"] =
+        static_cast<int>(unplaced.size());
+    report["stages"]["matching"]["mapping_repairs"] = repair + 1;
     {
-      progress.Info("mapper: " + std::to_string(unplaced.size()) +
-                    " images outside the largest model: " +
-                    std::to_string(repaired.pairs_tried) +
-                    " more pairs matched for them; mapping again");
-      report["stages"]["matching"] = repaired.ToJson();
-      report["stages"]["matching"]["repair_for_unplaced_images"] =
-          static_cast<int>(unplaced.size());
-      report["stages"]["matching"]["mapping_repairs"] = repair + 1;
-      {
-        WorkspaceDatabase db(options.workspace,
-                             WorkspaceDatabase::OpenMode::kExisting);
-        input = LoadMapperInput(db);
-      }
-      name_of = NamesById(input);
-      image_times = nlohmann::json::array();
-      if (clustered) clusters.emplace(ClusterStoreFor(options, input));
-      result = RunMapper(input, mapper_used, options.mapper,
-                         options.global_mapper, callbacks);
+      WorkspaceDatabase db(options.workspace,
+                           WorkspaceDatabase::OpenMode::kExisting);
+      input = LoadMapperInput(db);
     }
+    name_of = NamesById(input);
+    image_times = nlohmann::json::array();
+    if (clustered) clusters.emplace(ClusterStoreFor(options, input));
+    result = RunMapper(input, mapper_used, options.mapper,
+                       options.global_mapper, callbacks);
   }
   progress.Finish();
   if (!result.fallback_to_incremental.empty()) {
