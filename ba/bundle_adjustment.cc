@@ -29,6 +29,8 @@ void AdjustBundleNative(const BundleAdjustmentOptions& options,
                         BundleAdjustmentSummary* out) {
   internal::NativeBundleAdjustment native(options, solver, layout);
   native.Solve(out);
+  solver = native.solver();
+  out->linear_solver = ToString(solver);
   if (!options.diagnose || !out->usable) return;
   const Stopwatch start;
   native.system().ComputeGradient(native.pool());
@@ -89,7 +91,12 @@ BundleAdjustmentSummary AdjustBundle(const BundleAdjustmentConfig& config,
                       config.point_priors.empty();
   out.backend = native ? "native" : "ceres";
   if (native) {
-    AdjustBundleNative(options, solver, &layout, &out);
+    // Above the camera count, ours picks dense or sparse by S's fill once
+    // its pattern is known (native_bundle_adjustment.cc).
+    const bool by_fill = options.linear_solver == LinearSolver::kAuto &&
+                         solver == LinearSolver::kSparseSchur;
+    AdjustBundleNative(options, by_fill ? LinearSolver::kAuto : solver, &layout,
+                       &out);
   } else {
     AdjustBundleCeres(options, solver, &layout, &out, config.point_priors);
   }

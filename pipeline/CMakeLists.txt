@@ -28,7 +28,7 @@ add_library(vantage_global
   global/view_graph_partition.cc)
 target_include_directories(vantage_global PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vantage_global
-  PUBLIC vantage_model Eigen3::Eigen
+  PUBLIC vantage_model vantage_base Eigen3::Eigen
   PRIVATE Ceres::ceres ${METIS_LIBRARY})
 target_include_directories(vantage_global PRIVATE ${METIS_INCLUDE_DIR})
 

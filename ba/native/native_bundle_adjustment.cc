@@ -36,6 +36,30 @@ bool UseExplicitS(const SchurSystem& system, const NativeProblem& problem) {
          system.s_bytes() <= jacobian_bytes;
 }
 
+// kAuto above the dense camera count: the dense solver when at least this
+// share of S's blocks is nonzero. The sparse factor of such an S is nearly
+// full, and the dense Cholesky then does the same work blocked and
+// vectorised. The crossover is the one the diagnosis uses for its
+// slow-solve symptom (ba_diagnosis.cc) and pose covariance for its dense
+// path (pose_block_inverse.cc). Measured on bonsai (292 images round one
+// object, 69% of the blocks, 1,755 columns): 0.12 s an iteration dense
+// against 0.21 s sparse, the same costs.
+constexpr double kDenseAboveBlockFill = 0.30;
+// ... up to this many columns of S (500 images of 6 values): the dense
+// solver holds 3 n^2 doubles (S, its factor, the LDLT fallback), 216 MB
+// here, and its n^3/3 factorisation takes about a second.
+constexpr int kDenseMaxColumns = 3000;
+
+LinearSolver ByFill(const SchurSystem& system, const NativeProblem& problem) {
+  const double nb = system.pattern().num_blocks();
+  const double fill =
+      nb > 0 ? system.pattern().num_s_blocks() / (nb * (nb + 1) / 2) : 1.0;
+  return problem.reduced_size() <= kDenseMaxColumns &&
+                 fill >= kDenseAboveBlockFill
+             ? LinearSolver::kDenseSchur
+             : LinearSolver::kSparseSchur;
+}
+
 std::unique_ptr<ReducedSolver> MakeSolver(LinearSolver solver,
                                           const SchurSystem& system,
                                           const NativeProblem& problem) {
@@ -81,6 +105,7 @@ void NativeBundleAdjustment::Solve(BundleAdjustmentSummary* summary) {
   problem_ = std::make_unique<NativeProblem>(layout_, options_.loss,
                                              options_.loss_scale);
   system_ = std::make_unique<SchurSystem>(problem_.get());
+  if (solver_ == LinearSolver::kAuto) solver_ = ByFill(*system_, *problem_);
   reduced_ = MakeSolver(solver_, *system_, *problem_);
   summary->initial_rms_px = Rms(problem_->SquaredErrors(*pool_));
   summary->setup_seconds += setup_start.Seconds();

@@ -18,7 +18,8 @@ namespace vantage::internal {
 
 class NativeBundleAdjustment {
  public:
-  // `solver` is resolved (not kAuto, not kSparseCholesky).
+  // `solver` is not kSparseCholesky; kAuto is dense or sparse Schur by
+  // S's fill (see the .cc), resolved by Solve.
   NativeBundleAdjustment(const BundleAdjustmentOptions& options,
                          LinearSolver solver, BaLayout* layout);
   ~NativeBundleAdjustment();
@@ -38,6 +39,8 @@ class NativeBundleAdjustment {
   ThreadPool& pool() { return *pool_; }
   // Whether the minimizer stopped with lambda at its ceiling.
   bool hit_min_radius() const { return hit_min_radius_; }
+  // The reduced camera solver used (kAuto resolved by Solve).
+  LinearSolver solver() const { return solver_; }
 
  private:
   const BundleAdjustmentOptions& options_;

@@ -106,7 +106,9 @@ struct BundleAdjustmentOptions {
   bool print_progress = false;      // per-iteration lines to stdout
   bool diagnose = true;             // run the diagnosis (BaSymptom) at the end
   // kAuto: dense Schur up to this many variable cameras (native: measured
-  // crossover with CHOLMOD, see README), sparse Schur above.
+  // crossover with CHOLMOD, see README), sparse Schur above; the native
+  // backend also takes dense above it when S is at least 30% full
+  // (ba/native/native_bundle_adjustment.cc).
   int auto_dense_schur_max_cameras = 50;
 
   // Empty if valid, else what is wrong.

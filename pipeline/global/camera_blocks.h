@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cstdint>
@@ -59,6 +60,23 @@ class CameraBlocks {
   }
   Eigen::Matrix3d& Block(size_t index) { return blocks_[index]; }
   size_t DiagonalIndex(uint32_t i) const { return Index(i, i); }
+
+  // Share of the lower triangle's blocks that are nonzero.
+  double Fill() const {
+    const double n = static_cast<double>(n_);
+    return n > 0 ? columns_.size() / (n * (n + 1) / 2) : 1.0;
+  }
+
+  // The lower triangle, dense (the upper left zero).
+  Eigen::MatrixXd DenseLower() const {
+    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(3 * n_, 3 * n_);
+    for (uint32_t i = 0; i < n_; ++i) {
+      for (size_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+        m.block<3, 3>(3 * i, 3 * columns_[k]) = blocks_[k];
+      }
+    }
+    return m;
+  }
 
   Eigen::SparseMatrix<double> Matrix() const {
     std::vector<Eigen::Triplet<double>> t;

@@ -47,9 +47,10 @@ struct GlobalPositioningOptions {
   int max_iterations = 200;
   double function_tolerance = 1e-6;  // relative cost decrease to stop
   uint32_t seed = 0;  // the random start; the same seed, the same result
-  // Threads of the Ceres reference's residual evaluation (each writes its
-  // own rows: the same bits on any count). Our solver runs on one (its
-  // cost per iteration is linear in the rays: README "Mappers").
+  // Threads of our solver's elimination and sums, and of the Ceres
+  // reference's residual evaluation: the same bits on any count in both
+  // (ours sums in fixed chunks and block rows, Ceres' residuals each write
+  // their own rows).
   int threads = 1;
   // Ceres' Levenberg-Marquardt instead of ours (the reference, for tests).
   bool use_ceres = false;

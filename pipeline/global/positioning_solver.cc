@@ -7,6 +7,7 @@
 // Huber by iteratively reweighted least squares (weights rho'(|r|^2)).
 #include "pipeline/global/positioning_solver.h"
 
+#include "pipeline/base/parallel_for.h"
 #include "pipeline/global/camera_blocks.h"
 
 #include <Eigen/Dense>
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <random>
 
 namespace vantage {
@@ -23,6 +25,18 @@ namespace {
 using internal::CameraBlocks;
 
 constexpr double kMinScale = 1e-5;  // a ray cannot point away from its point
+
+// The reduced camera system is factored dense when at least this share of
+// its blocks is nonzero (images that all see one object): the sparse
+// factor is then nearly full and the simplicial factorisation does the
+// dense work entry by entry. The bundle adjuster's crossover
+// (ba/native/native_bundle_adjustment.cc). Measured on bonsai (292 images,
+// 876 columns): 1.3 s of 2.5 s of positioning went to the sparse
+// factorisations.
+constexpr double kDenseAboveBlockFill = 0.30;
+// ... up to this many columns (1,000 images): the dense S and its factor,
+// 2 n^2 doubles, take 144 MB here.
+constexpr size_t kDenseMaxColumns = 3000;
 
 // Huber's rho(|r|^2) and its derivative, the IRLS weight.
 double HuberCost(double norm, double delta) {
@@ -50,17 +64,47 @@ class PositioningProblem {
       direction_block_.push_back(blocks_.Index(std::max(d.observer, d.target),
                                                std::min(d.observer, d.target)));
     }
+    threads_ = std::max(1, options.threads);
+    dense_ = 3 * num_cameras <= kDenseMaxColumns &&
+             blocks_.Fill() >= kDenseAboveBlockFill;
     // Per ray pair of each point, its camera block, found once.
     pair_block_.resize(num_points);
+    point_cameras_.assign(num_points, {UINT32_MAX, 0});
+    std::vector<size_t> row_work(num_cameras, 0);
     for (size_t p = 0; p < num_points; ++p) {
       const std::vector<size_t>& list = rays_of_point_[p];
+      for (size_t k : list) {
+        point_cameras_[p].first =
+            std::min(point_cameras_[p].first, rays[k].camera);
+        point_cameras_[p].second =
+            std::max(point_cameras_[p].second, rays[k].camera);
+      }
       for (size_t a = 0; a < list.size(); ++a) {
         for (size_t b = 0; b <= a; ++b) {
           uint32_t i = rays[list[a]].camera, j = rays[list[b]].camera;
           if (i < j) std::swap(i, j);
           pair_block_[p].push_back(blocks_.Index(i, j));
+          ++row_work[i];
         }
       }
+    }
+    // Slices of block rows with equal shares of the ray pairs: a pair
+    // belongs to its larger camera index, so equal counts of rows would
+    // give the last slice most of the work.
+    const double total = static_cast<double>(
+        std::accumulate(row_work.begin(), row_work.end(), size_t{0}));
+    slice_start_.assign(1, 0);
+    size_t done = 0;
+    for (uint32_t i = 0; i < num_cameras; ++i) {
+      done += row_work[i];
+      const size_t slice = slice_start_.size();
+      if (slice < static_cast<size_t>(threads_) &&
+          done >= total * slice / threads_) {
+        slice_start_.push_back(i + 1);
+      }
+    }
+    while (slice_start_.size() <= static_cast<size_t>(threads_)) {
+      slice_start_.push_back(static_cast<uint32_t>(num_cameras));
     }
   }
 
@@ -85,8 +129,10 @@ class PositioningProblem {
       Linearise(*centers, *points, *scales);
       bool accepted = false;
       while (!accepted && lambda <= 1e16) {
-        std::vector<Eigen::Vector3d> dc, dx;
-        std::vector<double> ds, dd;
+        std::vector<Eigen::Vector3d>& dc = step_c_;
+        std::vector<Eigen::Vector3d>& dx = step_x_;
+        std::vector<double>& ds = step_s_;
+        std::vector<double>& dd = step_d_;
         if (!Step(lambda, &solver, &analysed, &dc, &dx, &ds, &dd)) {
           lambda *= reject_factor;
           reject_factor *= 2;
@@ -100,8 +146,10 @@ class PositioningProblem {
         // the damping climbs until progress stalls (measured on long
         // chains of images: README "Mappers").
         const double slope = -DirectionalDecrease(dc, dx, ds, dd);
-        std::vector<Eigen::Vector3d> c, x;
-        std::vector<double> s, sd;
+        std::vector<Eigen::Vector3d>& c = candidate_c_;
+        std::vector<Eigen::Vector3d>& x = candidate_x_;
+        std::vector<double>& s = candidate_s_;
+        std::vector<double>& sd = candidate_d_;
         double new_cost = 0;
         for (double t = 1; t > 1e-6; t *= 0.5) {
           Candidate(*centers, *points, *scales, dc, dx, ds, dd, t, &c, &x, &s,
@@ -113,10 +161,10 @@ class PositioningProblem {
         const double gain = predicted > 0 ? (cost - new_cost) / predicted : -1;
         if (gain > 1e-3 && new_cost < cost) {
           const double decrease = (cost - new_cost) / cost;
-          *centers = std::move(c);
-          *points = std::move(x);
-          *scales = std::move(s);
-          direction_scales_ = std::move(sd);
+          centers->swap(c);
+          points->swap(x);
+          scales->swap(s);
+          direction_scales_.swap(sd);
           cost = new_cost;
           const double t = 2 * gain - 1;
           // Floor: the scale of the layout stays free (a null direction
@@ -152,24 +200,43 @@ class PositioningProblem {
     return 0;
   }
 
+  // sum f(k) over [0, n) in fixed chunks, each chunk on whichever
+  // thread, the chunks' sums added in order: the same bits on any thread
+  // count.
+  template <class F>
+  double ChunkedSum(size_t n, const F& f) const {
+    constexpr size_t kChunk = 1 << 14;
+    const size_t chunks = (n + kChunk - 1) / kChunk;
+    std::vector<double> partial(chunks, 0);
+    ParallelFor(chunks, ThreadsFor(threads_, chunks), [&](size_t chunk) {
+      double total = 0;
+      const size_t end = std::min(n, (chunk + 1) * kChunk);
+      for (size_t k = chunk * kChunk; k < end; ++k) total += f(k);
+      partial[chunk] = total;
+    });
+    double total = 0;
+    for (double value : partial) total += value;
+    return total;
+  }
+
   double Cost(const std::vector<Eigen::Vector3d>& c,
               const std::vector<Eigen::Vector3d>& x,
               const std::vector<double>& s,
               const std::vector<double>& sd) const {
-    double total = 0;
-    for (size_t k = 0; k < directions_.size(); ++k) {
+    const double delta = options_.loss_scale;
+    const double directions = ChunkedSum(directions_.size(), [&](size_t k) {
       const CameraDirection& d = directions_[k];
       const Eigen::Vector3d r =
           d.weight * (d.direction - sd[k] * (c[d.target] - c[d.observer]));
-      total += HuberCost(r.norm(), options_.loss_scale);
-    }
-    for (size_t k = 0; k < rays_.size(); ++k) {
+      return HuberCost(r.norm(), delta);
+    });
+    const double rays = ChunkedSum(rays_.size(), [&](size_t k) {
       const PositioningObservation& o = rays_[k];
       const Eigen::Vector3d r =
           o.weight * (o.direction - s[k] * (x[o.point] - c[o.camera]));
-      total += HuberCost(r.norm(), options_.loss_scale);
-    }
-    return 0.5 * total;
+      return HuberCost(r.norm(), delta);
+    });
+    return 0.5 * (directions + rays);
   }
 
   // The point x + t delta with the scales projected onto their bound.
@@ -182,39 +249,45 @@ class PositioningProblem {
                  double t, std::vector<Eigen::Vector3d>* c,
                  std::vector<Eigen::Vector3d>* x, std::vector<double>* s,
                  std::vector<double>* sd) const {
-    *c = c0;
-    *x = x0;
-    *s = s0;
-    *sd = direction_scales_;
-    for (size_t i = 0; i < c->size(); ++i) (*c)[i] += t * dc[i];
-    for (size_t p = 0; p < x->size(); ++p) (*x)[p] += t * dx[p];
-    for (size_t k = 0; k < s->size(); ++k) {
-      (*s)[k] = std::max(kMinScale, (*s)[k] + t * ds[k]);
-    }
+    c->resize(c0.size());
+    x->resize(x0.size());
+    s->resize(s0.size());
+    sd->resize(direction_scales_.size());
+    for (size_t i = 0; i < c->size(); ++i) (*c)[i] = c0[i] + t * dc[i];
+    ParallelForSlices(x->size(), threads_, [&](size_t begin, size_t end) {
+      for (size_t p = begin; p < end; ++p) (*x)[p] = x0[p] + t * dx[p];
+    });
+    ParallelForSlices(s->size(), threads_, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) {
+        (*s)[k] = std::max(kMinScale, s0[k] + t * ds[k]);
+      }
+    });
     for (size_t k = 0; k < sd->size(); ++k) {
-      (*sd)[k] = std::max(kMinScale, (*sd)[k] + t * dd[k]);
+      (*sd)[k] = std::max(kMinScale, direction_scales_[k] + t * dd[k]);
     }
   }
 
-  // f(linearisation, J delta) for every residual (camera directions, then
-  // rays): the linearised change of each residual along a step.
+  // sum f(linearisation, J delta) over every residual (camera directions,
+  // then rays), J delta the linearised change of the residual along a
+  // step.
   template <class F>
-  void ForEachStep(const std::vector<Eigen::Vector3d>& dc,
-                   const std::vector<Eigen::Vector3d>& dx,
-                   const std::vector<double>& ds, const std::vector<double>& dd,
-                   F&& f) const {
-    for (size_t k = 0; k < directions_.size(); ++k) {
+  double SumOverSteps(const std::vector<Eigen::Vector3d>& dc,
+                      const std::vector<Eigen::Vector3d>& dx,
+                      const std::vector<double>& ds,
+                      const std::vector<double>& dd, const F& f) const {
+    const double directions = ChunkedSum(directions_.size(), [&](size_t k) {
       const CameraDirection& d = directions_[k];
       const Ray& l = direction_lin_[k];
-      f(l, Eigen::Vector3d(l.a * (dc[d.observer] - dc[d.target]) -
-                           d.weight * l.v * dd[k]));
-    }
-    for (size_t k = 0; k < rays_.size(); ++k) {
+      return f(l, Eigen::Vector3d(l.a * (dc[d.observer] - dc[d.target]) -
+                                  d.weight * l.v * dd[k]));
+    });
+    const double rays = ChunkedSum(rays_.size(), [&](size_t k) {
       const PositioningObservation& o = rays_[k];
       const Ray& l = lin_[k];
-      f(l, Eigen::Vector3d(l.a * (dc[o.camera] - dx[o.point]) -
-                           o.weight * l.v * ds[k]));
-    }
+      return f(l, Eigen::Vector3d(l.a * (dc[o.camera] - dx[o.point]) -
+                                  o.weight * l.v * ds[k]));
+    });
+    return directions + rays;
   }
 
   // -g.delta, the first-order decrease along a step (g the IRLS-weighted
@@ -223,11 +296,10 @@ class PositioningProblem {
                              const std::vector<Eigen::Vector3d>& dx,
                              const std::vector<double>& ds,
                              const std::vector<double>& dd) const {
-    double total = 0;
-    ForEachStep(dc, dx, ds, dd, [&](const Ray& l, const Eigen::Vector3d& step) {
-      total -= l.irls * l.r.dot(step);
-    });
-    return total;
+    return -SumOverSteps(dc, dx, ds, dd,
+                         [](const Ray& l, const Eigen::Vector3d& step) {
+                           return l.irls * l.r.dot(step);
+                         });
   }
 
   // The decrease the linearised (IRLS-weighted) model predicts for a step:
@@ -236,11 +308,11 @@ class PositioningProblem {
                        const std::vector<Eigen::Vector3d>& dx,
                        const std::vector<double>& ds,
                        const std::vector<double>& dd) const {
-    double total = 0;
-    ForEachStep(dc, dx, ds, dd, [&](const Ray& l, const Eigen::Vector3d& step) {
-      total += l.irls * (l.r.squaredNorm() - (l.r + step).squaredNorm());
-    });
-    return 0.5 * total;
+    return 0.5 * SumOverSteps(dc, dx, ds, dd,
+                              [](const Ray& l, const Eigen::Vector3d& step) {
+                                return l.irls * (l.r.squaredNorm() -
+                                                 (l.r + step).squaredNorm());
+                              });
   }
 
   // Per ray, the weighted residual and the Jacobian's pieces at x.
@@ -257,18 +329,26 @@ class PositioningProblem {
       l.a = d.weight * direction_scales_[k];  // dr/dc_observer = a I
     }
     lin_.resize(rays_.size());
-    for (size_t k = 0; k < rays_.size(); ++k) {
-      const PositioningObservation& o = rays_[k];
-      Ray& l = lin_[k];
-      l.v = x[o.point] - c[o.camera];
-      l.r = o.weight * (o.direction - s[k] * l.v);
-      l.irls = HuberWeight(l.r.norm(), options_.loss_scale);
-      l.a = o.weight * s[k];  // dr/dc = a I, dr/dX = -a I
-      // dr/ds = -w v
-    }
+    ParallelForSlices(rays_.size(), threads_, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) {
+        const PositioningObservation& o = rays_[k];
+        Ray& l = lin_[k];
+        l.v = x[o.point] - c[o.camera];
+        l.r = o.weight * (o.direction - s[k] * l.v);
+        l.irls = HuberWeight(l.r.norm(), options_.loss_scale);
+        l.a = o.weight * s[k];  // dr/dc = a I, dr/dX = -a I
+        // dr/ds = -w v
+      }
+    });
   }
 
   // The damped Gauss-Newton step by elimination of scales, then points.
+  //
+  // On `threads` threads with the same bits on any count: the points are
+  // eliminated in parallel (each writes its own rays' and its own values),
+  // then the reduced camera system is summed by block rows, each row owned
+  // by one slice of cameras, which visits the points in order; so every
+  // block receives its terms in the same order whatever the slices.
   bool Step(double lambda,
             Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>* solver,
             bool* analysed, std::vector<Eigen::Vector3d>* dc,
@@ -333,112 +413,174 @@ class PositioningProblem {
       bc[o] += -w * l.a * l.r - d_ho[k] * d_inv[k] * d_bs[k];
       bc[t] += w * l.a * l.r - d_ht[k] * d_inv[k] * d_bs[k];
     }
-    // Per ray after eliminating its scale: E (camera-point block, 3x3 as
-    // a I minus a rank-one term), and what the back-substitution needs.
-    std::vector<Eigen::Matrix3d> e(rays_.size());
-    std::vector<double> inv_ss(rays_.size());
-    std::vector<Eigen::Vector3d> h_cs(rays_.size()), h_xs(rays_.size());
-    std::vector<double> b_s(rays_.size());
-    std::vector<Eigen::Matrix3d> p_inv(np);
-    std::vector<Eigen::Vector3d> bx(np, Eigen::Vector3d::Zero());
-    for (size_t p = 0; p < np; ++p) {
-      double point_column_sq = 0;
-      for (size_t k : rays_of_point_[p]) {
-        point_column_sq += lin_[k].irls * lin_[k].a * lin_[k].a;
-      }
-      Eigen::Matrix3d pxx =
-          damping(point_column_sq) * Eigen::Matrix3d::Identity();
-      Eigen::Vector3d b = Eigen::Vector3d::Zero();
-      for (size_t k : rays_of_point_[p]) {
-        const PositioningObservation& o = rays_[k];
-        const Ray& l = lin_[k];
-        const double w = l.irls;
-        const double a2 = w * l.a * l.a;
-        const Eigen::Vector3d wv = o.weight * l.v;  // -dr/ds
-        // Scale block, damped, and its couplings (J_c^T J_s = -a w v,
-        // J_X^T J_s = a w v, with the IRLS weight).
-        const double hss_plain = w * wv.squaredNorm();
-        const double hss = hss_plain + damping(hss_plain);
-        h_cs[k] = -w * l.a * wv;
-        h_xs[k] = w * l.a * wv;
-        inv_ss[k] = 1.0 / hss;
-        b_s[k] = w * wv.dot(l.r);  // -g_s = -J_s^T W r = w (w v).r
-        // Camera diagonal: a^2 I damped, minus the scale's share.
-        Eigen::Matrix3d& cc = blocks_.Block(blocks_.DiagonalIndex(o.camera));
-        cc += a2 * Eigen::Matrix3d::Identity() -
-              h_cs[k] * h_cs[k].transpose() * inv_ss[k];
-        bc[o.camera] += -w * l.a * l.r - h_cs[k] * inv_ss[k] * b_s[k];
-        pxx += a2 * Eigen::Matrix3d::Identity() -
-               h_xs[k] * h_xs[k].transpose() * inv_ss[k];
-        b += w * l.a * l.r - h_xs[k] * inv_ss[k] * b_s[k];
-        // Camera-point coupling: J_c^T J_X = -a^2 I, minus the scale's.
-        e[k] = -a2 * Eigen::Matrix3d::Identity() -
-               h_cs[k] * h_xs[k].transpose() * inv_ss[k];
-      }
-      Eigen::LDLT<Eigen::Matrix3d> ldlt(pxx);
-      p_inv[p] = ldlt.solve(Eigen::Matrix3d::Identity());
-      bx[p] = b;
-      // S -= E P^-1 E^T over the point's ray pairs; b_c -= E P^-1 b_x.
-      const std::vector<size_t>& list = rays_of_point_[p];
-      std::vector<Eigen::Matrix3d> ep(list.size());
-      for (size_t a = 0; a < list.size(); ++a) {
-        ep[a] = e[list[a]] * p_inv[p];
-        bc[rays_[list[a]].camera] -= ep[a] * b;
-      }
-      size_t pair = 0;
-      for (size_t a = 0; a < list.size(); ++a) {
-        for (size_t c2 = 0; c2 <= a; ++c2, ++pair) {
-          const uint32_t i = rays_[list[a]].camera, j = rays_[list[c2]].camera;
-          Eigen::Matrix3d& block = blocks_.Block(pair_block_[p][pair]);
-          if (i > j) {
-            block -= ep[a] * e[list[c2]].transpose();
-          } else if (i < j) {
-            block -= (ep[a] * e[list[c2]].transpose()).transpose();
-          } else {
-            // One camera, two rays (only a == c2 here: one ray per image).
-            block -= ep[a] * e[list[c2]].transpose();
-          }
-        }
-      }
-    }
+    EliminatePoints(damping);
+    SumCameraSystem(&bc);
     for (uint32_t i = 0; i < num_cameras_; ++i) {
       blocks_.Block(blocks_.DiagonalIndex(i)) +=
           damping(camera_column_sq[i]) * Eigen::Matrix3d::Identity();
     }
-    const Eigen::SparseMatrix<double> s = blocks_.Matrix();
-    if (!*analysed) {
-      solver->analyzePattern(s);
-      *analysed = true;
-    }
-    solver->factorize(s);
-    if (solver->info() != Eigen::Success) return false;
     Eigen::VectorXd rhs(3 * num_cameras_);
     for (size_t i = 0; i < num_cameras_; ++i) rhs.segment<3>(3 * i) = bc[i];
-    const Eigen::VectorXd delta = solver->solve(rhs);
+    Eigen::VectorXd delta;
+    if (dense_) {
+      dense_solver_.compute(blocks_.DenseLower());
+      if (dense_solver_.info() != Eigen::Success) return false;
+      delta = dense_solver_.solve(rhs);
+    } else {
+      const Eigen::SparseMatrix<double> s = blocks_.Matrix();
+      if (!*analysed) {
+        solver->analyzePattern(s);
+        *analysed = true;
+      }
+      solver->factorize(s);
+      if (solver->info() != Eigen::Success) return false;
+      delta = solver->solve(rhs);
+    }
     if (!delta.allFinite()) return false;
     dc->resize(num_cameras_);
     for (size_t i = 0; i < num_cameras_; ++i)
       (*dc)[i] = delta.segment<3>(3 * i);
-    dx->assign(np, Eigen::Vector3d::Zero());
-    ds->assign(rays_.size(), 0);
-    for (size_t p = 0; p < np; ++p) {
-      Eigen::Vector3d b = bx[p];
-      for (size_t k : rays_of_point_[p]) {
-        b -= e[k].transpose() * (*dc)[rays_[k].camera];
+    dx->resize(np);
+    ds->resize(rays_.size());
+    ParallelForSlices(np, threads_, [&](size_t begin, size_t end) {
+      for (size_t p = begin; p < end; ++p) {
+        Eigen::Vector3d b = bx_[p];
+        for (size_t k : rays_of_point_[p]) {
+          b -= E(k).transpose() * (*dc)[rays_[k].camera];
+        }
+        (*dx)[p] = p_inv_[p] * b;
+        for (size_t k : rays_of_point_[p]) {
+          (*ds)[k] =
+              inv_ss_[k] * (b_s_[k] - h_cs_[k].dot((*dc)[rays_[k].camera]) -
+                            h_xs_[k].dot((*dx)[p]));
+        }
       }
-      (*dx)[p] = p_inv[p] * b;
-      for (size_t k : rays_of_point_[p]) {
-        (*ds)[k] = inv_ss[k] * (b_s[k] - h_cs[k].dot((*dc)[rays_[k].camera]) -
-                                h_xs[k].dot((*dx)[p]));
-      }
-    }
-    dd->assign(nd, 0);
+    });
+    dd->resize(nd);
     for (size_t k = 0; k < nd; ++k) {
       (*dd)[k] =
           d_inv[k] * (d_bs[k] - d_ho[k].dot((*dc)[directions_[k].observer]) -
                       d_ht[k].dot((*dc)[directions_[k].target]));
     }
     return true;
+  }
+
+  // Per ray, its scale eliminated: E (the camera-point block, a I minus a
+  // rank-one term) and what the back-substitution needs; per point, the
+  // damped 3x3 block's inverse P^-1, its right-hand side, and per ray E
+  // P^-1 and E P^-1 b. Each point writes only its own rays' values.
+  template <class Damping>
+  void EliminatePoints(const Damping& damping) {
+    const size_t np = rays_of_point_.size();
+    const size_t nr = rays_.size();
+    inv_ss_.resize(nr);
+    h_cs_.resize(nr);
+    h_xs_.resize(nr);
+    b_s_.resize(nr);
+    p_inv_.resize(np);
+    bx_.resize(np);
+    ParallelForSlices(np, threads_, [&](size_t begin, size_t end) {
+      for (size_t p = begin; p < end; ++p) {
+        double point_column_sq = 0;
+        for (size_t k : rays_of_point_[p]) {
+          point_column_sq += lin_[k].irls * lin_[k].a * lin_[k].a;
+        }
+        Eigen::Matrix3d pxx =
+            damping(point_column_sq) * Eigen::Matrix3d::Identity();
+        Eigen::Vector3d b = Eigen::Vector3d::Zero();
+        for (size_t k : rays_of_point_[p]) {
+          const PositioningObservation& o = rays_[k];
+          const Ray& l = lin_[k];
+          const double w = l.irls;
+          const double a2 = w * l.a * l.a;
+          const Eigen::Vector3d wv = o.weight * l.v;  // -dr/ds
+          // Scale block, damped, and its couplings (J_c^T J_s = -a w v,
+          // J_X^T J_s = a w v, with the IRLS weight).
+          const double hss_plain = w * wv.squaredNorm();
+          const double hss = hss_plain + damping(hss_plain);
+          h_cs_[k] = -w * l.a * wv;
+          h_xs_[k] = w * l.a * wv;
+          inv_ss_[k] = 1.0 / hss;
+          b_s_[k] = w * wv.dot(l.r);  // -g_s = -J_s^T W r = w (w v).r
+          pxx += a2 * Eigen::Matrix3d::Identity() -
+                 h_xs_[k] * h_xs_[k].transpose() * inv_ss_[k];
+          b += w * l.a * l.r - h_xs_[k] * inv_ss_[k] * b_s_[k];
+        }
+        Eigen::LDLT<Eigen::Matrix3d> ldlt(pxx);
+        p_inv_[p] = ldlt.solve(Eigen::Matrix3d::Identity());
+        bx_[p] = b;
+      }
+    });
+  }
+
+  // The camera-point coupling of ray k after its scale's elimination:
+  // J_c^T J_X = -a^2 I, minus the scale's share. Formed where it is used
+  // rather than stored: reading 9 values a ray from memory costs more than
+  // the few products.
+  Eigen::Matrix3d E(size_t k) const {
+    const Ray& l = lin_[k];
+    const double a2 = l.irls * l.a * l.a;
+    return -a2 * Eigen::Matrix3d::Identity() -
+           h_cs_[k] * h_xs_[k].transpose() * inv_ss_[k];
+  }
+
+  // S += the rays' camera diagonals - sum E P^-1 E^T over each point's
+  // ray pairs; b_c += the rays' terms - E P^-1 b_x. Block (i, j), i >= j,
+  // and b_i belong to the slice of cameras holding i; a slice skips the
+  // points whose cameras all lie outside it.
+  void SumCameraSystem(std::vector<Eigen::Vector3d>* bc_out) {
+    std::vector<Eigen::Vector3d>& bc = *bc_out;
+    const size_t np = rays_of_point_.size();
+    ParallelFor(threads_, threads_, [&](size_t slice) {
+      const size_t lo = slice_start_[slice], hi = slice_start_[slice + 1];
+      auto mine = [lo, hi](uint32_t camera) {
+        return camera >= lo && camera < hi;
+      };
+      std::vector<Eigen::Matrix3d> e, ep;  // per ray of the point
+      for (size_t p = 0; p < np; ++p) {
+        const std::vector<size_t>& list = rays_of_point_[p];
+        if (point_cameras_[p].second < lo || point_cameras_[p].first >= hi) {
+          continue;
+        }
+        e.resize(list.size());
+        ep.resize(list.size());
+        for (size_t a = 0; a < list.size(); ++a) {
+          e[a] = E(list[a]);
+          ep[a] = e[a] * p_inv_[p];
+        }
+        for (size_t k : list) {
+          const uint32_t camera = rays_[k].camera;
+          if (!mine(camera)) continue;
+          const Ray& l = lin_[k];
+          const double a2 = l.irls * l.a * l.a;
+          // Camera diagonal: a^2 I damped, minus the scale's share.
+          blocks_.Block(blocks_.DiagonalIndex(camera)) +=
+              a2 * Eigen::Matrix3d::Identity() -
+              h_cs_[k] * h_cs_[k].transpose() * inv_ss_[k];
+          bc[camera] += -l.irls * l.a * l.r - h_cs_[k] * inv_ss_[k] * b_s_[k];
+        }
+        for (size_t a = 0; a < list.size(); ++a) {
+          const uint32_t camera = rays_[list[a]].camera;
+          if (mine(camera)) bc[camera] -= ep[a] * bx_[p];
+        }
+        size_t pair = 0;
+        for (size_t a = 0; a < list.size(); ++a) {
+          for (size_t c2 = 0; c2 <= a; ++c2, ++pair) {
+            const uint32_t i = rays_[list[a]].camera;
+            const uint32_t j = rays_[list[c2]].camera;
+            if (!mine(std::max(i, j))) continue;
+            Eigen::Matrix3d& block = blocks_.Block(pair_block_[p][pair]);
+            if (i >= j) {
+              // (i == j: one camera, two rays; only a == c2 here, one ray
+              // per image.)
+              block -= ep[a] * e[c2].transpose();
+            } else {
+              block -= (ep[a] * e[c2].transpose()).transpose();
+            }
+          }
+        }
+      }
+    });
   }
 
   struct Ray {
@@ -459,6 +601,21 @@ class PositioningProblem {
   std::vector<double> direction_scales_;  // one per camera direction
   std::vector<size_t> direction_block_;   // its block (o, t) of S
   std::vector<Ray> direction_lin_;
+  int threads_ = 1;
+  bool dense_ = false;  // S factored dense (see kDenseAboveBlockFill)
+  Eigen::LLT<Eigen::MatrixXd> dense_solver_;
+  // Per point, the smallest and largest camera index of its rays.
+  std::vector<std::pair<uint32_t, uint32_t>> point_cameras_;
+  // Slice t of the block rows is [slice_start_[t], slice_start_[t + 1]).
+  std::vector<uint32_t> slice_start_;
+  // The elimination's values, kept between steps (their allocation and
+  // first touch cost as much as the arithmetic on large problems).
+  std::vector<Eigen::Matrix3d> p_inv_;
+  std::vector<Eigen::Vector3d> h_cs_, h_xs_, bx_;
+  std::vector<double> inv_ss_, b_s_;
+  // The step and the candidate state, kept between iterations likewise.
+  std::vector<Eigen::Vector3d> step_c_, step_x_, candidate_c_, candidate_x_;
+  std::vector<double> step_s_, step_d_, candidate_s_, candidate_d_;
 };
 
 }  // namespace

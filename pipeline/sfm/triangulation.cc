@@ -1,5 +1,6 @@
 #include "pipeline/sfm/triangulation.h"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
 
@@ -20,7 +21,7 @@ std::optional<Eigen::Vector3d> TriangulateDlt(
     const std::vector<Eigen::Vector2d>& normalized) {
   const int n = static_cast<int>(poses.size());
   if (n < 2) return std::nullopt;
-  Eigen::MatrixXd a(2 * n, 4);
+  Eigen::Matrix<double, Eigen::Dynamic, 4> a(2 * n, 4);
   for (int i = 0; i < n; ++i) {
     Eigen::Matrix<double, 3, 4> p;
     p.leftCols<3>() = poses[i]->Rotation();
@@ -28,7 +29,16 @@ std::optional<Eigen::Vector3d> TriangulateDlt(
     a.row(2 * i) = normalized[i].x() * p.row(2) - p.row(0);
     a.row(2 * i + 1) = normalized[i].y() * p.row(2) - p.row(1);
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
+  // The right singular vector of A's smallest singular value. A = Q R
+  // (Householder, backward stable) has R's right singular vectors, so the
+  // SVD runs on the 4x4 R: a fixed-size Jacobi SVD instead of a dynamic
+  // one over 2n rows, the same vector to rounding (unlike the eigenvectors
+  // of A^T A, which square A's condition number).
+  // (n >= 2, so A has at least 4 rows.)
+  const Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 4>> qr(a);
+  const Eigen::Matrix4d r =
+      qr.matrixQR().topRows<4>().triangularView<Eigen::Upper>();
+  Eigen::JacobiSVD<Eigen::Matrix4d> svd(r, Eigen::ComputeFullV);
   const Eigen::Vector4d h = svd.matrixV().col(3);
   if (std::abs(h[3]) < 1e-12 * h.head<3>().norm()) return std::nullopt;
   return Eigen::Vector3d(h.head<3>() / h[3]);

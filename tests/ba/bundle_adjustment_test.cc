@@ -137,6 +137,58 @@ TEST(BundleAdjustment, SchurSolversAgreeOnFinalCost) {
   }
 }
 
+// Share of S's blocks that are nonzero, as the diagnosis measures it.
+double SFill(const BundleAdjustmentSummary& s) {
+  for (const BaSymptom& symptom : s.diagnosis) {
+    if (symptom.name == "slow-solve") return symptom.value;
+  }
+  ADD_FAILURE() << "no slow-solve measure in the diagnosis";
+  return -1;
+}
+
+// Above 50 cameras `auto` takes the dense solver when S is at least 30%
+// full (every image sees much of one object) and the sparse one when it is
+// banded (a street); the dense one reaches the sparse one's minimum.
+TEST(BundleAdjustment, AutoSolverFollowsTheFillOfS) {
+  struct Case {
+    int cameras;
+    double track_length;
+    const char* expected;
+  };
+  for (const Case& c :
+       {Case{60, 45, "dense-schur"}, Case{120, 4, "sparse-schur"}}) {
+    SyntheticSceneOptions o;
+    o.num_cameras = c.cameras;
+    o.num_points = 40 * c.cameras;
+    o.noise_px = 0.5;
+    o.mean_track_length = c.track_length;
+    o.max_observations_per_point = c.cameras;
+    o.pose_perturbation = 2e-3;
+    o.point_perturbation = 2e-2;
+    o.seed = 7;
+    const SyntheticScene scene = SynthesizeScene(o);
+    std::vector<double> costs;
+    for (LinearSolver solver :
+         {LinearSolver::kAuto, LinearSolver::kSparseSchur}) {
+      Reconstruction rec = scene.initial;
+      AnchorGauge(scene.truth, &rec);
+      BundleAdjustmentOptions options = TightOptions();
+      options.max_iterations = 30;
+      options.linear_solver = solver;
+      const BundleAdjustmentSummary s =
+          AdjustBundle(GaugeFixed(), options, &rec);
+      ASSERT_TRUE(s.usable);
+      if (solver == LinearSolver::kAuto) {
+        EXPECT_EQ(s.linear_solver, c.expected)
+            << c.cameras << " cameras, " << 100 * SFill(s) << "% of S";
+        EXPECT_EQ(SFill(s) >= 0.30, std::string(c.expected) == "dense-schur");
+      }
+      costs.push_back(s.final_cost);
+    }
+    EXPECT_NEAR(costs[0] / costs[1], 1.0, 1e-6);
+  }
+}
+
 // The residuals are evaluated on our threads, each into its own slot, and
 // Ceres sums them on one thread: the thread count cannot change a bit.
 TEST(BundleAdjustment, ThreadCountDoesNotChangeTheResult) {

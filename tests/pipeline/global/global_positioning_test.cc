@@ -218,5 +218,44 @@ TEST(GlobalPositioning, IsDeterministicForASeed) {
   for (int i = 0; i < 12; ++i) EXPECT_EQ(a.centers[i], b.centers[i]);
 }
 
+// Our solver on several threads sums in fixed chunks and block rows, so
+// any thread count gives the same bits: on the circle (the reduced camera
+// system nearly full, factored dense) and on a chain with camera
+// directions (banded, factored sparse).
+TEST(GlobalPositioning, GivesTheSameBitsOnOneTwoAndThreeThreads) {
+  const Layout circle = MakeLayout(30, 400, 0.05, 0.02, 9);
+  const Layout chain = MakeChainLayout(120, 3000, 10, 0.02);
+  std::vector<CameraDirection> directions;
+  for (uint32_t i = 0; i + 1 < chain.centers.size(); i += 7) {
+    CameraDirection d;
+    d.observer = i;
+    d.target = i + 1;
+    d.direction = (chain.centers[i + 1] - chain.centers[i]).normalized();
+    directions.push_back(d);
+  }
+  for (const Layout* l : {&circle, &chain}) {
+    std::vector<GlobalPositioningResult> runs;
+    for (int threads : {1, 2, 3}) {
+      GlobalPositioningOptions options;
+      options.threads = threads;
+      runs.push_back(PositionCamerasAndPoints(
+          l->centers.size(), l->points.size(), l->observations, options,
+          l == &chain ? directions : std::vector<CameraDirection>{}));
+      ASSERT_TRUE(runs.back().usable) << runs.back().message;
+    }
+    EXPECT_LT(ErrorOverExtent(*l, runs[0]), 0.01);
+    for (size_t t = 1; t < runs.size(); ++t) {
+      EXPECT_EQ(runs[t].iterations, runs[0].iterations);
+      EXPECT_EQ(runs[t].final_cost, runs[0].final_cost);
+      for (size_t i = 0; i < l->centers.size(); ++i) {
+        ASSERT_EQ(runs[t].centers[i], runs[0].centers[i]) << "camera " << i;
+      }
+      for (size_t p = 0; p < l->points.size(); ++p) {
+        ASSERT_EQ(runs[t].points[p], runs[0].points[p]) << "point " << p;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vantage
