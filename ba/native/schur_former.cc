@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <vector>
 
 #include "ba/native/observation_jacobian.h"
 #include "ba/native/schur_kernels.h"
@@ -28,6 +29,14 @@ constexpr int kCacheLineBytes = 64;  // what one prefetch brings
 // enough that handing it out costs nothing next to it (16k values: 4 x
 // 128 KB read), with enough tasks to share between the threads.
 constexpr int64_t kValuesPerSumTask = int64_t{1} << 14;
+
+// A slot-1 block of a point's observations and W = sum of C_y J_b(y) over
+// the observations y that have it (3 x size, row-major).
+struct SharedTerm {
+  int block = -1;
+  int size = 0;
+  double w[3 * kMaxBlock];
+};
 
 }  // namespace
 
@@ -283,79 +292,166 @@ void SchurFormer::FormByPoints(const Pass& pass, ThreadPool& pool) {
     double* rhs = base + s_size;
     double* gc = rhs + n_red;
     double* du = gc + n_red;
+    std::vector<SharedTerm> shared;  // the point's slot-1 blocks
     for (int i = schedule_.partition_begin(static_cast<int>(part));
          i < schedule_.partition_begin(static_cast<int>(part) + 1); ++i) {
       const bool variable = p.point_variable(i);
       const int64_t y_begin = p.point_begin(i);
       const int64_t y_end = p.point_begin(i + 1);
+      // Slot 1's blocks (intrinsics, numbered after every pose) are shared
+      // by the observations of one camera. With N_xy = d_xy I - A_x C_y
+      // (A_x: the row of P of observation x, C_y: the point Jacobian of
+      // y), sum over y of N_xy J_b(y) is J_b(x) - A_x W_k, where W_k = sum
+      // over y of C_y J_b(y) is one 3 x sk matrix per block and point: the
+      // intrinsics' share of S costs O(observations) a point instead of a
+      // block update per pair of observations. With one camera for a whole
+      // folder that share was two thirds of forming S (bonsai, 292
+      // images: 85 ms a formation against 31 ms with the intrinsics held).
+      shared.clear();
+      if constexpr (kC == Dynamic) {
+        for (int64_t y = y_begin; y < y_end; ++y) {
+          const NativeObservation& oy = obs[y];
+          const int k = oy.block[1];
+          if (k < 0) continue;
+          SharedTerm* term = nullptr;
+          for (SharedTerm& t : shared) {
+            if (t.block == k) term = &t;
+          }
+          if (term == nullptr) {
+            shared.emplace_back();
+            term = &shared.back();
+            term->block = k;
+            term->size = oy.size[1];
+            std::fill(term->w, term->w + 3 * term->size, 0.0);
+          }
+          if (!variable) continue;
+          const double* vy = p.values(oy);
+          const double* q = PointJacobian(vy, oy);
+          const double* jb = SlotJacobian(vy, oy, 1);
+          const int sk = term->size;
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < sk; ++c) {
+              term->w[r * sk + c] += q[r] * jb[c] + q[3 + r] * jb[sk + c];
+            }
+          }
+        }
+      }
       for (int64_t x = y_begin; x < y_end; ++x) {
         const NativeObservation& ox = obs[x];
         const double* vx = p.values(ox);
         const double* px = &pq[kPValues * x];
+        const double* ja[kSlots] = {};
+        int sj[kSlots] = {};
         for (int a = 0; a < kSlots; ++a) {
           const int j = ox.block[a];
           if (j < 0) continue;
-          const int sj = kC == Dynamic ? ox.size[a] : kC;
+          sj[a] = kC == Dynamic ? ox.size[a] : kC;
+          ja[a] = SlotJacobian(vx, ox, a);
           const int oj = p.blocks()[j].offset;
-          const double* ja = SlotJacobian(vx, ox, a);
           // Right-hand side -g + J^T q, gradient and diagonal.
           const double q0 = variable ? px[kQOffset] - vx[0] : -vx[0];
           const double q1 = variable ? px[kQOffset + 1] - vx[1] : -vx[1];
-          for (int c = 0; c < sj; ++c) {
-            rhs[oj + c] += ja[c] * q0 + ja[sj + c] * q1;
+          for (int c = 0; c < sj[a]; ++c) {
+            rhs[oj + c] += ja[a][c] * q0 + ja[a][sj[a] + c] * q1;
           }
           if (with_gradient) {
-            for (int c = 0; c < sj; ++c) {
-              gc[oj + c] += ja[c] * vx[0] + ja[sj + c] * vx[1];
-              du[oj + c] += ja[c] * ja[c] + ja[sj + c] * ja[sj + c];
+            for (int c = 0; c < sj[a]; ++c) {
+              const double g0 = ja[a][c], g1 = ja[a][sj[a] + c];
+              gc[oj + c] += g0 * vx[0] + g1 * vx[1];
+              du[oj + c] += g0 * g0 + g1 * g1;
             }
           }
-          const int64_t y0 = variable ? y_begin : x;
-          const int64_t y1 = variable ? y_end : x + 1;
-          for (int64_t y = y0; y < y1; ++y) {
-            const NativeObservation& oy = obs[y];
-            // Only blocks k >= j are stored (and only k == j without S).
-            bool wanted = false;
-            for (int b = 0; b < kSlots; ++b) {
-              const int k = oy.block[b];
-              wanted = wanted || (k >= j && (form_s || k == j));
+        }
+        // Block (j, k) is stored for k >= j (only k == j without S).
+        auto stored = [form_s](int j, int k) {
+          return j >= 0 && k >= j && (form_s || k == j);
+        };
+        auto block_of = [&](int j, int k, int sj_, int sk, int* width) {
+          *width = form_s ? sk : sj_;
+          return s_copy + (form_s ? schedule_.block_offset(j, k)
+                                  : pattern.diagonal_base(j));
+        };
+        const int64_t y0 = variable ? y_begin : x;
+        const int64_t y1 = variable ? y_end : x + 1;
+        for (int64_t y = y0; y < y1; ++y) {
+          const NativeObservation& oy = obs[y];
+          // (Slot 1 of y is the shared terms' in the mixed case.)
+          constexpr int kPairSlots = kC == Dynamic ? 1 : kSlots;
+          bool wanted = false;
+          for (int a = 0; a < kSlots; ++a) {
+            for (int b = 0; b < kPairSlots; ++b) {
+              wanted = wanted || stored(ox.block[a], oy.block[b]);
             }
-            if (!wanted) continue;
-            const double* vy = p.values(oy);
-            double n[4] = {1.0 * (y == x), 0.0, 0.0, 1.0 * (y == x)};
-            if (variable) {
-              const double* q = PointJacobian(vy, oy);
-              n[0] -= px[0] * q[0] + px[1] * q[1] + px[2] * q[2];
-              n[1] -= px[0] * q[3] + px[1] * q[4] + px[2] * q[5];
-              n[2] -= px[3] * q[0] + px[4] * q[1] + px[5] * q[2];
-              n[3] -= px[3] * q[3] + px[4] * q[4] + px[5] * q[5];
-            }
-            for (int b = 0; b < kSlots; ++b) {
-              const int k = oy.block[b];
-              if (k < j || (!form_s && k != j)) continue;
-              double* blk;
+          }
+          if (!wanted) continue;
+          const double* vy = p.values(oy);
+          double n[4] = {1.0 * (y == x), 0.0, 0.0, 1.0 * (y == x)};
+          if (variable) {
+            const double* q = PointJacobian(vy, oy);
+            n[0] -= px[0] * q[0] + px[1] * q[1] + px[2] * q[2];
+            n[1] -= px[0] * q[3] + px[1] * q[4] + px[2] * q[5];
+            n[2] -= px[3] * q[0] + px[4] * q[1] + px[5] * q[2];
+            n[3] -= px[3] * q[3] + px[4] * q[4] + px[5] * q[5];
+          }
+          for (int b = 0; b < kPairSlots; ++b) {
+            const int k = oy.block[b];
+            if (k < 0) continue;
+            const double* jb = SlotJacobian(vy, oy, b);
+            const int sk = kC == Dynamic ? oy.size[b] : kC;
+            for (int a = 0; a < kSlots; ++a) {
+              const int j = ox.block[a];
+              if (!stored(j, k)) continue;
               int width;
-              if (form_s) {
-                blk =
-                    s_copy + pattern.row_base(j) + schedule_.block_offset(j, k);
-                width = pattern.row_width(j);
-              } else {
-                blk = s_copy + pattern.diagonal_base(j);
-                width = sj;
-              }
-              const double* jb = SlotJacobian(vy, oy, b);
+              double* blk = block_of(j, k, sj[a], sk, &width);
               if constexpr (kC == 9) {
-                AddJtNJ9(blk, width, ja, n, jb);
+                AddJtNJ9(blk, width, ja[a], n, jb);
               } else {
-                const int sk = kC == Dynamic ? oy.size[b] : kC;
-                for (int r = 0; r < sj; ++r) {
-                  const double t0 = ja[r] * n[0] + ja[sj + r] * n[2];
-                  const double t1 = ja[r] * n[1] + ja[sj + r] * n[3];
+                const double* jaa = ja[a];
+                const int sja = sj[a];
+                for (int r = 0; r < sja; ++r) {
+                  const double t0 = jaa[r] * n[0] + jaa[sja + r] * n[2];
+                  const double t1 = jaa[r] * n[1] + jaa[sja + r] * n[3];
                   double* row = blk + static_cast<int64_t>(r) * width;
                   for (int c = 0; c < sk; ++c) {
                     row[c] += t0 * jb[c] + t1 * jb[sk + c];
                   }
                 }
+              }
+            }
+          }
+        }
+        // S_jk += J_a^T T, T = sum over y of N_xy J_b(y) = J_b(x) (if x
+        // has block k) - A_x W_k, for the shared blocks.
+        for (const SharedTerm& term : shared) {
+          const int sk = term.size;
+          bool any = false;
+          for (int a = 0; a < kSlots; ++a)
+            any = any || stored(ox.block[a], term.block);
+          if (!any) continue;
+          double t[2 * kMaxBlock];
+          for (int c = 0; c < 2 * sk; ++c) t[c] = 0;
+          if (ox.block[1] == term.block) {
+            const double* jx = SlotJacobian(vx, ox, 1);
+            for (int c = 0; c < 2 * sk; ++c) t[c] = jx[c];
+          }
+          if (variable) {
+            for (int c = 0; c < sk; ++c) {
+              const double w0 = term.w[c], w1 = term.w[sk + c];
+              const double w2 = term.w[2 * sk + c];
+              t[c] -= px[0] * w0 + px[1] * w1 + px[2] * w2;
+              t[sk + c] -= px[3] * w0 + px[4] * w1 + px[5] * w2;
+            }
+          }
+          for (int a = 0; a < kSlots; ++a) {
+            const int j = ox.block[a];
+            if (!stored(j, term.block)) continue;
+            int width;
+            double* blk = block_of(j, term.block, sj[a], sk, &width);
+            const double* jaa = ja[a];
+            for (int r = 0; r < sj[a]; ++r) {
+              double* row = blk + static_cast<int64_t>(r) * width;
+              for (int c = 0; c < sk; ++c) {
+                row[c] += jaa[r] * t[c] + jaa[sj[a] + r] * t[sk + c];
               }
             }
           }
@@ -377,7 +473,7 @@ void SchurFormer::FormByPoints(const Pass& pass, ThreadPool& pool) {
         sum += partition_values_[part * stride + v];
       }
       if (v < s_size) {
-        s_out[v] = sum;
+        s_out[form_s ? schedule_.copy_to_s(v) : v] = sum;
       } else if (v < s_size + n_red) {
         pass.out.rhs[v - s_size] = sum;
       } else if (v < s_size + 2 * n_red) {

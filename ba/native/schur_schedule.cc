@@ -53,12 +53,30 @@ SchurSchedule::SchurSchedule(const NativeProblem& p,
   // kMaxPartitionBytes); the block offset table is then nb^2 entries.
   if (kPartitions * (pattern.num_values() + 3 * p.reduced_size()) * 8 <=
       kMaxPartitionBytes) {
+    // The copies hold each block contiguously (block-major), where S's
+    // strips spread a block's rows a strip's width apart: a block update
+    // then touches about half the cache lines, and forming S by points
+    // waits on memory rather than arithmetic (measured on bonsai, 292
+    // images of one camera: the update's loads and stores were most of
+    // its samples). The copies' sum writes each value to its strip place.
     block_offset_.assign(static_cast<size_t>(num_blocks) * num_blocks, -1);
+    copy_to_s_.resize(pattern.num_values());
+    int64_t next = 0;
     for (int j = 0; j < num_blocks; ++j) {
+      const int rows = p.blocks()[j].size;
       for (size_t n = 0; n < pattern.row_cols(j).size(); ++n) {
-        block_offset_[static_cast<size_t>(j) * num_blocks +
-                      pattern.row_cols(j)[n]] =
-            pattern.col_offset(j, static_cast<int>(n));
+        const int k = pattern.row_cols(j)[n];
+        const int cols = p.blocks()[k].size;
+        block_offset_[static_cast<size_t>(j) * num_blocks + k] =
+            static_cast<int32_t>(next);
+        const int64_t strip =
+            pattern.row_base(j) + pattern.col_offset(j, static_cast<int>(n));
+        for (int r = 0; r < rows; ++r) {
+          for (int c = 0; c < cols; ++c) {
+            copy_to_s_[next++] = static_cast<uint32_t>(
+                strip + static_cast<int64_t>(r) * pattern.row_width(j) + c);
+          }
+        }
       }
     }
     partition_begin_.push_back(0);

@@ -36,12 +36,15 @@ class SchurSchedule {
 
   bool by_points() const { return !block_offset_.empty(); }
   // By points: partition q holds points [partition_begin(q),
-  // partition_begin(q + 1)); block (j, k) starts block_offset(j, k) values
-  // into strip row j (-1: not in the pattern).
+  // partition_begin(q + 1)); in a partition's copy of S, block (j, k) is
+  // stored row-major and contiguous from block_offset(j, k) (-1: not in
+  // the pattern), and value v of the copy is value copy_to_s(v) of S's
+  // strips.
   int partition_begin(int q) const { return partition_begin_[q]; }
   int32_t block_offset(int j, int k) const {
     return block_offset_[static_cast<size_t>(j) * num_blocks_ + k];
   }
+  uint32_t copy_to_s(int64_t v) const { return copy_to_s_[v]; }
 
   // By rows: the rows each task forms, and the first observation of each
   // tile (the last entry is the number of observations).
@@ -54,6 +57,7 @@ class SchurSchedule {
   std::vector<std::vector<int>> groups_;
   std::vector<uint64_t> tile_obs_;
   std::vector<int32_t> block_offset_;
+  std::vector<uint32_t> copy_to_s_;
   std::vector<int> partition_begin_;
 };
 

@@ -37,17 +37,22 @@ SyntheticScene MakeScene(double noise, double outliers, CameraModelId model,
 
 // Puts every image of `scene` on one shared camera, so that observations
 // touch two reduced blocks (pose and shared intrinsics).
-Reconstruction ShareOneCamera(const Reconstruction& in) {
+// The images taking turns on `count` cameras (copies of the first).
+Reconstruction ShareCameras(const Reconstruction& in, int count) {
   Reconstruction out;
-  const CameraId cam = out.AddCamera(in.cameras().begin()->second);
+  std::vector<CameraId> cams;
+  for (int c = 0; c < count; ++c) {
+    cams.push_back(out.AddCamera(in.cameras().begin()->second));
+  }
   for (const auto& [id, p] : in.points()) {
     Point3D copy = p;
     copy.track.clear();
     out.AddPoint(copy);
   }
+  size_t next = 0;
   for (const auto& [id, image] : in.images()) {
     Image copy = image;
-    copy.camera_id = cam;
+    copy.camera_id = cams[next++ % cams.size()];
     copy.observations.clear();
     const ImageId new_id = out.AddImage(copy);
     for (const Observation& obs : image.observations) {
@@ -55,6 +60,10 @@ Reconstruction ShareOneCamera(const Reconstruction& in) {
     }
   }
   return out;
+}
+
+Reconstruction ShareOneCamera(const Reconstruction& in) {
+  return ShareCameras(in, 1);
 }
 
 // The same scene with its images (each on its own camera) added in a
@@ -177,6 +186,17 @@ TEST(NativeSchur, EqualsTheFullSparseCholeskySolve) {
     BundleAdjustmentOptions focal;
     focal.refine_intrinsics = IntrinsicsRefinement::kFocal;
     ExpectSchurEqualsFullCholesky(&rec, held, focal, solver);
+
+    // Two cameras taking turns, focal length and distortion refined, one
+    // point held: a point's observations share two intrinsics blocks
+    // (their share of S summed per block, schur_former.cc), one point's
+    // observations only their own.
+    Reconstruction two = ShareCameras(shared.initial, 2);
+    BundleAdjustmentConfig held_point = held;
+    held_point.constant_points.insert(two.points().begin()->first);
+    BundleAdjustmentOptions distortion;
+    distortion.refine_intrinsics = IntrinsicsRefinement::kFocalAndDistortion;
+    ExpectSchurEqualsFullCholesky(&two, held_point, distortion, solver);
 
     // A longer line of cameras with short tracks, scrambled: S is sparse,
     // not banded, and larger than one block of the dense Cholesky.
