@@ -597,6 +597,8 @@ void ModelBuilder::AdjustLocally(ImageId image_id) {
   // iteration gains less than 1e-4 of the cost, at most 25 iterations.
   ba.max_iterations = 25;
   ba.function_tolerance = options_.local_ba_function_tolerance;
+  // Only the last whole-model adjustment's diagnosis is reported.
+  ba.diagnose = false;
   AdjustBundle(config, ba, &rec_);
   FilterPoints(local);
 }
@@ -615,6 +617,10 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
   ba.function_tolerance = with_covariance
                               ? options_.final_ba_function_tolerance
                               : options_.intermediate_ba_function_tolerance;
+  // The diagnosis report.json carries is the last adjustment's (the one
+  // with covariance); an earlier one's would be thrown away (0.16 s each
+  // on bonsai's 292 images, at every registration for local ones).
+  ba.diagnose = with_covariance;
   last_ba_ = AdjustBundle(config, ba, &rec_);
 }
 

@@ -121,9 +121,10 @@ std::optional<TriangulatedPoint> TriangulateTrack(
   // point (a small exhaustive RANSAC: tracks are short) and the largest
   // agreeing set is re-triangulated.
   std::vector<size_t> best;
-  if (const auto xyz = Dlt(views, all)) {
-    best =
-        ViewsAgreeing(reconstruction, views, *xyz, options.max_reprojection_px);
+  const std::optional<Eigen::Vector3d> from_all = Dlt(views, all);
+  if (from_all) {
+    best = ViewsAgreeing(reconstruction, views, *from_all,
+                         options.max_reprojection_px);
   }
   if (best.size() < views.size()) {
     const size_t n = std::min<size_t>(views.size(), 12);
@@ -138,7 +139,9 @@ std::optional<TriangulatedPoint> TriangulateTrack(
     }
   }
   if (best.size() < 2) return std::nullopt;
-  const auto xyz = Dlt(views, best);
+  // Every view agreeing: the set is the one already triangulated.
+  const std::optional<Eigen::Vector3d> xyz =
+      best.size() == views.size() ? from_all : Dlt(views, best);
   if (!xyz) return std::nullopt;
   TriangulatedPoint out;
   out.xyz = *xyz;
