@@ -117,8 +117,14 @@ void Progress::Show(bool force) {
     // pairs make a hundred lines, not a thousand), and the last one.
     const long percent =
         total_ == 0 ? 100 : static_cast<long>(done_ * 100 / total_);
-    if (!force && percent == last_line_percent_) return;
+    // (Forced, the last line still prints once: a stage that reports its
+    // total again, as the global mapper's images all placed at once, does
+    // not repeat it.)
+    if (percent == last_line_percent_ && (!force || done_ == last_line_done_)) {
+      return;
+    }
     last_line_percent_ = percent;
+    last_line_done_ = done_;
     out_ << label_ << ": " << status << "\n" << std::flush;
     return;
   }

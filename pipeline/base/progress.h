@@ -58,6 +58,7 @@ class Progress {
   std::chrono::steady_clock::time_point last_draw_{};
   size_t done_ = 0;
   long last_line_percent_ = -1;  // kLines: the hundredth last printed
+  size_t last_line_done_ = 0;    // ... and the count it printed
   bool bar_drawn_ = false;
   bool finished_ = false;
   mutable std::mutex mutex_;

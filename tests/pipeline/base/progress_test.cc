@@ -43,6 +43,20 @@ TEST(Progress, LinesModePrintsAtMostAHundredLines) {
   EXPECT_NE(text.find("match: 11 / 1048"), std::string::npos);  // 1%
 }
 
+// A stage that reports its total again and again (the global mapper
+// places every image at once, then reports each) prints its last line once.
+TEST(Progress, LinesModePrintsTheTotalOnce) {
+  std::ostringstream out;
+  Progress progress("mapper", "images registered", 292, out,
+                    ProgressMode::kLines);
+  for (int i = 0; i < 292; ++i) progress.Update(292);
+  progress.Finish();
+  const std::string text = out.str();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  EXPECT_NE(text.find("mapper: 292 / 292 images registered"), std::string::npos)
+      << text;
+}
+
 TEST(Progress, BarModeRedrawsInPlaceAndEndsTheLine) {
   std::ostringstream out;
   {
