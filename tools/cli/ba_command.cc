@@ -16,7 +16,8 @@ namespace {
 struct BaArgs {
   std::string problem;
   std::string backend = "native";
-  std::string solver = "auto";  // dense Schur for few cameras, else sparse
+  std::string solver =
+      "auto";  // dense Schur for few cameras or a full S, else sparse
   std::string loss = "huber";
   std::string refine = "all";
   double loss_scale = 1.0;
