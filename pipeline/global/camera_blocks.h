@@ -1,7 +1,8 @@
 // The block pattern of a reduced camera system for problems on rays:
 // one 3x3 block per pair of cameras that see a common point (and each
 // camera with itself), lower triangle: global positioning's reduced
-// camera system.
+// camera system; and the slices of its block rows that share the work of
+// summing it between threads.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,6 +10,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cstdint>
+#include <numeric>
 #include <vector>
 
 #include "pipeline/global/global_positioning.h"
@@ -103,5 +105,27 @@ class CameraBlocks {
   std::vector<uint32_t> columns_;
   std::vector<Eigen::Matrix3d> blocks_;
 };
+
+// Boundaries of `parts` contiguous slices of [0, work.size()) holding
+// about equal shares of the summed work: slice t is [start[t],
+// start[t + 1]), and start has parts + 1 entries.
+inline std::vector<uint32_t> EqualWorkSlices(const std::vector<size_t>& work,
+                                             int parts) {
+  const double total =
+      static_cast<double>(std::accumulate(work.begin(), work.end(), size_t{0}));
+  std::vector<uint32_t> start(1, 0);
+  size_t done = 0;
+  for (uint32_t i = 0; i < work.size(); ++i) {
+    done += work[i];
+    const size_t slice = start.size();
+    if (slice < static_cast<size_t>(parts) && done >= total * slice / parts) {
+      start.push_back(i + 1);
+    }
+  }
+  while (start.size() <= static_cast<size_t>(parts)) {
+    start.push_back(static_cast<uint32_t>(work.size()));
+  }
+  return start;
+}
 
 }  // namespace vantage::internal

@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <random>
 
 namespace vantage {
@@ -88,24 +87,9 @@ class PositioningProblem {
         }
       }
     }
-    // Slices of block rows with equal shares of the ray pairs: a pair
-    // belongs to its larger camera index, so equal counts of rows would
-    // give the last slice most of the work.
-    const double total = static_cast<double>(
-        std::accumulate(row_work.begin(), row_work.end(), size_t{0}));
-    slice_start_.assign(1, 0);
-    size_t done = 0;
-    for (uint32_t i = 0; i < num_cameras; ++i) {
-      done += row_work[i];
-      const size_t slice = slice_start_.size();
-      if (slice < static_cast<size_t>(threads_) &&
-          done >= total * slice / threads_) {
-        slice_start_.push_back(i + 1);
-      }
-    }
-    while (slice_start_.size() <= static_cast<size_t>(threads_)) {
-      slice_start_.push_back(static_cast<uint32_t>(num_cameras));
-    }
+    // A pair belongs to its larger camera index, so equal counts of rows
+    // would give the last slice most of the work.
+    slice_start_ = internal::EqualWorkSlices(row_work, threads_);
   }
 
   // Solves in place from the given start.
