@@ -127,9 +127,11 @@ std::optional<TriangulatedPoint> TriangulateTrack(
                          options.max_reprojection_px);
   }
   if (best.size() < views.size()) {
+    // No pair can do better than every view: the first that reaches it
+    // ends the search (the one the whole search would keep).
     const size_t n = std::min<size_t>(views.size(), 12);
-    for (size_t i = 0; i < n; ++i) {
-      for (size_t j = i + 1; j < n; ++j) {
+    for (size_t i = 0; i < n && best.size() < views.size(); ++i) {
+      for (size_t j = i + 1; j < n && best.size() < views.size(); ++j) {
         const auto xyz = Dlt(views, {i, j});
         if (!xyz) continue;
         auto agree = ViewsAgreeing(reconstruction, views, *xyz,
