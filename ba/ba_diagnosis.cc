@@ -1,5 +1,6 @@
 #include "ba/ba_diagnosis.h"
 
+#include "ba/problem/bundle_adjustment_options.h"
 #include "ba/problem/rotation_jacobian.h"
 
 #include <Eigen/Core>
@@ -48,9 +49,8 @@ constexpr double kMaxPoorPointShare = 0.10;
 // the reconstruction is then uncertain at that scale.
 constexpr double kMaxRelativePositionStd = 0.01;
 // Slow solve: a dense factorisation of S costs n^3/3 whatever S's
-// sparsity; with under 30% of its blocks nonzero and more than 20 blocks,
-// the sparse factorisation does a fraction of that work.
-constexpr double kMinDenseFill = 0.30;
+// sparsity; with under kDenseMinBlockFill of its blocks nonzero and more
+// than 20 blocks, the sparse factorisation does a fraction of that work.
 constexpr int kMinBlocksForSlowSolve = 20;
 
 std::string Format(const char* format, double a, double b = 0, double c = 0) {
@@ -289,14 +289,13 @@ BaSymptom LargeUncertainty(const BaLayout& layout,
 
 BaSymptom SlowSolve(const SchurSystem& system, const DiagnosisInput& in) {
   const double nb = system.pattern().num_blocks();
-  const double fill =
-      nb > 0 ? system.pattern().num_s_blocks() / (nb * (nb + 1) / 2) : 1.0;
+  const double fill = system.pattern().BlockFill();
   BaSymptom out;
   out.name = "slow-solve";
   out.value = fill;
-  out.threshold = kMinDenseFill;
+  out.threshold = kDenseMinBlockFill;
   out.present = in.solver == LinearSolver::kDenseSchur &&
-                nb > kMinBlocksForSlowSolve && fill < kMinDenseFill;
+                nb > kMinBlocksForSlowSolve && fill < kDenseMinBlockFill;
   out.measured = std::string(ToString(in.solver)) +
                  Format(
                      " solve on S with %.0f blocks, %.1f%% of them "

@@ -7,6 +7,7 @@
 #include "ba/native/native_covariance.h"
 #include "ba/native/observation_jacobian.h"
 #include "ba/native/schur_product.h"
+#include "ba/problem/bundle_adjustment_options.h"
 #include "pipeline/base/stopwatch.h"
 
 namespace vantage::internal {
@@ -36,26 +37,18 @@ bool UseExplicitS(const SchurSystem& system, const NativeProblem& problem) {
          system.s_bytes() <= jacobian_bytes;
 }
 
-// kAuto above the dense camera count: the dense solver when at least this
-// share of S's blocks is nonzero. The sparse factor of such an S is nearly
-// full, and the dense Cholesky then does the same work blocked and
-// vectorised. The crossover is the one the diagnosis uses for its
-// slow-solve symptom (ba_diagnosis.cc) and pose covariance for its dense
-// path (pose_block_inverse.cc). Measured on bonsai (292 images round one
+// kAuto above the dense camera count: the dense solver when S is at least
+// kDenseMinBlockFill full. Measured on bonsai (292 images round one
 // object, 69% of the blocks, 1,755 columns): 0.12 s an iteration dense
-// against 0.21 s sparse, the same costs.
-constexpr double kDenseAboveBlockFill = 0.30;
-// ... up to this many columns of S (500 images of 6 values): the dense
-// solver holds 3 n^2 doubles (S, its factor, the LDLT fallback), 216 MB
-// here, and its n^3/3 factorisation takes about a second.
+// against 0.21 s sparse, the same costs. Only up to this many columns of S
+// (500 images of 6 values): the dense solver holds 3 n^2 doubles (S, its
+// factor, the LDLT fallback), 216 MB here, and its n^3/3 factorisation
+// takes about a second.
 constexpr int kDenseMaxColumns = 3000;
 
 LinearSolver ByFill(const SchurSystem& system, const NativeProblem& problem) {
-  const double nb = system.pattern().num_blocks();
-  const double fill =
-      nb > 0 ? system.pattern().num_s_blocks() / (nb * (nb + 1) / 2) : 1.0;
   return problem.reduced_size() <= kDenseMaxColumns &&
-                 fill >= kDenseAboveBlockFill
+                 system.pattern().BlockFill() >= kDenseMinBlockFill
              ? LinearSolver::kDenseSchur
              : LinearSolver::kSparseSchur;
 }

@@ -35,6 +35,11 @@ class SchurPattern {
   int64_t diagonal_base(int j) const { return diagonal_base_[j]; }
   // Number of nonzero blocks above or on the diagonal.
   int64_t num_s_blocks() const { return num_s_blocks_; }
+  // Their share of the upper triangle's blocks (1 for an empty S).
+  double BlockFill() const {
+    const double nb = num_blocks();
+    return nb > 0 ? num_s_blocks_ / (nb * (nb + 1) / 2) : 1.0;
+  }
   // Observations read when forming block row j (the balance of the work).
   double row_work(int j) const { return row_work_[j]; }
   // Floating-point work of forming S once.

@@ -89,6 +89,14 @@ struct BundleAdjustmentConfig {
 };
 
 // How to solve it.
+// The share of the reduced camera system's blocks that are nonzero from
+// which a dense factorisation of S is the faster one: the sparse factor of
+// such an S is nearly full, and the dense Cholesky does the same work
+// blocked and vectorised where the sparse one goes entry by entry. One
+// crossover for the native `auto` solver, the dense covariance path and
+// the diagnosis's slow-solve symptom (each states its own measurement).
+inline constexpr double kDenseMinBlockFill = 0.30;
+
 struct BundleAdjustmentOptions {
   BaBackend backend = BaBackend::kNative;            // see BaBackend
   LinearSolver linear_solver = LinearSolver::kAuto;  // see LinearSolver

@@ -5,6 +5,7 @@
 #include <Eigen/QR>
 #include <optional>
 
+#include "ba/problem/bundle_adjustment_options.h"
 #include "ba/problem/gauge_null_space.h"
 #include "ba/problem/selected_inversion.h"
 
@@ -32,19 +33,14 @@ constexpr double kNullResidual = 1e-8;
 // millisecond, and as the fallback.
 constexpr int kDenseBelowColumns = 60;
 
-// With the gauge held, the dense path is used as well when S has at least
-// this share of its blocks nonzero: the sparse factor of such an S is
-// nearly full, and the simplicial factorisation and selected inversion then
-// do the dense work entry by entry, where the dense Cholesky and triangular
-// inverse run blocked. Measured on bonsai (292 images round one object,
-// 69% of S's blocks nonzero, 1,755 columns): the covariance step, S's
-// assembly included, 4.2 s sparse against 1.1 s dense. The crossover is the one
-// the BA's diagnosis uses for its own dense-or-sparse choice (ba_diagnosis.cc,
-// slow-solve: 30%).
-constexpr double kDenseAboveBlockFill = 0.30;
-// ... but only up to this many columns: the dense path holds S, its
-// factor and L^-1, 3 n^2 doubles, 0.86 GB at 6,000 columns (1,000 images)
-// and 3.5 GB at 12,000; beyond it the sparse path's memory follows the
+// With the gauge held, the dense path is used as well when S is at least
+// kDenseMinBlockFill full: the simplicial factorisation and selected
+// inversion would do the dense work entry by entry. Measured on bonsai
+// (292 images round one object, 69% of S's blocks nonzero, 1,755
+// columns): the covariance step, S's assembly included, 4.2 s sparse
+// against 1.1 s dense. But only up to this many columns: the dense path holds
+// S, its factor and L^-1, 3 n^2 doubles, 0.86 GB at 6,000 columns (1,000
+// images) and 3.5 GB at 12,000; beyond it the sparse path's memory follows the
 // factor's fill instead.
 constexpr int kDenseMaxColumns = 6000;
 
@@ -203,7 +199,7 @@ std::vector<Eigen::MatrixXd> PoseBlockInverse(const BaLayout& layout,
     const bool dense =
         columns.size < kDenseBelowColumns ||
         (columns.any_pose_held && columns.size <= kDenseMaxColumns &&
-         s.BlockFill() >= kDenseAboveBlockFill);
+         s.BlockFill() >= kDenseMinBlockFill);
     *solver = dense ? CovarianceSolver::kDense : CovarianceSolver::kSparse;
   }
   if (*solver == CovarianceSolver::kSparse && columns.size > 0) {

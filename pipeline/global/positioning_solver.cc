@@ -29,7 +29,8 @@ constexpr double kMinScale = 1e-5;  // a ray cannot point away from its point
 // its blocks is nonzero (images that all see one object): the sparse
 // factor is then nearly full and the simplicial factorisation does the
 // dense work entry by entry. The bundle adjuster's crossover
-// (ba/native/native_bundle_adjustment.cc). Measured on bonsai (292 images,
+// (kDenseMinBlockFill, ba/problem/bundle_adjustment_options.h; repeated
+// here, as this room sits below ba/). Measured on bonsai (292 images,
 // 876 columns): 1.3 s of 2.5 s of positioning went to the sparse
 // factorisations.
 constexpr double kDenseAboveBlockFill = 0.30;

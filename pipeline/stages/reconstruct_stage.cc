@@ -327,7 +327,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   // after one round, all 56 placeable in one model after the next). The
   // last mapping is the answer even if an earlier one placed more: it is
   // the mapping of the workspace as left, so a rerun, or a run resumed
-  // after a kill, maps the same input and gives the same bits.
+  // after a kill, maps the same input and gives the same bits, as long as
+  // the rounds stopped before the cap (the round count is not kept in the
+  // workspace: on one whose repairs reached the cap, a rerun does one more).
   constexpr int kMaxMappingRepairs = 3;
   std::unordered_map<ImageId, std::string> name_of = NamesById(input);
   for (int repair = 0; repair < kMaxMappingRepairs; ++repair) {
