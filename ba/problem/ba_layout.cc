@@ -114,10 +114,16 @@ void BaLayout::AddImages(const BundleAdjustmentConfig& config,
       if (!merged) intrinsics_blocks_[o.intrinsics_block].used = true;
     }
   }
-  std::stable_sort(observations_.begin(), observations_.end(),
-                   [](const LayoutObservation& a, const LayoutObservation& b) {
-                     return a.point < b.point;
-                   });
+  // Grouped by point, each point's in image order: a stable counting sort
+  // (what std::stable_sort by point gives, in linear time: it was a third
+  // of laying out bonsai's 650k observations).
+  std::vector<size_t> next(point_ids_.size() + 1, 0);
+  for (const LayoutObservation& o : observations_) ++next[o.point + 1];
+  for (size_t i = 1; i < next.size(); ++i) next[i] += next[i - 1];
+  std::vector<LayoutObservation> by_point(observations_.size());
+  for (const LayoutObservation& o : observations_)
+    by_point[next[o.point]++] = o;
+  observations_.swap(by_point);
   point_constant_.assign(point_ids_.size(), false);
   for (size_t i = 0; i < point_ids_.size(); ++i) {
     point_constant_[i] = config.constant_points.count(point_ids_[i]) > 0;

@@ -29,9 +29,24 @@
 
 namespace vantage {
 
+// Positioning as the mapper runs it. It starts from the spanning tree
+// (the chain's shape, off in baseline lengths) and only starts the bundle
+// adjustment, which then moves every camera to the reprojection optimum:
+// it stops when an iteration lowers the cost by less than 1e-4 of it. On
+// the street of 3,000 images the iterations after that (30 of 59) lowered
+// the cost by 0.2% in all and the mapper's median pose errors moved by
+// under 1% either way (300, 1,000: slightly lower). From a random start
+// the solver's own 1e-6 stays: there the last iterations still unfold the
+// chain (README "Mappers").
+inline GlobalPositioningOptions MapperPositioningOptions() {
+  GlobalPositioningOptions options;
+  options.function_tolerance = 1e-4;
+  return options;
+}
+
 struct GlobalMapperOptions {
   RotationAveragingOptions rotation;
-  GlobalPositioningOptions positioning;
+  GlobalPositioningOptions positioning = MapperPositioningOptions();
   // Triangle loops that may not close by more than this, in pixels at the
   // image (the angle times the pairs' focal length, so the same gate at any
   // resolution and lens): three relative rotations, each trusted to the

@@ -1,5 +1,6 @@
 #include "pipeline/sfm/triangulation.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
@@ -16,18 +17,28 @@ std::string TriangulationOptions::Check() const {
   return "";
 }
 
-std::optional<Eigen::Vector3d> TriangulateDlt(
-    const std::vector<const Pose*>& poses,
-    const std::vector<Eigen::Vector2d>& normalized) {
-  const int n = static_cast<int>(poses.size());
+namespace {
+
+using ProjectionMatrix = Eigen::Matrix<double, 3, 4>;
+
+ProjectionMatrix ProjectionOf(const Pose& pose) {
+  ProjectionMatrix p;
+  p.leftCols<3>() = pose.Rotation();
+  p.col(3) = pose.Translation();
+  return p;
+}
+
+// DLT from each view's [R | t] and normalised point.
+template <class MatrixOf, class PointOf>
+std::optional<Eigen::Vector3d> Dlt(int n, const MatrixOf& matrix_of,
+                                   const PointOf& point_of) {
   if (n < 2) return std::nullopt;
   Eigen::Matrix<double, Eigen::Dynamic, 4> a(2 * n, 4);
   for (int i = 0; i < n; ++i) {
-    Eigen::Matrix<double, 3, 4> p;
-    p.leftCols<3>() = poses[i]->Rotation();
-    p.col(3) = poses[i]->Translation();
-    a.row(2 * i) = normalized[i].x() * p.row(2) - p.row(0);
-    a.row(2 * i + 1) = normalized[i].y() * p.row(2) - p.row(1);
+    const ProjectionMatrix& p = matrix_of(i);
+    const Eigen::Vector2d& x = point_of(i);
+    a.row(2 * i) = x.x() * p.row(2) - p.row(0);
+    a.row(2 * i + 1) = x.y() * p.row(2) - p.row(1);
   }
   // The right singular vector of A's smallest singular value. A = Q R
   // (Householder, backward stable) has R's right singular vectors, so the
@@ -42,6 +53,19 @@ std::optional<Eigen::Vector3d> TriangulateDlt(
   const Eigen::Vector4d h = svd.matrixV().col(3);
   if (std::abs(h[3]) < 1e-12 * h.head<3>().norm()) return std::nullopt;
   return Eigen::Vector3d(h.head<3>() / h[3]);
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> TriangulateDlt(
+    const std::vector<const Pose*>& poses,
+    const std::vector<Eigen::Vector2d>& normalized) {
+  std::vector<ProjectionMatrix> matrices;
+  for (const Pose* pose : poses) matrices.push_back(ProjectionOf(*pose));
+  return Dlt(
+      static_cast<int>(poses.size()),
+      [&](int i) -> const ProjectionMatrix& { return matrices[i]; },
+      [&](int i) -> const Eigen::Vector2d& { return normalized[i]; });
 }
 
 double TriangulationAngleDeg(const Eigen::Vector3d& center1,
@@ -66,36 +90,72 @@ double MaxTriangulationAngleDeg(const std::vector<Eigen::Vector3d>& centers,
 
 namespace {
 
+// One observation of the track, with what every hypothesis needs of its
+// image computed once: the pose as a matrix and the camera centre (a
+// pose's rotation costs trigonometry each time it is built from its
+// angle-axis, and a track's views are projected for every pair of views).
 struct View {
-  const Image* image;
+  const Camera* camera;
+  ProjectionMatrix projection;  // [R | t], world to camera
+  Eigen::Vector3d center;
+  Eigen::Vector3d ray;  // world direction of the line of sight
   Eigen::Vector2d pixel;
   Eigen::Vector2d normalized;
 };
 
+// Whether `xyz` is in front of the view and reprojects within `max_error`
+// pixels of its feature (what Reconstruction::Project and a distance
+// check say, from the cached matrix).
+bool Agrees(const View& view, const Eigen::Vector3d& xyz, double max_error) {
+  const Eigen::Vector3d p =
+      view.projection.leftCols<3>() * xyz + view.projection.col(3);
+  const bool in_front =
+      LooksDownPositiveZ(view.camera->model) ? p.z() > 0 : p.z() < 0;
+  if (!in_front) return false;
+  Eigen::Vector2d pixel;
+  ProjectWithModel(view.camera->model, view.camera->params.data(), p.data(),
+                   pixel.data());
+  return (pixel - view.pixel).squaredNorm() <= max_error * max_error;
+}
+
 // Views whose reprojection of `xyz` is in front and within the threshold.
-std::vector<size_t> ViewsAgreeing(const Reconstruction& rec,
-                                  const std::vector<View>& views,
+std::vector<size_t> ViewsAgreeing(const std::vector<View>& views,
                                   const Eigen::Vector3d& xyz,
                                   double max_error) {
   std::vector<size_t> agree;
   for (size_t i = 0; i < views.size(); ++i) {
-    const auto pixel = rec.Project(*views[i].image, xyz);
-    if (pixel && (*pixel - views[i].pixel).norm() <= max_error) {
-      agree.push_back(i);
-    }
+    if (Agrees(views[i], xyz, max_error)) agree.push_back(i);
   }
   return agree;
 }
 
 std::optional<Eigen::Vector3d> Dlt(const std::vector<View>& views,
                                    const std::vector<size_t>& which) {
-  std::vector<const Pose*> poses;
-  std::vector<Eigen::Vector2d> normalized;
-  for (size_t i : which) {
-    poses.push_back(&views[i].image->pose);
-    normalized.push_back(views[i].normalized);
-  }
-  return TriangulateDlt(poses, normalized);
+  return Dlt(
+      static_cast<int>(which.size()),
+      [&](int i) -> const ProjectionMatrix& {
+        return views[which[i]].projection;
+      },
+      [&](int i) -> const Eigen::Vector2d& {
+        return views[which[i]].normalized;
+      });
+}
+
+// A pair's proposal for the search: the midpoint of the shortest segment
+// between the two rays (a few dozen operations where a DLT factors a
+// matrix; the proposal only has to land within the gate of the views
+// that see the point, and the agreeing set is then triangulated by DLT).
+// nullopt for rays too close to parallel to meet anywhere definite.
+std::optional<Eigen::Vector3d> RayMidpoint(const View& a, const View& b) {
+  const Eigen::Vector3d w = a.center - b.center;
+  const double aa = a.ray.dot(a.ray), ab = a.ray.dot(b.ray),
+               bb = b.ray.dot(b.ray);
+  const double da = a.ray.dot(w), db = b.ray.dot(w);
+  const double denominator = aa * bb - ab * ab;  // |a x b|^2
+  if (!(denominator > 1e-12 * aa * bb)) return std::nullopt;
+  const double sa = (ab * db - bb * da) / denominator;
+  const double sb = (aa * db - ab * da) / denominator;
+  return 0.5 * (a.center + sa * a.ray + b.center + sb * b.ray);
 }
 
 }  // namespace
@@ -108,10 +168,18 @@ std::optional<TriangulatedPoint> TriangulateTrack(
   for (const TrackElement& el : elements) {
     const Image& image = reconstruction.image(el.image_id);
     const Camera& camera = reconstruction.camera(image.camera_id);
-    const Eigen::Vector2d& pixel = image.observations.at(el.point2d_idx).xy;
-    views.push_back(
-        {&image, pixel,
-         PixelToNormalized(camera.model, camera.params.data(), pixel)});
+    View view;
+    view.camera = &camera;
+    view.projection = ProjectionOf(image.pose);
+    const Eigen::Matrix3d rt = view.projection.leftCols<3>().transpose();
+    view.center = -rt * view.projection.col(3);
+    view.pixel = image.observations.at(el.point2d_idx).xy;
+    view.normalized =
+        PixelToNormalized(camera.model, camera.params.data(), view.pixel);
+    // The line of sight through (x/z, y/z, 1), in the world frame (its
+    // sign does not matter to the midpoint, which works on lines).
+    view.ray = rt * view.normalized.homogeneous();
+    views.push_back(view);
   }
   if (views.size() < 2) return std::nullopt;
   std::vector<size_t> all(views.size());
@@ -123,8 +191,7 @@ std::optional<TriangulatedPoint> TriangulateTrack(
   std::vector<size_t> best;
   const std::optional<Eigen::Vector3d> from_all = Dlt(views, all);
   if (from_all) {
-    best = ViewsAgreeing(reconstruction, views, *from_all,
-                         options.max_reprojection_px);
+    best = ViewsAgreeing(views, *from_all, options.max_reprojection_px);
   }
   if (best.size() < views.size()) {
     // No pair can do better than every view: the first that reaches it
@@ -132,10 +199,9 @@ std::optional<TriangulatedPoint> TriangulateTrack(
     const size_t n = std::min<size_t>(views.size(), 12);
     for (size_t i = 0; i < n && best.size() < views.size(); ++i) {
       for (size_t j = i + 1; j < n && best.size() < views.size(); ++j) {
-        const auto xyz = Dlt(views, {i, j});
+        const auto xyz = RayMidpoint(views[i], views[j]);
         if (!xyz) continue;
-        auto agree = ViewsAgreeing(reconstruction, views, *xyz,
-                                   options.max_reprojection_px);
+        auto agree = ViewsAgreeing(views, *xyz, options.max_reprojection_px);
         if (agree.size() > best.size()) best = std::move(agree);
       }
     }
@@ -147,12 +213,10 @@ std::optional<TriangulatedPoint> TriangulateTrack(
   if (!xyz) return std::nullopt;
   TriangulatedPoint out;
   out.xyz = *xyz;
-  out.accepted =
-      ViewsAgreeing(reconstruction, views, *xyz, options.max_reprojection_px);
+  out.accepted = ViewsAgreeing(views, *xyz, options.max_reprojection_px);
   if (out.accepted.size() < 2) return std::nullopt;
   std::vector<Eigen::Vector3d> centers;
-  for (size_t i : out.accepted)
-    centers.push_back(views[i].image->pose.Center());
+  for (size_t i : out.accepted) centers.push_back(views[i].center);
   if (MaxTriangulationAngleDeg(centers, *xyz) < options.min_angle_deg) {
     return std::nullopt;
   }

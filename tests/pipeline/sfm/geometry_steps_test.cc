@@ -127,6 +127,55 @@ TEST(Triangulation, DltIsExactWithoutNoiseAndChecksRejectBadPoints) {
   EXPECT_FALSE(TriangulateTrack(rec, elements, options).has_value());
 }
 
+// The search over pairs of views (when the all-views point leaves some
+// out) finds the agreeing views among noisy ones with two wrong views of
+// seven, for a camera looking down +z and for a BAL camera looking down
+// -z, at a small and a large image: each pair's proposal is where its two
+// lines of sight pass closest, so it must not depend on the direction the
+// camera looks or on the pixel scale.
+TEST(Triangulation, PairSearchKeepsTheAgreeingViewsForEitherLookDirection) {
+  for (const bool bal : {false, true}) {
+    for (const double focal : {500.0, 3200.0}) {
+      std::mt19937 rng(11);
+      std::normal_distribution<double> noise(0, 0.5);
+      Reconstruction rec;
+      Camera camera;
+      camera.camera_id = 1;
+      if (bal) {
+        camera.model = CameraModelId::kBal;
+        camera.params = {focal, 0, 0};
+      } else {
+        camera.model = CameraModelId::kPinhole;
+        camera.params = {focal, focal, focal * 0.5, focal * 0.4};
+      }
+      rec.AddCamera(camera);
+      // BAL cameras look down -z: the point lies behind the origin there.
+      const Eigen::Vector3d point(0.3, -0.2, bal ? -6 : 6);
+      std::vector<TrackElement> elements;
+      for (int i = 0; i < 7; ++i) {
+        Image image;
+        image.camera_id = 1;
+        image.pose.params = {0, 0.03 * (i - 3), 0, -0.4 * (i - 3), 0, 0};
+        const ImageId id = rec.AddImage(image);
+        auto pixel = rec.Project(rec.image(id), point);
+        ASSERT_TRUE(pixel.has_value());
+        *pixel += Eigen::Vector2d(noise(rng), noise(rng));
+        // Views 1 and 5 see something else, far outside the 4 px gate.
+        if (i == 1) *pixel += Eigen::Vector2d(0.05 * focal, 0);
+        if (i == 5) *pixel += Eigen::Vector2d(0, -0.08 * focal);
+        rec.AddObservation(id, *pixel, kNoPoint3D);
+        elements.push_back({id, 0});
+      }
+      const auto tri = TriangulateTrack(rec, elements, TriangulationOptions());
+      ASSERT_TRUE(tri.has_value()) << "bal " << bal << " focal " << focal;
+      EXPECT_EQ(tri->accepted, (std::vector<size_t>{0, 2, 3, 4, 6}))
+          << "bal " << bal << " focal " << focal;
+      // Half a pixel of noise over 2.4 units of baseline at depth 6.
+      EXPECT_LT((tri->xyz - point).norm(), 0.05 * 900 / focal + 0.01);
+    }
+  }
+}
+
 // `count` world points in front of a camera at `truth` and their pixels,
 // with Gaussian noise of `noise_px`; three in ten are gross outliers.
 struct Correspondences {
