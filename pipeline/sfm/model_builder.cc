@@ -102,6 +102,16 @@ ModelBuilder::ModelBuilder(const MapperInput& input, const TrackSet& tracks,
     }
     rec_.AddImage(std::move(image));
   }
+  for (TrackId t = 0; t < tracks.tracks.size(); ++t) {
+    for (const TrackElement& el : tracks.tracks[t]) {
+      if (allowed_.count(el.image_id)) {
+        image_tracks_[el.image_id].emplace_back(el.point2d_idx, t);
+      }
+    }
+  }
+  for (auto& [id, features] : image_tracks_) {
+    std::sort(features.begin(), features.end());
+  }
   for (const MapperPair& pair : input.pairs) {
     if (!allowed_.count(pair.image_id1) || !allowed_.count(pair.image_id2)) {
       continue;
@@ -684,38 +694,79 @@ void ModelBuilder::UnlinkObservation(ImageId image_id, Point2DIdx idx) {
 }
 
 size_t ModelBuilder::FilterPoints(const std::set<ImageId>& images) {
-  size_t removed = 0;
-  std::set<Point3DId> touched;
-  for (ImageId id : images) {
-    const Image& image = rec_.image(id);
+  // The checks read the model and do not change with each other's
+  // removals (unlinking an observation moves no point or pose), so they
+  // run on the BA's threads; the removals are then made in the order of
+  // the sequential loop (images by id, features in order; points by id),
+  // with the same result on any thread count.
+  const std::vector<ImageId> ids(images.begin(), images.end());
+  std::vector<std::vector<Point2DIdx>> far(ids.size());
+  ParallelFor(ids.size(), options_.ba_threads, [&](size_t i) {
+    const Image& image = rec_.image(ids[i]);
     for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
       const Observation& obs = image.observations[k];
       if (!obs.HasPoint3D()) continue;
       const auto r = rec_.Residual(image, obs);
       if (!r || r->norm() > options_.filter_max_reprojection_px) {
-        UnlinkObservation(id, k);
+        far[i].push_back(k);
+      }
+    }
+  });
+  size_t removed = 0;
+  std::vector<Point3DId> touched;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const Image& image = rec_.image(ids[i]);
+    auto next_far = far[i].begin();
+    for (Point2DIdx k = 0; k < image.observations.size(); ++k) {
+      // (A point that lost its last other view is gone with it.)
+      const Observation& obs = image.observations[k];
+      const bool is_far = next_far != far[i].end() && *next_far == k;
+      if (is_far) ++next_far;
+      if (!obs.HasPoint3D()) continue;
+      if (is_far) {
+        UnlinkObservation(ids[i], k);
         ++removed;
       } else {
-        touched.insert(obs.point3d_id);
+        touched.push_back(obs.point3d_id);
       }
     }
   }
-  for (Point3DId pid : touched) {
-    auto it = rec_.points().find(pid);
-    if (it == rec_.points().end()) continue;
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  // Each image's centre once (a pose's centre is built from its
+  // angle-axis each time it is asked for).
+  std::unordered_map<ImageId, Eigen::Vector3d> center;
+  for (ImageId id : order_) center[id] = rec_.image(id).pose.Center();
+  std::vector<char> narrow(touched.size(), 0);
+  ParallelFor(touched.size(), options_.ba_threads, [&](size_t i) {
+    const auto it = rec_.points().find(touched[i]);
+    if (it == rec_.points().end()) return;
     std::vector<Eigen::Vector3d> centers;
     for (const TrackElement& el : it->second.track) {
-      centers.push_back(rec_.image(el.image_id).pose.Center());
+      const auto c = center.find(el.image_id);
+      centers.push_back(c != center.end()
+                            ? c->second
+                            : rec_.image(el.image_id).pose.Center());
     }
-    if (MaxTriangulationAngleDeg(centers, it->second.xyz) <
-        options_.filter_min_angle_deg) {
-      SetTrackPoint(point_track_.at(pid), kNoPoint3D);
-      point_track_.erase(pid);
-      rec_.DeletePoint(pid);
-      ++removed;
-    }
+    narrow[i] = MaxTriangulationAngleDeg(centers, it->second.xyz) <
+                options_.filter_min_angle_deg;
+  });
+  for (size_t i = 0; i < touched.size(); ++i) {
+    const Point3DId pid = touched[i];
+    if (!narrow[i] || !rec_.points().count(pid)) continue;
+    SetTrackPoint(point_track_.at(pid), kNoPoint3D);
+    point_track_.erase(pid);
+    rec_.DeletePoint(pid);
+    ++removed;
   }
   return removed;
+}
+
+const std::vector<std::pair<Point2DIdx, TrackId>>& ModelBuilder::FeatureTracks(
+    ImageId image_id) const {
+  static const std::vector<std::pair<Point2DIdx, TrackId>> kNone;
+  const auto it = image_tracks_.find(image_id);
+  return it == image_tracks_.end() ? kNone : it->second;
 }
 
 size_t ModelBuilder::Retriangulate() {
@@ -728,12 +779,10 @@ size_t ModelBuilder::Retriangulate() {
   std::vector<TrackId> candidates;
   std::vector<bool> seen(tracks_.tracks.size(), false);
   for (ImageId id : order_) {
-    const size_t n = rec_.image(id).observations.size();
-    for (Point2DIdx k = 0; k < n; ++k) {
-      const TrackId* t = tracks_.Find(id, k);
-      if (!t || seen[*t] || track_point_[*t] != kNoPoint3D) continue;
-      seen[*t] = true;
-      candidates.push_back(*t);
+    for (const auto& [k, t] : FeatureTracks(id)) {
+      if (seen[t] || track_point_[t] != kNoPoint3D) continue;
+      seen[t] = true;
+      candidates.push_back(t);
     }
   }
   std::vector<std::vector<TrackElement>> elements(candidates.size());
@@ -753,10 +802,8 @@ size_t ModelBuilder::Retriangulate() {
   // Then every feature of a track with a point joins it if the point
   // explains it (as TriangulateImage continues tracks).
   for (ImageId id : order_) {
-    const size_t n = rec_.image(id).observations.size();
-    for (Point2DIdx k = 0; k < n; ++k) {
-      const TrackId* t = tracks_.Find(id, k);
-      if (t && track_point_[*t] != kNoPoint3D) ContinueTrack(id, k, *t);
+    for (const auto& [k, t] : FeatureTracks(id)) {
+      if (track_point_[t] != kNoPoint3D) ContinueTrack(id, k, t);
     }
   }
   return created;

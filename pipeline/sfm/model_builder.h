@@ -108,6 +108,9 @@ class ModelBuilder {
   // reprojects within the filter gate.
   void ContinueTrack(ImageId image_id, Point2DIdx k, TrackId track);
   void UnlinkObservation(ImageId image_id, Point2DIdx idx);
+  // The image's features in a track, and their tracks (image_tracks_).
+  const std::vector<std::pair<Point2DIdx, TrackId>>& FeatureTracks(
+      ImageId image_id) const;
   BundleAdjustmentOptions BaOptions() const;
   // Cameras whose intrinsics stay fixed: trusted ones, unless refined.
   std::set<CameraId> HeldCameras() const;
@@ -132,6 +135,12 @@ class ModelBuilder {
   void SetTrackPoint(TrackId track, Point3DId point);
 
   std::vector<Point3DId> track_point_;  // per track, kNoPoint3D if none
+  // Per image of the builder, its features that are in a track and the
+  // track, in feature order: what tracks_.Find says of each feature,
+  // without a hash lookup per feature (re-triangulation visits every
+  // feature of every registered image).
+  std::unordered_map<ImageId, std::vector<std::pair<Point2DIdx, TrackId>>>
+      image_tracks_;
   // Per image, its observations whose track has a point (VisiblePoints'
   // size), kept as points are added and removed.
   std::unordered_map<ImageId, int> visible_count_;
