@@ -12,6 +12,7 @@ find_library(VANTAGE_CHOLMOD_LIBRARY cholmod REQUIRED)
 find_path(VANTAGE_CHOLMOD_INCLUDE cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 add_library(vantage_ba
   bundle_adjustment.cc
+  points_adjustment.cc
   ba_diagnosis.cc
   problem/bundle_adjustment_options.cc
   problem/ba_layout.cc
@@ -38,6 +39,7 @@ add_library(vantage_ba
   native/native_covariance.cc
   native/reference_step.cc
   native/native_bundle_adjustment.cc
+  native/point_refinement.cc
   ceres/ceres_problem.cc
   ceres/reprojection_cache.cc
   ceres/lm_solver_options.cc

@@ -21,4 +21,22 @@ BundleAdjustmentSummary AdjustBundle(const BundleAdjustmentConfig& config,
                                      const BundleAdjustmentOptions& options,
                                      Reconstruction* reconstruction);
 
+struct PointsAdjustmentSummary {
+  size_t points = 0;        // points with two or more registered views
+  size_t observations = 0;  // their observations in registered images
+  size_t iterations = 0;    // summed over the points
+  double initial_cost = 0;  // half the robust cost, as the BA's summary
+  double final_cost = 0;
+  double seconds = 0;
+};
+
+// Moves the points alone, every registered pose and camera held, to their
+// robust least-squares positions (the options' loss and scale, iteration
+// limit, tolerances and threads): each point is its own problem of three
+// parameters, solved to its own convergence, where AdjustBundle with
+// everything else held keeps every point iterating until the slowest has
+// converged. Only the points move; the same bits on any thread count.
+PointsAdjustmentSummary AdjustPointsAlone(
+    const BundleAdjustmentOptions& options, Reconstruction* reconstruction);
+
 }  // namespace vantage

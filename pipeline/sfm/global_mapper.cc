@@ -162,11 +162,12 @@ class ComponentPlacer {
     builder.PlacePoses(poses);
     Timed("triangulation of every track", step, builder.num_registered());
     // The linear triangulation leaves every point off its least-squares
-    // position. Moving the points alone costs a fraction of a joint
-    // iteration (no reduced camera system), and the joint adjustment that
-    // follows then starts from there: on bonsai (292 images, 640k
-    // observations) 9 joint iterations instead of 18, 1.4 s spent for
-    // 4.6 s saved.
+    // position. Moving the points alone (each its own 3-parameter problem,
+    // no reduced camera system) costs a fraction of a joint iteration, and
+    // the joint adjustment that follows then starts from there: on bonsai
+    // (292 images, 640k observations) 9 joint iterations instead of 18;
+    // the points alone take 0.2 s there (0.7 s as a joint adjustment with
+    // everything else held, which iterated every point 16 times).
     builder.AdjustPoints();
     Timed("points adjustment", step, builder.num_registered());
     char text[512];

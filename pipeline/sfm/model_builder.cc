@@ -673,16 +673,9 @@ size_t ModelBuilder::DeregisterImplausibleImages(
 }
 
 void ModelBuilder::AdjustPoints() {
-  BundleAdjustmentConfig config;
-  for (ImageId id : order_) config.constant_poses.insert(id);
-  for (const auto& [id, camera] : rec_.cameras()) {
-    config.constant_cameras.insert(id);
-  }
   BundleAdjustmentOptions ba = BaOptions();
-  ba.refine_intrinsics = IntrinsicsRefinement::kNone;
-  ba.diagnose = false;
   ba.function_tolerance = options_.intermediate_ba_function_tolerance;
-  AdjustBundle(config, ba, &rec_);
+  AdjustPointsAlone(ba, &rec_);
 }
 
 void ModelBuilder::UnlinkObservation(ImageId image_id, Point2DIdx idx) {

@@ -79,7 +79,8 @@ class ModelBuilder {
   // many.
   size_t DeregisterImplausibleImages(std::map<ImageId, std::string>* why);
   // Moves the points only, poses and intrinsics held: each point is then a
-  // 3x3 problem of its own, with no reduced camera system to form.
+  // 3-parameter problem of its own, solved to its own convergence
+  // (AdjustPointsAlone), with no reduced camera system to form.
   void AdjustPoints();
   size_t FilterPoints(const std::set<ImageId>& images);
   size_t Retriangulate();

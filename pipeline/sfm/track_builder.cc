@@ -86,29 +86,48 @@ TrackSet BuildTracks(const MapperInput& input) {
   }
   for (const auto& [a, b] : edges) ++degree[a], ++degree[b];
 
-  // Gather components (roots are their smallest node, so ordered).
-  std::map<size_t, std::vector<size_t>> components;
+  // Gather components in the order of their roots (each root is its
+  // component's smallest node, and every node of a component has an edge,
+  // so a component is first met at its root).
+  std::vector<int64_t> component_of(num_nodes, -1);
+  std::vector<std::vector<size_t>> components;
   for (size_t n = 0; n < num_nodes; ++n) {
-    if (degree[n] > 0) components[uf.Find(n)].push_back(n);
+    if (degree[n] == 0) continue;
+    const size_t root = uf.Find(n);
+    if (component_of[root] < 0) {
+      component_of[root] = static_cast<int64_t>(components.size());
+      components.emplace_back();
+    }
+    components[component_of[root]].push_back(n);
   }
 
   TrackSet out;
-  for (auto& [root, nodes] : components) {
-    // Per image keep the best-connected keypoint.
-    std::map<ImageId, size_t> best;
+  size_t elements = 0;
+  for (const auto& nodes : components) elements += nodes.size();
+  out.track_of.reserve(elements);
+  std::vector<std::pair<ImageId, size_t>> best;  // per image, its keypoint
+  for (const auto& nodes : components) {
+    // Per image keep the best-connected keypoint (the first on a tie).
+    best.clear();
     bool inconsistent = false;
     for (size_t n : nodes) {
       const ImageId image = node_of[n].first;
-      auto [it, inserted] = best.try_emplace(image, n);
-      if (!inserted) {
-        inconsistent = true;
-        ++out.num_dropped_elements;
-        if (degree[n] > degree[it->second]) it->second = n;
+      auto it = std::find_if(best.begin(), best.end(), [image](const auto& b) {
+        return b.first == image;
+      });
+      if (it == best.end()) {
+        best.emplace_back(image, n);
+        continue;
       }
+      inconsistent = true;
+      ++out.num_dropped_elements;
+      if (degree[n] > degree[it->second]) it->second = n;
     }
     if (inconsistent) ++out.num_inconsistent_split;
     if (best.size() < 2) continue;
+    std::sort(best.begin(), best.end());  // by image id (one entry each)
     std::vector<TrackElement> track;
+    track.reserve(best.size());
     for (const auto& [image, n] : best) {
       track.push_back({image, node_of[n].second});
     }

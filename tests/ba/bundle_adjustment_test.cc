@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "datasets/synthetic_scene.h"
 #include "pipeline/base/error.h"
 
@@ -222,6 +224,81 @@ TEST(BundleAdjustment, ThreadCountDoesNotChangeTheResult) {
       for (const auto& [id, point] : results[0].points()) {
         EXPECT_EQ(results[r].point(id).xyz, point.xyz) << "point " << id;
       }
+    }
+  }
+}
+
+// With every pose and camera held the problem separates into one per
+// point: AdjustPointsAlone must reach the joint solver's optimum (the same
+// points, no higher cost) on a scene with noise and 5% gross outliers
+// (the Huber loss at work), for BAL cameras at 1024 px and RADIAL ones at
+// 4000 px, move nothing else, and give the same bits on one and two
+// threads.
+TEST(BundleAdjustment, PointsAloneReachTheJointOptimumWithEverythingElseHeld) {
+  for (const bool large : {false, true}) {
+    SyntheticSceneOptions o;
+    o.num_cameras = 12;
+    o.num_points = 1500;
+    o.noise_px = 0.5;
+    o.outlier_fraction = 0.05;
+    o.outlier_min_px = 30;
+    o.point_perturbation = 5e-2;
+    o.seed = 9;
+    if (large) {
+      o.model = CameraModelId::kRadial;
+      o.width = 4000;
+      o.height = 3000;
+      o.focal = 3200;
+    }
+    const SyntheticScene scene = SynthesizeScene(o);
+    BundleAdjustmentOptions options = TightOptions();
+    BundleAdjustmentConfig config;
+    config.gauge = GaugeFixing::kNone;
+    for (const auto& [id, image] : scene.initial.images()) {
+      config.constant_poses.insert(id);
+    }
+    for (const auto& [id, camera] : scene.initial.cameras()) {
+      config.constant_cameras.insert(id);
+    }
+    Reconstruction joint = scene.initial;
+    const BundleAdjustmentSummary j = AdjustBundle(config, options, &joint);
+    ASSERT_TRUE(j.usable);
+
+    std::vector<Reconstruction> alone(2, scene.initial);
+    std::vector<PointsAdjustmentSummary> summaries;
+    for (int threads = 1; threads <= 2; ++threads) {
+      options.num_threads = threads;
+      summaries.push_back(AdjustPointsAlone(options, &alone[threads - 1]));
+    }
+    const PointsAdjustmentSummary& a = summaries[0];
+    EXPECT_EQ(a.points, scene.initial.points().size());
+    EXPECT_NEAR(a.initial_cost, j.initial_cost, 1e-9 * j.initial_cost);
+    EXPECT_LE(a.final_cost, j.final_cost * (1 + 1e-9)) << "large " << large;
+    EXPECT_LT(a.final_cost, 0.9 * a.initial_cost);
+    // A point with a gross outlier among few views can have its robust
+    // optimum far away or in several places (both solvers run off); the
+    // others have one optimum, which both must find.
+    std::set<Point3DId> with_outlier;
+    size_t k = 0;
+    for (const auto& [id, image] : scene.initial.images()) {
+      for (const Observation& obs : image.observations) {
+        if (scene.is_outlier[k++]) with_outlier.insert(obs.point3d_id);
+      }
+    }
+    ASSERT_GT(with_outlier.size(), 50u);
+    double worst = 0;
+    for (const auto& [id, point] : joint.points()) {
+      const Eigen::Vector3d& x = alone[0].point(id).xyz;
+      EXPECT_EQ(alone[1].point(id).xyz, x) << "point " << id;
+      if (with_outlier.count(id)) continue;
+      worst = std::max(worst, (x - point.xyz).norm() / point.xyz.norm());
+    }
+    EXPECT_LT(worst, 1e-7) << "large " << large;
+    for (const auto& [id, image] : alone[0].images()) {
+      EXPECT_EQ(image.pose.params, scene.initial.image(id).pose.params);
+    }
+    for (const auto& [id, camera] : alone[0].cameras()) {
+      EXPECT_EQ(camera.params, scene.initial.camera(id).params);
     }
   }
 }
