@@ -184,12 +184,28 @@ void BaLayout::LayOutCameraBlocks() {
   }
 }
 
-PointLookup::PointLookup(std::map<Point3DId, Point3D>& points) {
-  ids_.reserve(points.size());
-  ptrs_.reserve(points.size());
-  for (auto& [id, point] : points) {
-    ids_.push_back(id);
-    ptrs_.push_back(&point);
+PointLookup::PointLookup(std::map<Point3DId, Point3D>& points,
+                         const std::vector<Point3DId>& wanted) {
+  ids_.reserve(wanted.size());
+  ptrs_.reserve(wanted.size());
+  if (wanted.size() * 16 < points.size()) {
+    // A few of many (a local window): a tree search each.
+    for (Point3DId id : wanted) {
+      const auto it = points.find(id);
+      if (it == points.end()) continue;
+      ids_.push_back(id);
+      ptrs_.push_back(&it->second);
+    }
+  } else {
+    // Most of them: one walk of the tree beside the sorted list.
+    auto w = wanted.begin();
+    for (auto& [id, point] : points) {
+      while (w != wanted.end() && *w < id) ++w;
+      if (w == wanted.end()) break;
+      if (*w != id) continue;
+      ids_.push_back(id);
+      ptrs_.push_back(&point);
+    }
   }
   // Ids from 1..N (BAL, and most reconstructions): a direct table, when at
   // most about half its entries would be unused (1,024 spare for small
@@ -211,11 +227,26 @@ int64_t PointLookup::Find(Point3DId id) const {
 // Points stored in order of the images that see them: consecutive points
 // update the same camera blocks of the reduced system, and memory is read
 // in order. The reconstruction's points are a std::map: looked up through
-// a flat index (one map traversal) instead of a tree search per
-// observation.
+// a flat index of the points the chosen images see (built by one tree
+// walk, or a search each for a local window's few) instead of a tree
+// search per observation. An index of every point of the model had made
+// each local adjustment cost a walk over the whole model (synthetic street
+// of 3,000 images, incremental: half of the mapping time).
 void BaLayout::LayOutPoints(const std::vector<Image*>& chosen,
                             const std::set<Point3DId>& only) {
-  lookup_ = std::make_unique<PointLookup>(reconstruction_->mutable_points());
+  // The points the chosen images observe (those of `only`, if given).
+  std::vector<Point3DId> wanted;
+  for (const Image* image : chosen) {
+    for (const Observation& obs : image->observations) {
+      if (obs.HasPoint3D() && (only.empty() || only.count(obs.point3d_id))) {
+        wanted.push_back(obs.point3d_id);
+      }
+    }
+  }
+  std::sort(wanted.begin(), wanted.end());
+  wanted.erase(std::unique(wanted.begin(), wanted.end()), wanted.end());
+  lookup_ =
+      std::make_unique<PointLookup>(reconstruction_->mutable_points(), wanted);
   constexpr uint32_t kUnseen = std::numeric_limits<uint32_t>::max();
   std::vector<std::pair<uint32_t, uint32_t>> span(lookup_->size(),
                                                   {kUnseen, kUnseen});

@@ -51,7 +51,12 @@ struct LayoutObservation {
 // search: a direct table when the ids are dense, else a binary search.
 class PointLookup {
  public:
-  explicit PointLookup(std::map<Point3DId, Point3D>& points);
+  // Indexes the `wanted` ids (sorted, unique) that `points` holds, in id
+  // order: the points one adjustment can touch, so that a local
+  // adjustment costs what its window sees, not a walk over every point of
+  // the model.
+  PointLookup(std::map<Point3DId, Point3D>& points,
+              const std::vector<Point3DId>& wanted);
   int64_t Find(Point3DId id) const;  // index in id order, or -1
   Point3D* point(int64_t k) const { return ptrs_[k]; }
   Point3DId id(int64_t k) const { return ids_[k]; }
