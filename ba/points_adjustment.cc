@@ -18,11 +18,18 @@ PointsAdjustmentSummary AdjustPointsAlone(
   const std::string problem = options.Check();
   if (!problem.empty()) throw InputError("bundle adjustment: " + problem);
   const Stopwatch start;
-  // Each registered image's rotation once, for all its observations.
-  std::unordered_map<ImageId, RotationWithJacobian> rotation;
+  // What each registered image's observations need, once: its camera and
+  // the rotation of its pose.
+  struct ImageTerms {
+    const Image* image;
+    const Camera* camera;
+    RotationWithJacobian rotation;
+  };
+  std::unordered_map<ImageId, ImageTerms> terms;
   for (const auto& [id, image] : reconstruction->images()) {
     if (image.registered) {
-      rotation[id] = AngleAxisRotation(image.pose.angle_axis());
+      terms[id] = {&image, &reconstruction->camera(image.camera_id),
+                   AngleAxisRotation(image.pose.angle_axis())};
     }
   }
   std::vector<Point3D*> points;
@@ -38,13 +45,12 @@ PointsAdjustmentSummary AdjustPointsAlone(
     Point3D& point = *points[i];
     std::vector<internal::PointObservation> obs;
     for (const TrackElement& el : point.track) {
-      const auto r = rotation.find(el.image_id);
-      if (r == rotation.end()) continue;
-      const Image& image = reconstruction->image(el.image_id);
-      const Camera& camera = reconstruction->camera(image.camera_id);
-      obs.push_back({camera.model, image.pose.params.data(), &r->second,
-                     camera.params.data(),
-                     image.observations[el.point2d_idx].xy});
+      const auto t = terms.find(el.image_id);
+      if (t == terms.end()) continue;
+      const ImageTerms& it = t->second;
+      obs.push_back({it.camera->model, it.image->pose.params.data(),
+                     &it.rotation, it.camera->params.data(),
+                     it.image->observations[el.point2d_idx].xy});
     }
     if (obs.size() < 2) return;
     observed[i] = obs.size();

@@ -166,13 +166,9 @@ bool InsideImage(const Camera& camera, const Eigen::Vector2d& pixel) {
 std::optional<Eigen::Vector2d> ProjectToImage(const Camera& camera,
                                               const Pose& pose,
                                               const Eigen::Vector3d& xyz) {
-  const Eigen::Vector3d p = pose.Apply(xyz);
-  const bool in_front =
-      LooksDownPositiveZ(camera.model) ? p.z() > 0 : p.z() < 0;
-  if (!in_front) return std::nullopt;
-  Eigen::Vector2d pixel;
-  ProjectWithModel(camera.model, camera.params.data(), p.data(), pixel.data());
-  if (!InsideImage(camera, pixel)) return std::nullopt;
+  const auto pixel =
+      ProjectInFront(camera.model, camera.params.data(), pose.Apply(xyz));
+  if (!pixel || !InsideImage(camera, *pixel)) return std::nullopt;
   return pixel;
 }
 

@@ -253,8 +253,7 @@ void BaLayout::LayOutPoints(const std::vector<Image*>& chosen,
   for (uint32_t b = 0; b < chosen.size(); ++b) {
     for (const Observation& obs : chosen[b]->observations) {
       const int64_t k = lookup_->Find(obs.point3d_id);
-      if (k < 0) continue;
-      if (!only.empty() && !only.count(obs.point3d_id)) continue;
+      if (k < 0) continue;  // no point, or not one of `only`
       if (span[k].first == kUnseen) span[k].first = b;
       span[k].second = b;
     }

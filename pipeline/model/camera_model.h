@@ -101,4 +101,16 @@ inline bool LooksDownPositiveZ(CameraModelId id) {
   return id != CameraModelId::kBal;
 }
 
+// The pixel of a camera-frame point, or nullopt when it is not in front of
+// the camera.
+inline std::optional<Eigen::Vector2d> ProjectInFront(
+    CameraModelId id, const double* params, const Eigen::Vector3d& point_cam) {
+  const bool in_front =
+      LooksDownPositiveZ(id) ? point_cam.z() > 0 : point_cam.z() < 0;
+  if (!in_front) return std::nullopt;
+  Eigen::Vector2d pixel;
+  ProjectWithModel(id, params, point_cam.data(), pixel.data());
+  return pixel;
+}
+
 }  // namespace vantage

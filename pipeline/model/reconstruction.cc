@@ -152,12 +152,7 @@ size_t Reconstruction::NumRegisteredImages() const {
 std::optional<Eigen::Vector2d> Reconstruction::Project(
     const Image& image, const Eigen::Vector3d& xyz) const {
   const Camera& cam = cameras_.at(image.camera_id);
-  const Eigen::Vector3d p = image.pose.Apply(xyz);
-  const bool in_front = LooksDownPositiveZ(cam.model) ? p.z() > 0 : p.z() < 0;
-  if (!in_front) return std::nullopt;
-  Eigen::Vector2d pixel;
-  ProjectWithModel(cam.model, cam.params.data(), p.data(), pixel.data());
-  return pixel;
+  return ProjectInFront(cam.model, cam.params.data(), image.pose.Apply(xyz));
 }
 
 std::optional<Eigen::Vector2d> Reconstruction::Residual(

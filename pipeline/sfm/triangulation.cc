@@ -107,15 +107,10 @@ struct View {
 // pixels of its feature (what Reconstruction::Project and a distance
 // check say, from the cached matrix).
 bool Agrees(const View& view, const Eigen::Vector3d& xyz, double max_error) {
-  const Eigen::Vector3d p =
-      view.projection.leftCols<3>() * xyz + view.projection.col(3);
-  const bool in_front =
-      LooksDownPositiveZ(view.camera->model) ? p.z() > 0 : p.z() < 0;
-  if (!in_front) return false;
-  Eigen::Vector2d pixel;
-  ProjectWithModel(view.camera->model, view.camera->params.data(), p.data(),
-                   pixel.data());
-  return (pixel - view.pixel).squaredNorm() <= max_error * max_error;
+  const auto pixel = ProjectInFront(
+      view.camera->model, view.camera->params.data(),
+      view.projection.leftCols<3>() * xyz + view.projection.col(3));
+  return pixel && (*pixel - view.pixel).squaredNorm() <= max_error * max_error;
 }
 
 // Views whose reprojection of `xyz` is in front and within the threshold.
