@@ -127,7 +127,7 @@ MapperResult RunClusteredMapper(const MapperInput& input,
   const TrackSet tracks = BuildTracks(input);
   internal::MergeModels(input, tracks, options, callbacks, &models, &failures);
   result.num_tracks = tracks.tracks.size();
-  result.num_split_tracks = tracks.num_inconsistent_split;
+  result.num_conflicting_matches = tracks.num_conflicting_matches;
   internal::FinishMapperResult(input, options, std::move(models),
                                std::move(failures), "", &result);
   return result;

@@ -170,6 +170,8 @@ class ComponentPlacer {
     // everything else held, which iterated every point 16 times).
     builder.AdjustPoints();
     Timed("points adjustment", step, builder.num_registered());
+    builder.TightenNextGlobalAdjustment(
+        global_.whole_model_ba_function_tolerance);
     char text[512];
     std::snprintf(
         text, sizeof text,
@@ -435,6 +437,9 @@ std::string GlobalMapperOptions::Check() const {
     return "global mapper: refinement iterations must be >= 1";
   }
   if (threads < 1) return "global mapper: threads must be >= 1";
+  if (!(whole_model_ba_function_tolerance > 0)) {
+    return "global mapper: whole-model BA tolerance must be > 0";
+  }
   if (cluster_images < 2) return "--cluster-images must be >= 2";
   if (!(cluster_overlap >= 0 && cluster_overlap <= 1)) {
     return "clustered mapper: overlap must be in [0, 1]";
@@ -449,7 +454,7 @@ MapperResult RunGlobalMapper(const MapperInput& input,
   MapperResult result;
   const TrackSet tracks = BuildTracks(input);
   result.num_tracks = tracks.tracks.size();
-  result.num_split_tracks = tracks.num_inconsistent_split;
+  result.num_conflicting_matches = tracks.num_conflicting_matches;
 
   const ViewGraphEdges graph =
       RelativeRotationsOf(input, options.init_max_error_px, global.threads,
@@ -503,6 +508,7 @@ MapperResult RunGlobalMapper(const MapperInput& input,
   std::map<ImageId, std::string> failures;
   std::vector<MapperModel> models;
   std::map<CameraId, Camera> cameras = input.cameras;
+
   for (const std::vector<ImageId>& component : Components(kept)) {
     if (static_cast<int>(component.size()) < options.min_model_images ||
         static_cast<int>(models.size()) >= options.max_models) {

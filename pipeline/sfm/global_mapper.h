@@ -85,6 +85,17 @@ struct GlobalMapperOptions {
   // (README "Mappers").
   std::vector<double> refinement_gate_factors = {8};
   int refinement_max_iterations = 10;  // LM iterations per round
+  // Relative cost change at which the first whole-model adjustment after
+  // the global steps stops (later ones stop at the incremental mapper's
+  // 1e-5, MapperOptions). Positioned cameras carry errors of low spatial
+  // frequency, a long chain bent as a whole, that a whole-model
+  // adjustment removes by a small fraction of the cost per iteration; an
+  // incremental model was adjusted at every step of its growth and has
+  // none left. On the synthetic street of 300 (seeds 1-3) 1e-5 stopped at
+  // 0.09-0.18 deg median rotation error, 1e-6 at 0.03-0.07 deg, the
+  // incremental mapper's 0.03-0.06; on bonsai (292) the same model, 3%
+  // more mapping time.
+  double whole_model_ba_function_tolerance = 1e-6;
   int threads = 1;  // relative rotations estimated here (same result)
   // --mapper clustered (clustered_mapper.h): images per cluster before
   // the overlap, and the overlap (view_graph_partition.h).

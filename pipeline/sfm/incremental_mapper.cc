@@ -104,7 +104,7 @@ MapperResult RunIncrementalMapper(const MapperInput& input,
   MapperResult result;
   const TrackSet tracks = BuildTracks(input);
   result.num_tracks = tracks.tracks.size();
-  result.num_split_tracks = tracks.num_inconsistent_split;
+  result.num_conflicting_matches = tracks.num_conflicting_matches;
 
   std::set<ImageId> remaining;
   for (const MapperImage& image : input.images)

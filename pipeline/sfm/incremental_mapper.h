@@ -122,7 +122,7 @@ struct MapperResult {
   std::vector<MapperModel> models;              // largest first
   std::map<ImageId, std::string> unregistered;  // image -> why not
   size_t num_tracks = 0;
-  size_t num_split_tracks = 0;
+  size_t num_conflicting_matches = 0;  // TrackSet::num_conflicting_matches
   // --mapper clustered (clustered_mapper.h): each cluster's images, the
   // overlap included, and how many images were in more than one; empty
   // for the other mappers.

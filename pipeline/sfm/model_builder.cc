@@ -627,6 +627,11 @@ void ModelBuilder::AdjustGlobally(bool with_covariance) {
   ba.function_tolerance = with_covariance
                               ? options_.final_ba_function_tolerance
                               : options_.intermediate_ba_function_tolerance;
+  if (next_global_tolerance_ > 0) {
+    ba.function_tolerance =
+        std::min(ba.function_tolerance, next_global_tolerance_);
+    next_global_tolerance_ = 0;
+  }
   // The diagnosis report.json carries is the last adjustment's (the one
   // with covariance); an earlier one's would be thrown away (0.16 s each
   // on bonsai's 292 images, at every registration for local ones).

@@ -69,6 +69,12 @@ class ModelBuilder {
   size_t TriangulateImage(ImageId image_id);
   void AdjustLocally(ImageId image_id);
   void AdjustGlobally(bool with_covariance);
+  // The next AdjustGlobally stops at this relative cost change or below
+  // (then at the options' own again): for a model whose poses come from
+  // global positioning rather than from its own growth.
+  void TightenNextGlobalAdjustment(double function_tolerance) {
+    next_global_tolerance_ = function_tolerance;
+  }
   // Takes out of the model every image that is the only registered image
   // of its camera when the adjustment left that camera implausible
   // (pipeline/sfm/camera_plausibility.h), its camera back at its prior;
@@ -149,6 +155,7 @@ class ModelBuilder {
   std::unordered_map<Point3DId, TrackId> point_track_;
   std::vector<ImageId> order_;
   BundleAdjustmentSummary last_ba_;
+  double next_global_tolerance_ = 0;  // TightenNextGlobalAdjustment
   // Per image, its verified partners and the weight of each link.
   std::unordered_map<ImageId, std::vector<std::pair<ImageId, double>>> links_;
 };

@@ -1,10 +1,11 @@
 // Tracks from verified matches: the connected components of the graph whose
 // nodes are (image, keypoint) and whose edges are inlier matches, found by
-// union-find. A component holding two keypoints of one image is
-// inconsistent; it is split by keeping, per image, the keypoint with the
-// most matches inside the component and dropping the others. Keypoints of
-// one image at the same location and scale (SIFT's orientation twins) are
-// one node: the lowest-indexed of them stands for all.
+// union-find. A component holding two keypoints of one image mixes tracks
+// (a wrong match joined them); it is split again from its own matches,
+// best supported first (SplitComponent in the .cc says how), leaving out
+// each match that would join two keypoints of one image. Keypoints of one
+// image at the same location and scale (SIFT's orientation twins) are one
+// node: the lowest-indexed of them stands for all.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +23,9 @@ struct TrackSet {
   // (image id, keypoint index) -> track, for every keypoint in a track.
   std::unordered_map<uint64_t, TrackId> track_of;
   size_t num_inconsistent_split = 0;  // components that held duplicates
-  size_t num_dropped_elements = 0;    // keypoints removed by the splits
+  // Inlier matches left out by the splits: they would have joined two
+  // keypoints of one image.
+  size_t num_conflicting_matches = 0;
 
   static uint64_t Key(ImageId image, Point2DIdx idx) {
     return (static_cast<uint64_t>(image) << 32) | idx;

@@ -416,7 +416,7 @@ std::optional<MapperResult> ClusterModelStore::Find(
     result.unregistered[id] = r.GetString();
   }
   result.num_tracks = r.Get<uint64_t>();
-  result.num_split_tracks = r.Get<uint64_t>();
+  result.num_conflicting_matches = r.Get<uint64_t>();
   r.Expect(kEnd);
   if (!r.AtEnd()) r.Fail();
   return result;
@@ -445,7 +445,7 @@ void ClusterModelStore::Keep(const std::vector<ImageId>& cluster,
     w.Put(why);
   }
   w.Put(static_cast<uint64_t>(result.num_tracks));
-  w.Put(static_cast<uint64_t>(result.num_split_tracks));
+  w.Put(static_cast<uint64_t>(result.num_conflicting_matches));
   w.Raw(kEnd);
   std::error_code error;
   fs::create_directories(folder_, error);

@@ -37,8 +37,11 @@ struct ImageData {
 // by the batch size, not the number of images.
 class ImageCache {
  public:
-  ImageCache(WorkspaceDatabase* db, const MatchOptions& match)
-      : db_(db), match_(match) {
+  // max_features > 0: only each image's first (strongest) max_features
+  // descriptors are matched; match indices still index the keypoints.
+  ImageCache(WorkspaceDatabase* db, const MatchOptions& match,
+             int max_features = 0)
+      : db_(db), match_(match), max_features_(max_features) {
     for (WorkspaceCamera& c : ReadCalibratedCameras(*db_)) {
       const CameraId id = c.camera.camera_id;
       cameras_.emplace(id, std::move(c));
@@ -63,6 +66,10 @@ class ImageCache {
       data.camera = CameraOf(id);
       data.trust = TrustOf(id);
       to_prepare.emplace_back(id, db_->ReadDescriptors(id));
+      Descriptors& d = to_prepare.back().second;
+      if (max_features_ > 0 && d.rows() > max_features_) {
+        d.conservativeResize(max_features_, Eigen::NoChange);
+      }
     }
     ParallelFor(to_prepare.size(), num_threads, [&](size_t i) {
       // Distinct entries, all inserted above: safe to fill concurrently.
@@ -90,6 +97,7 @@ class ImageCache {
 
   WorkspaceDatabase* db_;
   const MatchOptions& match_;
+  const int max_features_;
   std::unordered_map<CameraId, WorkspaceCamera> cameras_;
   std::unordered_map<ImageId, const Camera*> camera_of_;
   std::unordered_map<ImageId, CalibrationTrust> trust_of_;
@@ -362,6 +370,8 @@ OptionsFingerprint MatchingStageOptions::Fingerprint() const {
       {"max_false_alarms", OptionText(v.max_false_alarms)},
       {"seed", std::to_string(v.seed)},
       {"method", RobustMethodName(v.method)},
+      // Not the wide matching's features: like k, they choose which pairs
+      // are matched how, and a pair already tried keeps its result.
   };
 }
 
@@ -372,6 +382,7 @@ nlohmann::json MatchingStageSummary::ToJson() const {
           {"pairs_selected", pairs_selected},
           {"pairs_from_query_expansion", pairs_from_query_expansion},
           {"pairs_from_connectivity_repair", pairs_from_repair},
+          {"pairs_from_wide_matching", pairs_from_wide},
           {"pairs_skipped", pairs_skipped},
           {"pairs_tried", pairs_tried},
           {"pairs_verified", pairs_verified},
@@ -387,7 +398,8 @@ nlohmann::json MatchingStageSummary::ToJson() const {
           {"seconds_by_step",
            {{"selection", selection_seconds},
             {"pair_matching", pair_matching_seconds},
-            {"focal_check", focal_check_seconds}}},
+            {"focal_check", focal_check_seconds},
+            {"wide_matching", wide_matching_seconds}}},
           {"seconds_per_image", num_images > 0 ? seconds / num_images : 0.0},
           {"image_seconds", image_seconds},
           {"peak_memory_mb", peak_memory_mb}};
@@ -419,8 +431,10 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   summary.selection_used = candidates.used;
   summary.selection = candidates.report;
   if (!options.list_pairs_path.empty()) {
-    WritePairList(options.list_pairs_path, candidates.pairs, by_name);
-    summary.pairs_selected = static_cast<int>(candidates.pairs.size());
+    IndexPairs listed = candidates.pairs;
+    listed.insert(listed.end(), candidates.wide.begin(), candidates.wide.end());
+    WritePairList(options.list_pairs_path, listed, by_name);
+    summary.pairs_selected = static_cast<int>(listed.size());
     return summary;
   }
   summary.options_changed =
@@ -462,9 +476,10 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   MatchPairs(todo, options, match, &cache, &db, &image_seconds, log);
   summary.pairs_tried += static_cast<int>(todo.size());
   IndexPairs selected_pairs = candidates.pairs;  // as indices, growing
-  // A later pass's pairs: selected, matched where not tried yet, counted;
-  // returns how many were matched.
-  auto match_more = [&](const IndexPairs& more, const std::string& what) {
+  // A later pass's pairs: selected, matched (from `pass_cache`) where not
+  // tried yet, counted.
+  auto match_more = [&](const IndexPairs& more, const std::string& what,
+                        ImageCache* pass_cache) {
     std::vector<PairId> to_match;
     for (PairId id : ToPairIds(more, by_name)) {
       selected.push_back(id);
@@ -474,7 +489,7 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
     selection_log.Info("match: " + what + ": " + std::to_string(more.size()) +
                        " more pairs, " + std::to_string(to_match.size()) +
                        " to match");
-    MatchPairs(to_match, options, match, &cache, &db, &image_seconds, log);
+    MatchPairs(to_match, options, match, pass_cache, &db, &image_seconds, log);
     summary.pairs_tried += static_cast<int>(to_match.size());
     summary.pairs_skipped += static_cast<int>(more.size() - to_match.size());
     summary.pairs_selected += static_cast<int>(more.size());
@@ -487,7 +502,7 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
         VerifiedInliers(db.ReadPairSummaries(), candidates.pairs, by_name),
         candidates.pairs, options.retrieval);
     if (!more.empty()) {
-      match_more(more, "query expansion");
+      match_more(more, "query expansion", &cache);
       summary.pairs_from_query_expansion = static_cast<int>(more.size());
     }
   }
@@ -514,7 +529,8 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
                    (unplaced.empty()
                         ? std::string()
                         : ", " + std::to_string(unplaced.size()) +
-                              " images outside the mapper's largest model"));
+                              " images outside the mapper's largest model"),
+               &cache);
     summary.pairs_from_repair += static_cast<int>(more.size());
   }
   summary.pair_matching_seconds = matching_start.Seconds();
@@ -522,6 +538,24 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   const FocalCheckSummary focal = CheckFocalLengths(
       db, options.verification, options.num_threads, log, options.progress);
   summary.focal_check_seconds = focal_start.Seconds();
+  // Wide matching (RetrievalOptions::wide_k) after the focal check, so that
+  // its pairs are verified with the checked focal lengths once, not again.
+  if (!candidates.wide.empty()) {
+    const Stopwatch wide_start;
+    ImageCache wide_cache(&db, match, options.retrieval.wide_features);
+    match_more(candidates.wide,
+               "wide matching: neighbours ranked " +
+                   std::to_string(options.retrieval.k + 1) + " to " +
+                   std::to_string(options.retrieval.wide_k) + ", " +
+                   (options.retrieval.wide_features > 0
+                        ? "the strongest " +
+                              std::to_string(options.retrieval.wide_features) +
+                              " features"
+                        : std::string("every feature")),
+               &wide_cache);
+    summary.pairs_from_wide = static_cast<int>(candidates.wide.size());
+    summary.wide_matching_seconds = wide_start.Seconds();
+  }
   for (const WorkspaceImage& image : by_name) {
     const auto it = image_seconds.find(image.image_id);
     summary.image_seconds[image.name] =

@@ -67,6 +67,7 @@ struct MatchingStageSummary {
   int pairs_selected = 0;
   int pairs_from_query_expansion = 0;  // of pairs_selected
   int pairs_from_repair = 0;           // of pairs_selected
+  int pairs_from_wide = 0;             // of pairs_selected (wide_k)
   int pairs_skipped = 0;               // tried by an earlier run
   int pairs_tried = 0;                 // by this run
   // Over every selected pair, including those of earlier runs:
@@ -93,6 +94,7 @@ struct MatchingStageSummary {
   double selection_seconds = 0;
   double pair_matching_seconds = 0;
   double focal_check_seconds = 0;
+  double wide_matching_seconds = 0;  // of seconds (wide_k)
   // Per image (by name): half the time of every pair it was matched in by
   // this run, summed over threads; what an image costs matching.
   std::map<std::string, double> image_seconds;

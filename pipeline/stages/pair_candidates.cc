@@ -221,6 +221,22 @@ IndexPairs RetrievalPairs(
   return IndexPairs(pairs.begin(), pairs.end());
 }
 
+// Each image with its neighbours ranked k + 1 .. wide_k, less `taken`.
+IndexPairs WidePairs(const std::vector<std::vector<RetrievedImage>>& ranked,
+                     int k, int wide_k,
+                     const std::set<std::pair<int, int>>& taken) {
+  std::set<std::pair<int, int>> wide;
+  for (size_t i = 0; i < ranked.size(); ++i) {
+    const size_t end = std::min<size_t>(ranked[i].size(), std::max(wide_k, 0));
+    for (size_t r = static_cast<size_t>(k); r < end; ++r) {
+      const int a = static_cast<int>(i), b = ranked[i][r].image;
+      const std::pair<int, int> pair(std::min(a, b), std::max(a, b));
+      if (taken.count(pair) == 0) wide.insert(pair);
+    }
+  }
+  return IndexPairs(wide.begin(), wide.end());
+}
+
 CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
                                  const std::vector<WorkspaceImage>& by_name,
                                  const RetrievalOptions& options,
@@ -235,7 +251,8 @@ CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
   const GlobalDescriptorMatrix descriptors = GlobalDescriptors(
       db, by_name, vocabulary, options.descriptor, num_threads, &computed);
   result.ranked = RetrieveNearestImages(
-      descriptors, std::max(options.k, options.repair_depth * options.k),
+      descriptors,
+      std::max({options.k, options.repair_depth * options.k, options.wide_k}),
       num_threads);
   result.neighbours = result.ranked;
   for (std::vector<RetrievedImage>& list : result.neighbours) {
@@ -260,7 +277,11 @@ CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
                  &pairs);
   }
   result.pairs.assign(pairs.begin(), pairs.end());
+  result.wide = WidePairs(result.ranked, options.k, options.wide_k, pairs);
   result.report = {{"k", options.k},
+                   {"wide_k", options.wide_k},
+                   {"wide_features", options.wide_features},
+                   {"wide_pairs", result.wide.size()},
                    {"descriptor", ToString(options.descriptor)},
                    {"vocabulary",
                     {{"words", vocabulary.words.words.rows()},
@@ -319,6 +340,10 @@ std::string RetrievalOptions::Check() const {
   if (repair_depth < 0) return "repair depth must be >= 0";
   if (repair_rounds < 0) return "repair rounds must be >= 0";
   if (link_min_inliers < 1) return "link inliers must be >= 1";
+  if (wide_k != 0 && wide_k <= k) {
+    return "--wide-k must be 0 (off) or more than --retrieval-k";
+  }
+  if (wide_features < 0) return "--wide-features must be >= 0";
   return vocabulary.Check();
 }
 

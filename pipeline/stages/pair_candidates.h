@@ -72,6 +72,21 @@ struct RetrievalOptions {
   // A pair that links two images for the mapper: its minimum to connect
   // an image (MapperOptions' pair minimum, 15 inliers).
   int link_min_inliers = 50;
+  // Wide matching: each image is also matched with its neighbours ranked
+  // k + 1 .. wide_k (0: off), comparing only the strongest wide_features
+  // features of each image (the extractor stores them strongest first).
+  // One place photographed hundreds of times overlaps far more images than
+  // k: on the first 100 of bonsai's walk 3,724 of the 4,950 pairs verify
+  // with 50 inliers or more, and the 10 nearest find 16% of them. Matching
+  // each pair whole is quadratic in the features (4,500 a bonsai image: 66
+  // ms a pair on 2 cores); the strongest 1,024 cost a sixth (11 ms) and
+  // still verify 94% of those pairs, so the overlap the nearest k miss is
+  // found at a fraction of the cost, and the pairs that carry the model
+  // keep every feature. The nearest k keep all their features: they are
+  // the pairs each image leans on. 0 features: every feature (as the
+  // nearest k).
+  int wide_k = 0;
+  int wide_features = 1024;
 
   std::string Check() const;  // empty if valid
 };
@@ -89,6 +104,9 @@ struct CandidatePairs {
   // k nearest, and the ranking down to repair_depth x k for the repair.
   std::vector<std::vector<RetrievedImage>> neighbours;
   std::vector<std::vector<RetrievedImage>> ranked;
+  // Wide matching's pairs (RetrievalOptions::wide_k): each image with its
+  // neighbours ranked k + 1 .. wide_k, less those in `pairs`; sorted.
+  IndexPairs wide;
   nlohmann::json report;  // what was selected and why (report.json)
 };
 

@@ -453,6 +453,7 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   report["median_reprojection_error_px"] = stats.median_reprojection_px;
   report["mean_point_reprojection_error_px"] = stats.mean_point_reprojection_px;
   report["tracks"] = result.num_tracks;
+  report["matches_left_out_of_tracks"] = result.num_conflicting_matches;
   report["models"] = models;
   const size_t registered_all = image_times.size();
   report["stages"]["mapping"] = {

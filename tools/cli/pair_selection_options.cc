@@ -33,6 +33,17 @@ void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
                   "their ranked neighbours, down to N x K (0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--wide-k", r.wide_k,
+                  "retrieval: also match each image with its neighbours "
+                  "ranked K+1 .. N, comparing only the strongest "
+                  "--wide-features features (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--wide-features", r.wide_features,
+                  "retrieval: features per image the wide matching compares "
+                  "(0: every feature)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("!--no-metadata-neighbours", r.metadata_neighbours,
                 "retrieval: do not add GPS and file-name/capture-time "
                 "sequence neighbours");

@@ -32,7 +32,8 @@ Pose RandomPose(std::mt19937& rng) {
   return p;
 }
 
-TEST(TrackBuilder, ChainsMatchesAndSplitsInconsistentComponents) {
+TEST(TrackBuilder,
+     ChainsMatchesAndLeavesOutMatchesThatJoinTwoKeypointsOfAnImage) {
   MapperInput input;
   for (ImageId id = 1; id <= 3; ++id) {
     MapperImage image;
@@ -48,24 +49,82 @@ TEST(TrackBuilder, ChainsMatchesAndSplitsInconsistentComponents) {
     p.geometry.inlier_matches = std::move(m);
     input.pairs.push_back(p);
   };
-  // Track A: 1:0 - 2:0 - 3:0. Track B: 1:1 - 2:1, but also 2:1 - 3:1 and
-  // 3:1 - 1:2, which would put keypoints 1 and 2 of image 1 in one track.
-  pair(1, 2, {{0, 0}, {1, 1}});
-  pair(2, 3, {{0, 0}, {1, 1}});
-  pair(1, 3, {{2, 1}});
+  // Track A: 1:0 - 2:0 - 3:0. Track B: 1:1 - 2:1 - 3:1. A weak pair's
+  // wrong match 3:1 - 1:2 would put keypoints 1 and 2 of image 1 in one
+  // track, and 3:0 - 1:1 would merge A and B: both are left out, whatever
+  // the order of the pairs.
+  pair(1, 3, {{2, 1}, {1, 0}});
+  pair(1, 2, {{0, 0}, {1, 1}, {5, 5}});
+  pair(2, 3, {{0, 0}, {1, 1}, {6, 6}});
   const TrackSet tracks = BuildTracks(input);
-  ASSERT_EQ(tracks.tracks.size(), 2u);
-  EXPECT_EQ(tracks.tracks[0].size(), 3u);
+  ASSERT_EQ(tracks.tracks.size(), 4u);
   EXPECT_EQ(tracks.num_inconsistent_split, 1u);
-  EXPECT_EQ(tracks.num_dropped_elements, 1u);
+  EXPECT_EQ(tracks.num_conflicting_matches, 2u);
+  const std::vector<TrackElement> a = {{1, 0}, {2, 0}, {3, 0}};
+  const std::vector<TrackElement> b = {{1, 1}, {2, 1}, {3, 1}};
+  auto same = [](const std::vector<TrackElement>& x,
+                 const std::vector<TrackElement>& y) {
+    if (x.size() != y.size()) return false;
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (x[i].image_id != y[i].image_id ||
+          x[i].point2d_idx != y[i].point2d_idx) {
+        return false;
+      }
+    }
+    return true;
+  };
+  EXPECT_TRUE(same(tracks.tracks[0], a));  // ordered by first element
+  EXPECT_TRUE(same(tracks.tracks[1], b));
+  EXPECT_EQ(tracks.Find(1, 2), nullptr);
+  ASSERT_NE(tracks.Find(3, 0), nullptr);
+  EXPECT_EQ(*tracks.Find(3, 0), *tracks.Find(1, 0));
+  EXPECT_EQ(*tracks.Find(3, 1), *tracks.Find(1, 1));
   // No track holds two keypoints of one image.
   for (const auto& track : tracks.tracks) {
     for (size_t i = 1; i < track.size(); ++i) {
       EXPECT_LT(track[i - 1].image_id, track[i].image_id);
     }
   }
-  ASSERT_NE(tracks.Find(3, 0), nullptr);
-  EXPECT_EQ(*tracks.Find(3, 0), *tracks.Find(1, 0));
+}
+
+// A wrong match met before the right one (first in the strongest pair)
+// still loses to it: the right match closes triangles with the track's
+// other views, the wrong one none.
+TEST(TrackBuilder, AMatchSupportedByTheTracksOtherViewsWinsOverAWrongOne) {
+  MapperInput input;
+  for (ImageId id = 1; id <= 4; ++id) {
+    MapperImage image;
+    image.image_id = id;
+    image.keypoints.resize(10);
+    for (int k = 0; k < 10; ++k) image.keypoints[k].x = 10.0f * k;
+    input.images.push_back(image);
+  }
+  auto pair = [&](ImageId a, ImageId b, std::vector<FeatureMatch> m) {
+    MapperPair p;
+    p.image_id1 = a;
+    p.image_id2 = b;
+    p.geometry.inlier_matches = std::move(m);
+    input.pairs.push_back(p);
+  };
+  // Track A: keypoint 0 in all four images, every pair matched; pair
+  // (1, 2) also holds the wrong 1:2 - 2:0, first, and is the strongest.
+  pair(1, 2, {{2, 0}, {0, 0}, {7, 7}, {8, 8}, {9, 9}});
+  pair(1, 3, {{0, 0}});
+  pair(1, 4, {{0, 0}});
+  pair(2, 3, {{0, 0}});
+  pair(2, 4, {{0, 0}});
+  pair(3, 4, {{0, 0}});
+  const TrackSet tracks = BuildTracks(input);
+  ASSERT_NE(tracks.Find(1, 0), nullptr);
+  const auto& a = tracks.tracks[*tracks.Find(1, 0)];
+  ASSERT_EQ(a.size(), 4u);
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].image_id, i + 1);
+    EXPECT_EQ(a[i].point2d_idx, 0u);
+  }
+  EXPECT_EQ(tracks.Find(1, 2), nullptr);
+  EXPECT_EQ(tracks.num_inconsistent_split, 1u);
+  EXPECT_EQ(tracks.num_conflicting_matches, 1u);
 }
 
 // Two orientations of one location in each image, matched twin to twin,

@@ -145,6 +145,14 @@ TEST(GlobalMapper, KeepsALongStreetStraight) {
             << "% of its length\n";
   EXPECT_LT(g.median_rotation_deg, 0.1);
   EXPECT_LT(g.median_position, 0.001 * g.scene_extent);
+  // As close as the incremental mapper on the same tracks: the bend a
+  // positioned chain starts with must be adjusted out, not left where a
+  // loose stopping rule ends the adjustment (at 1e-5 it stopped at 6x the
+  // incremental mapper's error).
+  const MapperResult incremental = RunIncrementalMapper(data.input, options);
+  const PoseEvaluation i = Evaluate(incremental, data);
+  std::cout << "incremental: median " << i.median_rotation_deg << " deg\n";
+  EXPECT_LT(g.median_rotation_deg, 1.5 * i.median_rotation_deg);
 }
 
 TEST(GlobalMapper, DisconnectedViewGraphGivesTwoModels) {

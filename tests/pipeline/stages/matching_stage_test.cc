@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "pipeline/stages/feature_stage.h"
@@ -96,6 +99,58 @@ TEST_F(MatchingStageTest, VerifiesRealPairsWithTheEssentialMatrix) {
   ASSERT_TRUE(g.has_value());
   EXPECT_TRUE(g->has_relative_pose);
   EXPECT_NEAR(g->t.norm(), 1.0, 1e-9);
+}
+
+// Wide matching: the pairs beyond each image's nearest k compare only the
+// strongest features (stored first), the nearest k every feature.
+TEST_F(MatchingStageTest, WidePairsCompareOnlyTheStrongestFeatures) {
+  const std::string ws = CopyWorkspace("wide");
+  MatchingStageOptions options = Options(ws, 2);
+  options.selection = PairSelection::kRetrieval;
+  options.retrieval.k = 1;
+  options.retrieval.wide_k = 4;
+  options.retrieval.wide_features = 400;
+  options.retrieval.metadata_neighbours = false;
+  options.retrieval.repair_depth = 0;
+  std::ostringstream log;
+  const MatchingStageSummary s = RunMatchingStage(options, log);
+  // Each image's nearest (at most 5 pairs), the rest of the 10 wide.
+  EXPECT_GT(s.pairs_from_wide, 0);
+  EXPECT_EQ(s.pairs_selected, kImages * (kImages - 1) / 2);
+  EXPECT_EQ(s.pairs_tried, s.pairs_selected);
+  // The nearest-k pairs alone, as listed by the same selection.
+  MatchingStageOptions nearest = options;
+  nearest.retrieval.wide_k = 0;
+  nearest.list_pairs_path = dir_->Sub("nearest-pairs.txt");
+  RunMatchingStage(nearest, log);
+  WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kExisting);
+  std::map<std::string, ImageId> id_of;
+  for (const WorkspaceImage& image : db.ReadImages()) {
+    id_of[image.name] = image.image_id;
+  }
+  std::set<PairId> nearest_ids;
+  std::ifstream list(nearest.list_pairs_path);
+  for (std::string a, b; list >> a >> b;) {
+    nearest_ids.insert(PairIdFromImageIds(id_of.at(a), id_of.at(b)));
+  }
+  EXPECT_EQ(nearest_ids.size(),
+            static_cast<size_t>(s.pairs_selected - s.pairs_from_wide));
+  int wide_with_matches = 0;
+  for (const PairSummary& pair : db.ReadPairSummaries()) {
+    uint32_t largest = 0;
+    const std::vector<FeatureMatch> matches = db.ReadMatches(pair.pair_id);
+    for (const FeatureMatch& m : matches) {
+      largest = std::max({largest, m.idx1, m.idx2});
+    }
+    if (nearest_ids.count(pair.pair_id)) {
+      EXPECT_GE(largest, 400u) << "a nearest pair matched every feature";
+    } else {
+      EXPECT_LT(largest, 400u) << "a wide pair compares the first 400 only";
+      wide_with_matches += !matches.empty();
+    }
+  }
+  EXPECT_GT(wide_with_matches, 0);
+  EXPECT_GE(s.pairs_verified, kImages - 1);
 }
 
 TEST_F(MatchingStageTest, ResultsAreIdenticalForRepeatsAndThreadCounts) {

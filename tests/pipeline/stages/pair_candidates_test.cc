@@ -118,6 +118,34 @@ TEST_F(PairCandidatesTest, RetrievalPairsAreTheTrueNeighbours) {
   EXPECT_EQ(c.report["pairs_added_by_gps"], 0);
 }
 
+// Wide matching's pairs: each image's neighbours ranked k + 1 .. wide_k,
+// less the pairs already selected: here the ring neighbours at distance 2.
+TEST_F(PairCandidatesTest, WidePairsAreTheNextRanksBeyondK) {
+  const std::string ws = dir_.Sub("ws");
+  AddImages(ws, images_, 0, 30, world_);
+  RetrievalOptions r = SmallRetrieval(2);
+  r.metadata_neighbours = false;
+  r.wide_k = 4;
+  const CandidatePairs c = Select(ws, PairSelection::kRetrieval, r);
+  WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kExisting);
+  const std::vector<WorkspaceImage> by_name = ByName(db);
+  ASSERT_EQ(c.pairs.size(), 30u);
+  ASSERT_EQ(c.wide.size(), 30u);
+  EXPECT_TRUE(std::is_sorted(c.wide.begin(), c.wide.end()));
+  for (const auto& [i, j] : c.wide) {
+    EXPECT_LT(i, j);
+    EXPECT_EQ(RingDistance(world_, WorldIndex(by_name[i], world_),
+                           WorldIndex(by_name[j], world_)),
+              2)
+        << by_name[i].name << " " << by_name[j].name;
+    EXPECT_FALSE(std::binary_search(c.pairs.begin(), c.pairs.end(),
+                                    std::make_pair(i, j)));
+  }
+  EXPECT_EQ(c.report["wide_pairs"], 30);
+  r.wide_k = 2;  // not beyond k
+  EXPECT_FALSE(r.Check().empty());
+}
+
 TEST_F(PairCandidatesTest, TrainedOnceThenReusedUntilTheFolderDoubles) {
   const std::string ws = dir_.Sub("ws");
   AddImages(ws, images_, 0, 10, world_);
