@@ -32,22 +32,33 @@ Pose RandomPose(std::mt19937& rng) {
   return p;
 }
 
-TEST(TrackBuilder,
-     ChainsMatchesAndLeavesOutMatchesThatJoinTwoKeypointsOfAnImage) {
+// Images 1 .. count, ten keypoints each along a row, no pairs yet.
+MapperInput ImagesOfTenKeypoints(ImageId count) {
   MapperInput input;
-  for (ImageId id = 1; id <= 3; ++id) {
+  for (ImageId id = 1; id <= count; ++id) {
     MapperImage image;
     image.image_id = id;
     image.keypoints.resize(10);
     for (int k = 0; k < 10; ++k) image.keypoints[k].x = 10.0f * k;
     input.images.push_back(image);
   }
-  auto pair = [&](ImageId a, ImageId b, std::vector<FeatureMatch> m) {
-    MapperPair p;
-    p.image_id1 = a;
-    p.image_id2 = b;
-    p.geometry.inlier_matches = std::move(m);
-    input.pairs.push_back(p);
+  return input;
+}
+
+void AddPair(ImageId a, ImageId b, std::vector<FeatureMatch> matches,
+             MapperInput* input) {
+  MapperPair p;
+  p.image_id1 = a;
+  p.image_id2 = b;
+  p.geometry.inlier_matches = std::move(matches);
+  input->pairs.push_back(p);
+}
+
+TEST(TrackBuilder,
+     ChainsMatchesAndLeavesOutMatchesThatJoinTwoKeypointsOfAnImage) {
+  MapperInput input = ImagesOfTenKeypoints(3);
+  auto pair = [&input](ImageId a, ImageId b, std::vector<FeatureMatch> m) {
+    AddPair(a, b, std::move(m), &input);
   };
   // Track A: 1:0 - 2:0 - 3:0. Track B: 1:1 - 2:1 - 3:1. A weak pair's
   // wrong match 3:1 - 1:2 would put keypoints 1 and 2 of image 1 in one
@@ -91,20 +102,9 @@ TEST(TrackBuilder,
 // still loses to it: the right match closes triangles with the track's
 // other views, the wrong one none.
 TEST(TrackBuilder, AMatchSupportedByTheTracksOtherViewsWinsOverAWrongOne) {
-  MapperInput input;
-  for (ImageId id = 1; id <= 4; ++id) {
-    MapperImage image;
-    image.image_id = id;
-    image.keypoints.resize(10);
-    for (int k = 0; k < 10; ++k) image.keypoints[k].x = 10.0f * k;
-    input.images.push_back(image);
-  }
-  auto pair = [&](ImageId a, ImageId b, std::vector<FeatureMatch> m) {
-    MapperPair p;
-    p.image_id1 = a;
-    p.image_id2 = b;
-    p.geometry.inlier_matches = std::move(m);
-    input.pairs.push_back(p);
+  MapperInput input = ImagesOfTenKeypoints(4);
+  auto pair = [&input](ImageId a, ImageId b, std::vector<FeatureMatch> m) {
+    AddPair(a, b, std::move(m), &input);
   };
   // Track A: keypoint 0 in all four images, every pair matched; pair
   // (1, 2) also holds the wrong 1:2 - 2:0, first, and is the strongest.
