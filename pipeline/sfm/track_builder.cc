@@ -175,21 +175,24 @@ TrackSet BuildTracks(const MapperInput& input) {
   }
   UnionFind uf(num_nodes);
   std::vector<uint8_t> matched(num_nodes, 0);
-  std::vector<Edge> edges;
-  for (const MapperPair& pair : input.pairs) {
-    auto o1 = offset.find(pair.image_id1), o2 = offset.find(pair.image_id2);
-    if (o1 == offset.end() || o2 == offset.end()) continue;
-    const auto inliers =
-        static_cast<uint32_t>(pair.geometry.inlier_matches.size());
-    for (const FeatureMatch& m : pair.geometry.inlier_matches) {
-      const size_t a = canonical_node[o1->second + m.idx1];
-      const size_t b = canonical_node[o2->second + m.idx2];
-      if (a == b) continue;
-      uf.Union(a, b);
-      matched[a] = matched[b] = 1;
-      edges.push_back({a, b, inliers});
+  // Calls visit(a, b, pair inliers) for every match between two nodes.
+  auto for_each_match = [&](const auto& visit) {
+    for (const MapperPair& pair : input.pairs) {
+      auto o1 = offset.find(pair.image_id1), o2 = offset.find(pair.image_id2);
+      if (o1 == offset.end() || o2 == offset.end()) continue;
+      const auto inliers =
+          static_cast<uint32_t>(pair.geometry.inlier_matches.size());
+      for (const FeatureMatch& m : pair.geometry.inlier_matches) {
+        const size_t a = canonical_node[o1->second + m.idx1];
+        const size_t b = canonical_node[o2->second + m.idx2];
+        if (a != b) visit(a, b, inliers);
+      }
     }
-  }
+  };
+  for_each_match([&](size_t a, size_t b, uint32_t) {
+    uf.Union(a, b);
+    matched[a] = matched[b] = 1;
+  });
 
   // Gather components in the order of their roots (each root is its
   // component's smallest node, and every node of a component has an edge,
@@ -216,12 +219,14 @@ TrackSet BuildTracks(const MapperInput& input) {
     inconsistent[c] =
         std::adjacent_find(seen.begin(), seen.end()) != seen.end();
   }
+  // The matches of those components only, read again from the pairs:
+  // most components are consistent, and holding every match of a large
+  // folder would cost 24 bytes each.
   std::vector<std::vector<Edge>> edges_of(components.size());
-  for (const Edge& e : edges) {
-    const int64_t c = component_of[uf.Find(e.a)];
-    if (inconsistent[c]) edges_of[c].push_back(e);
-  }
-  std::vector<Edge>().swap(edges);
+  for_each_match([&](size_t a, size_t b, uint32_t inliers) {
+    const int64_t c = component_of[uf.Find(a)];
+    if (inconsistent[c]) edges_of[c].push_back({a, b, inliers});
+  });
 
   TrackSet out;
   auto add_track = [&out, &node_of](const std::vector<size_t>& nodes) {
