@@ -79,14 +79,13 @@ struct RetrievalOptions {
   // k: on the first 100 of bonsai's walk 3,724 of the 4,950 pairs verify
   // with 50 inliers or more, and the 10 nearest find 16% of them. Matching
   // each pair whole is quadratic in the features (4,500 a bonsai image: 66
-  // ms a pair on 2 cores); the strongest 1,024 cost a sixth (11 ms) and
-  // still verify 94% of those pairs, so the overlap the nearest k miss is
-  // found at a fraction of the cost, and the pairs that carry the model
-  // keep every feature. The nearest k keep all their features: they are
-  // the pairs each image leans on. 0 features: every feature (as the
-  // nearest k).
+  // ms a pair on 2 cores); at wide_k 100 the strongest 1,536 cost 9-11 ms
+  // and verify 96% of those pairs (1,024: 89%, 2,048: 98% at twice the
+  // cost). The nearest k keep all their features: they are the pairs each
+  // image leans on. Off by default: on all of bonsai the extra pairs made
+  // the model worse (README "Pair selection"). 0 features: every feature.
   int wide_k = 0;
-  int wide_features = 1024;
+  int wide_features = 1536;
 
   std::string Check() const;  // empty if valid
 };
