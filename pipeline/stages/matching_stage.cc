@@ -461,6 +461,14 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
                        summary.options_changed +
                        "): cleared the stored matches of every pair");
   }
+  if (options.retrieval.wide_k > 0 &&
+      candidates.used != PairSelection::kRetrieval) {
+    // Wide matching ranks neighbours by retrieval; other selections have
+    // no ranking (exhaustive already holds every pair).
+    selection_log.Note("match: --wide-k has no effect: the pairs are " +
+                       std::string(ToString(candidates.used)) +
+                       ", not retrieval");
+  }
   selection_log.Info("match: " + std::to_string(by_name.size()) + " images, " +
                      std::to_string(selected.size()) + " pairs selected (" +
                      ToString(candidates.used) + "), skipped " +

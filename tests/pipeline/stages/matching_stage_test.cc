@@ -153,6 +153,22 @@ TEST_F(MatchingStageTest, WidePairsCompareOnlyTheStrongestFeatures) {
   EXPECT_GE(s.pairs_verified, kImages - 1);
 }
 
+// Asked for where it cannot apply (auto takes exhaustive for 5 images),
+// wide matching says so instead of silently doing nothing.
+TEST_F(MatchingStageTest, WideMatchingWithoutRetrievalSaysItHasNoEffect) {
+  const std::string ws = CopyWorkspace("wide-exhaustive");
+  MatchingStageOptions options = Options(ws, 2);
+  options.retrieval.wide_k = 20;
+  options.progress = ProgressMode::kLines;
+  std::ostringstream log;
+  const MatchingStageSummary s = RunMatchingStage(options, log);
+  EXPECT_EQ(s.selection_used, PairSelection::kExhaustive);
+  EXPECT_EQ(s.pairs_from_wide, 0);
+  EXPECT_NE(log.str().find("--wide-k has no effect: the pairs are exhaustive"),
+            std::string::npos)
+      << log.str();
+}
+
 TEST_F(MatchingStageTest, ResultsAreIdenticalForRepeatsAndThreadCounts) {
   const std::string one = CopyWorkspace("threads1");
   const std::string two = CopyWorkspace("threads2");
