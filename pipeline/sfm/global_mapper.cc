@@ -508,7 +508,6 @@ MapperResult RunGlobalMapper(const MapperInput& input,
   std::map<ImageId, std::string> failures;
   std::vector<MapperModel> models;
   std::map<CameraId, Camera> cameras = input.cameras;
-
   for (const std::vector<ImageId>& component : Components(kept)) {
     if (static_cast<int>(component.size()) < options.min_model_images ||
         static_cast<int>(models.size()) >= options.max_models) {

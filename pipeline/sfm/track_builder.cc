@@ -209,15 +209,16 @@ TrackSet BuildTracks(const MapperInput& input) {
     components[component_of[root]].push_back(n);
   }
   // A component with two keypoints of one image mixes tracks (a wrong
-  // match joined them): only those are split, from their own matches.
+  // match joined them): only those are split, from their own matches. A
+  // component's nodes are in increasing order, and nodes are numbered
+  // image by image, so two keypoints of one image are neighbours in it.
   std::vector<uint8_t> inconsistent(components.size(), 0);
-  std::vector<uint32_t> seen;
   for (size_t c = 0; c < components.size(); ++c) {
-    seen.clear();
-    for (size_t n : components[c]) seen.push_back(image_of[n]);
-    std::sort(seen.begin(), seen.end());
+    const std::vector<size_t>& nodes = components[c];
     inconsistent[c] =
-        std::adjacent_find(seen.begin(), seen.end()) != seen.end();
+        std::adjacent_find(nodes.begin(), nodes.end(), [&](size_t x, size_t y) {
+          return image_of[x] == image_of[y];
+        }) != nodes.end();
   }
   // The matches of those components only, read again from the pairs:
   // most components are consistent, and holding every match of a large

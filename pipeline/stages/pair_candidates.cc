@@ -209,32 +209,20 @@ int AddPairs(const IndexPairs& extra, std::set<std::pair<int, int>>* pairs) {
   return added;
 }
 
-IndexPairs RetrievalPairs(
-    const std::vector<std::vector<RetrievedImage>>& neighbours) {
+// Each image with its neighbours ranked first + 1 .. end (0-based ranks
+// [first, end)), as sorted pairs (i, j), i < j, less those in `taken`.
+IndexPairs RankedPairs(const std::vector<std::vector<RetrievedImage>>& ranked,
+                       size_t first, size_t end,
+                       const std::set<std::pair<int, int>>& taken = {}) {
   std::set<std::pair<int, int>> pairs;
-  for (size_t i = 0; i < neighbours.size(); ++i) {
-    for (const RetrievedImage& r : neighbours[i]) {
-      const int a = static_cast<int>(i);
-      pairs.emplace(std::min(a, r.image), std::max(a, r.image));
+  for (size_t i = 0; i < ranked.size(); ++i) {
+    for (size_t r = first; r < std::min(end, ranked[i].size()); ++r) {
+      const int a = static_cast<int>(i), b = ranked[i][r].image;
+      const std::pair<int, int> pair(std::min(a, b), std::max(a, b));
+      if (taken.count(pair) == 0) pairs.insert(pair);
     }
   }
   return IndexPairs(pairs.begin(), pairs.end());
-}
-
-// Each image with its neighbours ranked k + 1 .. wide_k, less `taken`.
-IndexPairs WidePairs(const std::vector<std::vector<RetrievedImage>>& ranked,
-                     int k, int wide_k,
-                     const std::set<std::pair<int, int>>& taken) {
-  std::set<std::pair<int, int>> wide;
-  for (size_t i = 0; i < ranked.size(); ++i) {
-    const size_t end = std::min<size_t>(ranked[i].size(), std::max(wide_k, 0));
-    for (size_t r = static_cast<size_t>(k); r < end; ++r) {
-      const int a = static_cast<int>(i), b = ranked[i][r].image;
-      const std::pair<int, int> pair(std::min(a, b), std::max(a, b));
-      if (taken.count(pair) == 0) wide.insert(pair);
-    }
-  }
-  return IndexPairs(wide.begin(), wide.end());
 }
 
 CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
@@ -259,8 +247,8 @@ CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
     if (static_cast<int>(list.size()) > options.k) list.resize(options.k);
   }
   std::set<std::pair<int, int>> pairs;
-  const int from_retrieval =
-      AddPairs(RetrievalPairs(result.neighbours), &pairs);
+  const int from_retrieval = AddPairs(
+      RankedPairs(result.ranked, 0, static_cast<size_t>(options.k)), &pairs);
   int from_gps = 0, from_names = 0, from_times = 0;
   Metadata metadata;
   if (options.metadata_neighbours) {
@@ -277,7 +265,8 @@ CandidatePairs SelectByRetrieval(WorkspaceDatabase& db,
                  &pairs);
   }
   result.pairs.assign(pairs.begin(), pairs.end());
-  result.wide = WidePairs(result.ranked, options.k, options.wide_k, pairs);
+  result.wide = RankedPairs(result.ranked, static_cast<size_t>(options.k),
+                            static_cast<size_t>(options.wide_k), pairs);
   result.report = {{"k", options.k},
                    {"wide_k", options.wide_k},
                    {"wide_features", options.wide_features},
