@@ -134,8 +134,8 @@ void NativeBundleAdjustment::Solve(BundleAdjustmentSummary* summary) {
   // with Jacobians was of the last accepted state.
   if (options_.compute_covariance) {
     const Stopwatch start;
-    PoseCovarianceResult cov =
-        EstimateNativePoseCovariance(*layout_, *problem_, r.final_cost);
+    PoseCovarianceResult cov = EstimateNativePoseCovariance(
+        *layout_, *problem_, *system_, *pool_, r.final_cost);
     summary->sigma2 = cov.sigma2;
     summary->uncertainty = std::move(cov.per_image);
     summary->covariance_seconds = start.Seconds();

@@ -405,6 +405,11 @@ void SchurFormer::FormByPoints(const Pass& pass, ThreadPool& pool) {
               double* blk = block_of(j, k, sj[a], sk, &width);
               if constexpr (kC == 9) {
                 AddJtNJ9(blk, width, ja[a], n, jb);
+              } else if (sj[a] == 6 && sk == 6) {
+                // Pose against pose: nearly every pair of a folder whose
+                // intrinsics are blocks of their own (bonsai: 28% of its
+                // global mapping in the general loop below).
+                AddJtNJ6(blk, width, ja[a], n, jb);
               } else {
                 const double* jaa = ja[a];
                 const int sja = sj[a];

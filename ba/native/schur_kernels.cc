@@ -49,23 +49,60 @@ __attribute__((target("avx2,fma"))) void AddJtNJ9Avx2(
   }
 }
 
+void AddJtNJ6Portable(double* __restrict block, int64_t stride,
+                      const double* __restrict ja, const double* __restrict n,
+                      const double* __restrict jb) {
+  for (int r = 0; r < 6; ++r) {
+    const double t0 = ja[r] * n[0] + ja[6 + r] * n[2];
+    const double t1 = ja[r] * n[1] + ja[6 + r] * n[3];
+    double* __restrict row = block + r * stride;
+    for (int c = 0; c < 6; ++c) row[c] += t0 * jb[c] + t1 * jb[6 + c];
+  }
+}
+
+// Poses: a block row is 4 + 2 values.
+__attribute__((target("avx2,fma"))) void AddJtNJ6Avx2(
+    double* __restrict block, int64_t stride, const double* __restrict ja,
+    const double* __restrict n, const double* __restrict jb) {
+  const __m256d b0a = _mm256_loadu_pd(jb), b1a = _mm256_loadu_pd(jb + 6);
+  const __m128d b0b = _mm_loadu_pd(jb + 4), b1b = _mm_loadu_pd(jb + 10);
+  for (int r = 0; r < 6; ++r) {
+    const double t0 = ja[r] * n[0] + ja[6 + r] * n[2];
+    const double t1 = ja[r] * n[1] + ja[6 + r] * n[3];
+    double* row = block + r * stride;
+    const __m256d s0 = _mm256_set1_pd(t0), s1 = _mm256_set1_pd(t1);
+    __m256d x = _mm256_loadu_pd(row);
+    x = _mm256_fmadd_pd(s0, b0a, x);
+    _mm256_storeu_pd(row, _mm256_fmadd_pd(s1, b1a, x));
+    const __m128d h0 = _mm_set1_pd(t0), h1 = _mm_set1_pd(t1);
+    __m128d y = _mm_loadu_pd(row + 4);
+    y = _mm_fmadd_pd(h0, b0b, y);
+    _mm_storeu_pd(row + 4, _mm_fmadd_pd(h1, b1b, y));
+  }
+}
+
 using Kernel = void (*)(double*, int64_t, const double*, const double*,
                         const double*);
 
-Kernel ChooseKernel() {
+bool HasAvx2() {
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")
-             ? AddJtNJ9Avx2
-             : AddJtNJ9Portable;
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
-const Kernel kKernel = ChooseKernel();
+const bool kAvx2 = HasAvx2();
+const Kernel kKernel9 = kAvx2 ? AddJtNJ9Avx2 : AddJtNJ9Portable;
+const Kernel kKernel6 = kAvx2 ? AddJtNJ6Avx2 : AddJtNJ6Portable;
 
 }  // namespace
 
 void AddJtNJ9(double* block, int64_t stride, const double* ja, const double* n,
               const double* jb) {
-  kKernel(block, stride, ja, n, jb);
+  kKernel9(block, stride, ja, n, jb);
+}
+
+void AddJtNJ6(double* block, int64_t stride, const double* ja, const double* n,
+              const double* jb) {
+  kKernel6(block, stride, ja, n, jb);
 }
 
 }  // namespace vantage::internal

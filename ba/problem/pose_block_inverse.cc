@@ -68,20 +68,47 @@ std::vector<Eigen::MatrixXd> DenseBlocks(const CovarianceColumns& columns,
     // b is (L^-1)_b^T (L^-1)_b, with (L^-1)_b the columns b of L^-1: zero
     // above the block (L^-1 is lower triangular), and below it the
     // solution of the trailing triangle of L against the block's unit
-    // columns. Solved block by block, that is n^3 / 3 multiply-adds in
-    // all, where a triangular solve against the whole identity does n^3
-    // (bonsai, 1,755 columns: the covariance step 1.23 -> 0.91 s).
-    for (size_t i = 0; i < blocks.size(); ++i) {
-      const int offset = columns.pose_offset[i];
-      const int size = static_cast<int>(columns.pose_ambient[i].size());
-      if (offset < 0) continue;
-      const int rows = n_c - offset;
-      Eigen::MatrixXd columns_b = Eigen::MatrixXd::Identity(rows, size);
-      llt.matrixLLT()
-          .bottomRightCorner(rows, rows)
+    // columns. That is n^3 / 3 multiply-adds in all, where a triangular
+    // solve against the whole identity does n^3. The blocks are solved a
+    // panel of kPanelColumns at a time (the columns above a block inside
+    // its panel come out zero): one solve of 6 right-hand sides runs at a
+    // fraction of the speed of a wide one, whose products are the blocked
+    // matrix kernels' (bonsai, 1,747 columns: 0.15 -> 0.11 s; the
+    // trailing triangle is read once a panel instead of once a camera).
+    constexpr int kPanelColumns = 96;
+    const auto& factor = llt.matrixLLT();
+    size_t i = 0;
+    while (i < blocks.size()) {
+      if (columns.pose_offset[i] < 0) {
+        ++i;
+        continue;
+      }
+      const int start = columns.pose_offset[i];
+      size_t last = i;  // the panel's blocks: [i, last]
+      int end = start + static_cast<int>(columns.pose_ambient[i].size());
+      for (size_t k = i + 1; k < blocks.size(); ++k) {
+        if (columns.pose_offset[k] < 0) continue;
+        const int k_end = columns.pose_offset[k] +
+                          static_cast<int>(columns.pose_ambient[k].size());
+        if (columns.pose_offset[k] < start || k_end - start > kPanelColumns) {
+          break;
+        }
+        last = k;
+        end = std::max(end, k_end);
+      }
+      const int rows = n_c - start;
+      Eigen::MatrixXd panel = Eigen::MatrixXd::Identity(rows, end - start);
+      factor.bottomRightCorner(rows, rows)
           .triangularView<Eigen::Lower>()
-          .solveInPlace(columns_b);
-      blocks[i] = columns_b.transpose() * columns_b;
+          .solveInPlace(panel);
+      for (size_t k = i; k <= last; ++k) {
+        if (columns.pose_offset[k] < 0) continue;
+        const int offset = columns.pose_offset[k] - start;
+        const int size = static_cast<int>(columns.pose_ambient[k].size());
+        blocks[k] = panel.middleCols(offset, size).transpose() *
+                    panel.middleCols(offset, size);
+      }
+      i = last + 1;
     }
     return blocks;
   }

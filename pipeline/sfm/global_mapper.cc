@@ -69,12 +69,13 @@ TrackSet SubsetOf(const TrackSet& tracks, const std::vector<TrackId>& chosen) {
 
 // The gates of one refinement round: the incremental mapper's, widened.
 MapperOptions WidenedGates(const MapperOptions& options, double factor,
-                           int max_iterations) {
+                           int max_iterations, double function_tolerance) {
   MapperOptions o = options;
   o.triangulation.max_reprojection_px *= factor;
   o.filter_max_reprojection_px *= factor;
   o.loss_scale_px *= factor;
   o.global_ba_max_iterations = max_iterations;
+  o.intermediate_ba_function_tolerance = function_tolerance;
   return o;
 }
 
@@ -142,7 +143,8 @@ class ComponentPlacer {
     const TrackSet round_tracks = SubsetOf(tracks_, positioning_chosen_);
     for (double factor : global_.refinement_gate_factors) {
       const MapperOptions wide =
-          WidenedGates(options_, factor, global_.refinement_max_iterations);
+          WidenedGates(options_, factor, global_.refinement_max_iterations,
+                       global_.refinement_function_tolerance);
       internal::ModelBuilder round(input_, round_tracks, members, wide,
                                    &cameras_);
       round.InitializeFromPoses(poses);
@@ -435,6 +437,9 @@ std::string GlobalMapperOptions::Check() const {
   }
   if (refinement_max_iterations < 1) {
     return "global mapper: refinement iterations must be >= 1";
+  }
+  if (!(refinement_function_tolerance > 0)) {
+    return "global mapper: refinement tolerance must be > 0";
   }
   if (threads < 1) return "global mapper: threads must be >= 1";
   if (!(whole_model_ba_function_tolerance > 0)) {

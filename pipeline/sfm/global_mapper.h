@@ -85,6 +85,17 @@ struct GlobalMapperOptions {
   // (README "Mappers").
   std::vector<double> refinement_gate_factors = {8};
   int refinement_max_iterations = 10;  // LM iterations per round
+  // Relative cost change at which a round's adjustment stops before them.
+  // A round only has to bring the poses inside the normal gates: every
+  // track is triangulated and the whole model adjusted after it, the first
+  // time to 1e-6 (below), so what a round leaves of a slow final creep is
+  // taken up there, with every track instead of the round's subset. A
+  // ratio, the same at any resolution. On bonsai (292 images) the round
+  // stopped after 7 iterations instead of 10, with the same model (119.8k
+  // points, 0.40484 px against 0.40487); on the synthetic streets of 300
+  // (seeds 1-3) after 4-5, with median rotation errors of 0.035 / 0.037 /
+  // 0.066 deg against 0.034 / 0.037 / 0.055.
+  double refinement_function_tolerance = 1e-3;
   // Relative cost change at which the first whole-model adjustment after
   // the global steps stops (later ones stop at the incremental mapper's
   // 1e-5, MapperOptions). Positioned cameras carry errors of low spatial

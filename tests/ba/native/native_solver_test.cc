@@ -310,7 +310,8 @@ TEST(NativeLm, RobustCostsMatchCeres) {
 }
 
 // The same pose covariance from both backends, at the same point (no
-// iteration, so both evaluate exactly the same parameters).
+// iteration, so both evaluate exactly the same parameters; the native
+// backend then assembles S point by point, never having formed it).
 TEST(NativeLm, CovarianceEqualsTheCeresBackend) {
   for (CameraModelId model : {CameraModelId::kBal, CameraModelId::kPinhole}) {
     std::vector<BundleAdjustmentSummary> out;
@@ -340,6 +341,48 @@ TEST(NativeLm, CovarianceEqualsTheCeresBackend) {
       EXPECT_LT((n.pose_covariance - u.pose_covariance).norm() / scale, 1e-7)
           << "image " << id;
       EXPECT_NEAR(n.position_std / u.position_std, 1.0, 1e-7);
+    }
+  }
+}
+
+// After iterations, the native backend takes S for the covariance from
+// the solver's own formation (with no iteration, as above, it assembles S
+// point by point): the same covariance as the Ceres backend evaluating the
+// native solution, for each solver.
+TEST(NativeLm, CovarianceFromTheFormedSchurComplementEqualsTheCeresBackend) {
+  for (LinearSolver solver :
+       {LinearSolver::kDenseSchur, LinearSolver::kSparseSchur,
+        LinearSolver::kIterativeSchur}) {
+    SyntheticScene scene = MakeScene(0.5, 0.0, CameraModelId::kPinhole);
+    Reconstruction rec = ShareOneCamera(scene.initial);
+    BundleAdjustmentConfig config;
+    config.gauge = GaugeFixing::kFirstImageAndScale;
+    BundleAdjustmentOptions options =
+        Backend(BaBackend::kNative, LossType::kHuber);
+    options.linear_solver = solver;
+    options.refine_intrinsics = IntrinsicsRefinement::kFocal;
+    options.max_iterations = 3;
+    options.compute_covariance = true;
+    const BundleAdjustmentSummary native = AdjustBundle(config, options, &rec);
+    ASSERT_TRUE(native.usable);
+    ASSERT_GT(native.iterations, 0);
+    options = Backend(BaBackend::kCeres, LossType::kHuber);
+    options.refine_intrinsics = IntrinsicsRefinement::kFocal;
+    options.max_iterations = 0;
+    options.compute_covariance = true;
+    const BundleAdjustmentSummary ceres = AdjustBundle(config, options, &rec);
+    ASSERT_TRUE(ceres.usable);
+    EXPECT_NEAR(native.sigma2 / ceres.sigma2, 1.0, 1e-9) << ToString(solver);
+    ASSERT_EQ(native.uncertainty.size(), ceres.uncertainty.size());
+    for (const auto& [id, u] : ceres.uncertainty) {
+      const PoseUncertainty& n = native.uncertainty.at(id);
+      const double scale = u.pose_covariance.norm();
+      if (scale == 0) {
+        EXPECT_EQ(n.pose_covariance.norm(), 0) << "image " << id;
+        continue;
+      }
+      EXPECT_LT((n.pose_covariance - u.pose_covariance).norm() / scale, 1e-7)
+          << ToString(solver) << ", image " << id;
     }
   }
 }
