@@ -31,16 +31,19 @@ namespace vantage {
 
 // Positioning as the mapper runs it. It starts from the spanning tree
 // (the chain's shape, off in baseline lengths) and only starts the bundle
-// adjustment, which then moves every camera to the reprojection optimum:
-// it stops when an iteration lowers the cost by less than 1e-4 of it. On
-// the street of 3,000 images the iterations after that (30 of 59) lowered
-// the cost by 0.2% in all and the mapper's median pose errors moved by
-// under 1% either way (300, 1,000: slightly lower). From a random start
-// the solver's own 1e-6 stays: there the last iterations still unfold the
-// chain (README "Mappers").
+// adjustment, which then moves every camera to the reprojection optimum
+// (the 8x round first takes cameras tens of pixels off): it stops when an
+// iteration lowers the cost by less than 1e-3 of it. At 1e-4 the street
+// of 3,000 images ran 30 iterations instead of 21 and bonsai (292) 34
+// instead of 18 (1.9 -> 1.1 s), for the same models: bonsai 0.40484 px
+// both, the streets of 300 (seeds 1-3), 1,000 and 3,000 within 0.01 deg
+// of the same median rotation error (0.31 deg at 3,000 both). At 1e-6 the
+// street of 3,000 ran 59, the last 30 lowering the cost by 0.2% in all.
+// From a random start the solver's own 1e-6 stays: there the last
+// iterations still unfold the chain (README "Mappers").
 inline GlobalPositioningOptions MapperPositioningOptions() {
   GlobalPositioningOptions options;
-  options.function_tolerance = 1e-4;
+  options.function_tolerance = 1e-3;
   return options;
 }
 
