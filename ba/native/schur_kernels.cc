@@ -6,18 +6,20 @@ namespace vantage::internal {
 
 namespace {
 
-void AddJtNJ9Portable(double* __restrict block, int64_t stride,
-                      const double* __restrict ja, const double* __restrict n,
-                      const double* __restrict jb) {
-  for (int r = 0; r < 9; ++r) {
-    const double t0 = ja[r] * n[0] + ja[9 + r] * n[2];
-    const double t1 = ja[r] * n[1] + ja[9 + r] * n[3];
+// Plain loops, for a block of kN x kN.
+template <int kN>
+void AddJtNJPortable(double* __restrict block, int64_t stride,
+                     const double* __restrict ja, const double* __restrict n,
+                     const double* __restrict jb) {
+  for (int r = 0; r < kN; ++r) {
+    const double t0 = ja[r] * n[0] + ja[kN + r] * n[2];
+    const double t1 = ja[r] * n[1] + ja[kN + r] * n[3];
     double* __restrict row = block + r * stride;
-    for (int c = 0; c < 9; ++c) row[c] += t0 * jb[c] + t1 * jb[9 + c];
+    for (int c = 0; c < kN; ++c) row[c] += t0 * jb[c] + t1 * jb[kN + c];
   }
 }
 
-// The same with AVX2 and FMA: a block row is 4 + 4 + 1 values.
+// BAL cameras with AVX2 and FMA: a block row is 4 + 4 + 1 values.
 __attribute__((target("avx2,fma"))) void AddJtNJ9Avx2(
     double* __restrict block, int64_t stride, const double* __restrict ja,
     const double* __restrict n, const double* __restrict jb) {
@@ -49,18 +51,7 @@ __attribute__((target("avx2,fma"))) void AddJtNJ9Avx2(
   }
 }
 
-void AddJtNJ6Portable(double* __restrict block, int64_t stride,
-                      const double* __restrict ja, const double* __restrict n,
-                      const double* __restrict jb) {
-  for (int r = 0; r < 6; ++r) {
-    const double t0 = ja[r] * n[0] + ja[6 + r] * n[2];
-    const double t1 = ja[r] * n[1] + ja[6 + r] * n[3];
-    double* __restrict row = block + r * stride;
-    for (int c = 0; c < 6; ++c) row[c] += t0 * jb[c] + t1 * jb[6 + c];
-  }
-}
-
-// Poses: a block row is 4 + 2 values.
+// Poses with AVX2 and FMA: a block row is 4 + 2 values.
 __attribute__((target("avx2,fma"))) void AddJtNJ6Avx2(
     double* __restrict block, int64_t stride, const double* __restrict ja,
     const double* __restrict n, const double* __restrict jb) {
@@ -90,8 +81,8 @@ bool HasAvx2() {
 }
 
 const bool kAvx2 = HasAvx2();
-const Kernel kKernel9 = kAvx2 ? AddJtNJ9Avx2 : AddJtNJ9Portable;
-const Kernel kKernel6 = kAvx2 ? AddJtNJ6Avx2 : AddJtNJ6Portable;
+const Kernel kKernel9 = kAvx2 ? AddJtNJ9Avx2 : AddJtNJPortable<9>;
+const Kernel kKernel6 = kAvx2 ? AddJtNJ6Avx2 : AddJtNJPortable<6>;
 
 }  // namespace
 
