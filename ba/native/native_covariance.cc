@@ -48,7 +48,8 @@ bool FormedSchur(const NativeProblem& problem, SchurSystem& system,
   // chosen because S's values would not fit, and assembly point by point
   // holds only the covariance's copy.
   if (system.values().empty()) return false;
-  system.ComputeGradient(pool);
+  // V is the last Jacobian evaluation's: the minimiser sums it with every
+  // evaluation, and the last was of the solution.
   const std::vector<double> no_point_damping(3 * problem.num_points(), 0.0);
   const bool eliminated = system.Eliminate(
       no_point_damping.data(),

@@ -77,38 +77,37 @@ std::vector<Eigen::MatrixXd> DenseBlocks(const CovarianceColumns& columns,
     // trailing triangle is read once a panel instead of once a camera).
     constexpr int kPanelColumns = 96;
     const auto& factor = llt.matrixLLT();
-    size_t i = 0;
-    while (i < blocks.size()) {
+    // Pose columns come in pose order (MakeCovarianceColumns).
+    auto end_of = [&columns](size_t k) {
+      return columns.pose_offset[k] +
+             static_cast<int>(columns.pose_ambient[k].size());
+    };
+    for (size_t i = 0; i < blocks.size();) {
       if (columns.pose_offset[i] < 0) {
         ++i;
         continue;
       }
       const int start = columns.pose_offset[i];
-      size_t last = i;  // the panel's blocks: [i, last]
-      int end = start + static_cast<int>(columns.pose_ambient[i].size());
-      for (size_t k = i + 1; k < blocks.size(); ++k) {
-        if (columns.pose_offset[k] < 0) continue;
-        const int k_end = columns.pose_offset[k] +
-                          static_cast<int>(columns.pose_ambient[k].size());
-        if (columns.pose_offset[k] < start || k_end - start > kPanelColumns) {
-          break;
-        }
-        last = k;
-        end = std::max(end, k_end);
+      int end = end_of(i);
+      size_t next = i + 1;  // the panel's blocks: [i, next)
+      for (; next < blocks.size(); ++next) {
+        if (columns.pose_offset[next] < 0) continue;
+        if (end_of(next) - start > kPanelColumns) break;
+        end = end_of(next);
       }
       const int rows = n_c - start;
       Eigen::MatrixXd panel = Eigen::MatrixXd::Identity(rows, end - start);
       factor.bottomRightCorner(rows, rows)
           .triangularView<Eigen::Lower>()
           .solveInPlace(panel);
-      for (size_t k = i; k <= last; ++k) {
+      for (size_t k = i; k < next; ++k) {
         if (columns.pose_offset[k] < 0) continue;
         const int offset = columns.pose_offset[k] - start;
         const int size = static_cast<int>(columns.pose_ambient[k].size());
         blocks[k] = panel.middleCols(offset, size).transpose() *
                     panel.middleCols(offset, size);
       }
-      i = last + 1;
+      i = next;
     }
     return blocks;
   }
