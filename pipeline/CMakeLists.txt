@@ -89,6 +89,7 @@ add_library(vantage_stages
   stages/matching_stage.cc
   stages/model_export.cc
   stages/pair_candidates.cc
+  stages/track_closure_pairs.cc
   stages/reconstruct_stage.cc
   stages/shard_merge.cc
   stages/shard_spec.cc

@@ -177,7 +177,11 @@ class WorkspaceDatabase {
 
   // Writes every result's matches and geometry in one transaction.
   void WritePairResults(const std::vector<PairResult>& results);
-  std::set<PairId> ReadTriedPairIds();           // pairs with a stored geometry
+  std::set<PairId> ReadTriedPairIds();  // pairs with a stored geometry
+  // Of those, the ones not chained (kRiskChained: verified from shared
+  // tracks alone, never matched): a selection that asks for a chained pair
+  // matches it whole, and the result replaces the chained one.
+  std::set<PairId> ReadMatchedPairIds();
   std::vector<PairSummary> ReadPairSummaries();  // by pair id
   std::vector<FeatureMatch> ReadMatches(PairId pair_id);
   std::optional<TwoViewGeometry> ReadTwoViewGeometry(PairId pair_id);

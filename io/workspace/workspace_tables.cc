@@ -251,6 +251,16 @@ std::set<PairId> WorkspaceDatabase::ReadTriedPairIds() {
   return ids;
 }
 
+std::set<PairId> WorkspaceDatabase::ReadMatchedPairIds() {
+  const std::string sql =
+      "SELECT pair_id FROM two_view_geometries WHERE (risks & " +
+      std::to_string(kRiskChained) + ") = 0";
+  SqliteStatement select = db_->Prepare(sql.c_str());
+  std::set<PairId> ids;
+  while (select.Step()) ids.insert(static_cast<PairId>(select.ColumnInt(0)));
+  return ids;
+}
+
 std::vector<PairSummary> WorkspaceDatabase::ReadPairSummaries() {
   SqliteStatement select = db_->Prepare(
       "SELECT g.pair_id, g.type, COALESCE(m.rows, 0), g.rows, g.rejection, "

@@ -50,6 +50,7 @@ std::string RiskNames(uint32_t risks) {
       {kRiskUncertainPose, "uncertain_pose"},
       {kRiskWideViewpoint, "wide_viewpoint"},
       {kRiskCalibrationMismatch, "calibration_mismatch"},
+      {kRiskChained, "chained"},
   };
   std::string out;
   for (const auto& [bit, name] : kNames) {

@@ -78,6 +78,12 @@ enum PairRisk : uint32_t {
   // The intrinsics prior explains markedly fewer matches than a
   // fundamental matrix: the pair was verified with F instead.
   kRiskCalibrationMismatch = 4,
+  // The correspondences were not matched but chained through other pairs'
+  // tracks (track closure, pipeline/stages/track_closure_pairs.h): views
+  // further apart, correspondences carried over several matches. On
+  // bonsai such pairs' rotations were 3x less accurate than matched ones'
+  // (0.41 against 0.14 degrees median).
+  kRiskChained = 8,
 };
 
 // The names of the set bits, joined by '+' ("none" when none is set).

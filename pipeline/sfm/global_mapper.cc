@@ -481,11 +481,11 @@ MapperResult RunGlobalMapper(const MapperInput& input,
   char text[320];
   std::snprintf(text, sizeof text,
                 "global mapper: %zu pairs with a rotation (%zu estimated "
-                "here, %zu without), %zu of %zu triangles closed, %zu pairs "
-                "in no closed triangle removed",
+                "here, %zu without, %zu chained left out), %zu of %zu "
+                "triangles closed, %zu pairs in no closed triangle removed",
                 graph.rotations.size(), graph.estimated_here,
-                graph.without_rotation, loops.closed_triangles, loops.triangles,
-                loops.removed);
+                graph.without_rotation, graph.chained_left_out,
+                loops.closed_triangles, loops.triangles, loops.removed);
   internal::Note(callbacks, std::string("mapper: ") + text);
   // Right pairs close their triangles within the three pairs' verification
   // error, and a wrong pair breaks only the triangles it is in. When most

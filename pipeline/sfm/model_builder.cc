@@ -124,7 +124,7 @@ ModelBuilder::ModelBuilder(const MapperInput& input, const TrackSet& tracks,
 
 double ModelBuilder::PairWeight(const MapperPair& pair) const {
   double w = 1;
-  for (uint32_t risk : {kRiskUncertainPose, kRiskWideViewpoint}) {
+  for (uint32_t risk : {kRiskUncertainPose, kRiskWideViewpoint, kRiskChained}) {
     if (pair.geometry.risks & risk) w *= options_.risky_pair_weight;
   }
   return w;

@@ -57,7 +57,7 @@ nlohmann::json PairRotationAgreement(const Reconstruction& rec,
   std::map<ImageId, size_t> rank;
   for (size_t i = 0; i < by_name.size(); ++i) rank[by_name[i].second] = i;
   const size_t half = by_name.size() / 2;
-  std::vector<double> all, loop;
+  std::vector<double> all, loop, chained;
   for (const MapperPair& pair : input.pairs) {
     if (!IsVerified(pair.geometry.type) || !pair.geometry.has_relative_pose) {
       continue;
@@ -74,6 +74,14 @@ nlohmann::json PairRotationAgreement(const Reconstruction& rec,
         model_relative.transpose() * pair.geometry.R;
     const double c = std::clamp((residual.trace() - 1) / 2, -1.0, 1.0);
     const double angle = std::acos(c) * 180.0 / M_PI;
+    // Chained pairs (track closure) are summed apart: their rotations come
+    // from tracks across wide baselines, less accurate than matched pairs'
+    // (bonsai: 0.36 against 0.14 degrees median), and would blur what the
+    // matched pairs say about the model.
+    if (pair.geometry.risks & kRiskChained) {
+      chained.push_back(angle);
+      continue;
+    }
     all.push_back(angle);
     const size_t ra = rank[pair.image_id1], rb = rank[pair.image_id2];
     if ((ra > rb ? ra - rb : rb - ra) > half) loop.push_back(angle);
@@ -81,6 +89,7 @@ nlohmann::json PairRotationAgreement(const Reconstruction& rec,
   nlohmann::json j;
   j["all_pairs"] = AgreementStats(all);
   j["loop_pairs"] = AgreementStats(loop);
+  if (!chained.empty()) j["chained_pairs"] = AgreementStats(chained);
   return j;
 }
 

@@ -24,7 +24,8 @@ ModelStatistics ComputeModelStatistics(const Reconstruction& reconstruction);
 
 // How well the model's relative rotations agree with those verification
 // measured for each pair (degrees: count, median, 95th percentile, max),
-// over all verified pairs in the model and over the "loop pairs", those
+// over all verified pairs in the model (chained pairs apart, as
+// "chained_pairs": kRiskChained) and over the "loop pairs", those
 // linking images more than half the folder apart in name order: for a
 // walk round an object or a building, the pairs that close the loop. A
 // loop that did not close (drift, or a model folded onto itself) shows as

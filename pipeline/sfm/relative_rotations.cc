@@ -82,9 +82,18 @@ std::vector<std::optional<RelativePose>> PairPoses(
   const size_t n = input.pairs.size();
   std::vector<std::optional<RelativePose>> poses(n);
   estimated->assign(n, 0);
+  // Each pair's RANSAC seed from its place among the matched pairs, so
+  // that chained pairs, which are no edges, change no estimate.
+  std::vector<uint32_t> place(n, 0);
+  uint32_t matched = 0;
+  for (size_t p = 0; p < n; ++p) {
+    place[p] = matched;
+    matched += (input.pairs[p].geometry.risks & kRiskChained) == 0;
+  }
   ParallelFor(n, ThreadsFor(threads, n), [&](size_t p) {
     const MapperPair& pair = input.pairs[p];
     if (!IsVerified(pair.geometry.type)) return;
+    if (pair.geometry.risks & kRiskChained) return;  // not an edge
     if (pair.geometry.has_relative_pose) {
       poses[p] = RelativePose{pair.geometry.R, pair.geometry.t};
       return;
@@ -94,7 +103,7 @@ std::vector<std::optional<RelativePose>> PairPoses(
     poses[p] = EstimatePose(input.cameras.at(a.camera_id),
                             input.cameras.at(b.camera_id), a, b,
                             pair.geometry.inlier_matches, max_error_px,
-                            kMinInliers, seed + static_cast<uint32_t>(p));
+                            kMinInliers, seed + place[p]);
     (*estimated)[p] = 1;
   });
   return poses;
@@ -130,6 +139,10 @@ ViewGraphEdges RelativeRotationsOf(const MapperInput& input,
   for (size_t p = 0; p < n; ++p) {
     const MapperPair& pair = input.pairs[p];
     if (!IsVerified(pair.geometry.type)) continue;
+    if (pair.geometry.risks & kRiskChained) {
+      ++edges.chained_left_out;
+      continue;
+    }
     if (!poses[p]) {
       ++edges.without_rotation;
       continue;

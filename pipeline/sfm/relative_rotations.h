@@ -2,6 +2,12 @@
 // verified pair, from the pair's two-view geometry when verification
 // estimated its pose, else estimated here from its inliers with the
 // cameras' intrinsics priors (an essential matrix, as the initial pair).
+// Chained pairs (kRiskChained, track closure) are no edges: their
+// correspondences are the matched pairs' tracks, so their rotations would
+// count the same observations a second time, and less accurately (wide
+// baselines: 0.41 against 0.14 degrees median on bonsai); with them,
+// rotation averaging and the loop check took 8x the pairs for the same
+// model.
 #pragma once
 
 #include <vector>
@@ -18,6 +24,7 @@ struct ViewGraphEdges {
   std::vector<double> focal_px;
   size_t estimated_here = 0;    // pairs whose rotation this estimated
   size_t without_rotation = 0;  // verified pairs left out (no pose found)
+  size_t chained_left_out = 0;  // chained pairs (kRiskChained), never edges
 };
 
 // `max_error_px`: the RANSAC threshold of the estimate, in pixels.

@@ -5,27 +5,11 @@
 #include <numeric>
 #include <tuple>
 
+#include "pipeline/base/union_find.h"
+
 namespace vantage {
 
 namespace {
-
-class UnionFind {
- public:
-  explicit UnionFind(size_t n) : parent_(n) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-  size_t Find(size_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void Union(size_t a, size_t b) {
-    a = Find(a), b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<size_t> parent_;
-};
 
 // canonical[k]: the lowest index of a keypoint at exactly keypoint k's
 // location and scale. SIFT gives a location with two orientation peaks two
@@ -178,6 +162,10 @@ TrackSet BuildTracks(const MapperInput& input) {
   // Calls visit(a, b, pair inliers) for every match between two nodes.
   auto for_each_match = [&](const auto& visit) {
     for (const MapperPair& pair : input.pairs) {
+      // A chained pair's correspondences are the tracks' own (track
+      // closure): they would join nothing, but would add support to the
+      // matches that split a mixed component, and change the split.
+      if (pair.geometry.risks & kRiskChained) continue;
       auto o1 = offset.find(pair.image_id1), o2 = offset.find(pair.image_id2);
       if (o1 == offset.end() || o2 == offset.end()) continue;
       const auto inliers =

@@ -19,6 +19,7 @@
 #include "pipeline/stages/focal_check_stage.h"
 #include "pipeline/stages/image_diagnosis.h"
 #include "pipeline/stages/option_text.h"
+#include "pipeline/stages/track_closure_pairs.h"
 
 namespace vantage {
 namespace {
@@ -39,9 +40,14 @@ class ImageCache {
  public:
   // max_features > 0: only each image's first (strongest) max_features
   // descriptors are matched; match indices still index the keypoints.
+  // Without descriptors: keypoints and cameras only, for pairs whose
+  // correspondences are given (track closure).
   ImageCache(WorkspaceDatabase* db, const MatchOptions& match,
-             int max_features = 0)
-      : db_(db), match_(match), max_features_(max_features) {
+             int max_features = 0, bool descriptors = true)
+      : db_(db),
+        match_(match),
+        max_features_(max_features),
+        descriptors_(descriptors) {
     for (WorkspaceCamera& c : ReadCalibratedCameras(*db_)) {
       const CameraId id = c.camera.camera_id;
       cameras_.emplace(id, std::move(c));
@@ -65,6 +71,7 @@ class ImageCache {
       data.keypoints = db_->ReadKeypoints(id);
       data.camera = CameraOf(id);
       data.trust = TrustOf(id);
+      if (!descriptors_) continue;
       to_prepare.emplace_back(id, db_->ReadDescriptors(id));
       Descriptors& d = to_prepare.back().second;
       if (max_features_ > 0 && d.rows() > max_features_) {
@@ -98,21 +105,28 @@ class ImageCache {
   WorkspaceDatabase* db_;
   const MatchOptions& match_;
   const int max_features_;
+  const bool descriptors_;
   std::unordered_map<CameraId, WorkspaceCamera> cameras_;
   std::unordered_map<ImageId, const Camera*> camera_of_;
   std::unordered_map<ImageId, CalibrationTrust> trust_of_;
   std::unordered_map<ImageId, ImageData> images_;
 };
 
+// Correspondences given instead of matched (track closure's), by pair id.
+using GivenMatches = std::unordered_map<PairId, std::vector<FeatureMatch>>;
+
 PairResult MatchPair(PairId pair_id, const ImageCache& cache,
                      const MatchOptions& match,
-                     VerificationOptions verification) {
+                     VerificationOptions verification,
+                     const GivenMatches* given) {
   PairResult r;
   r.pair_id = pair_id;
   const auto [a, b] = ImageIdsFromPairId(pair_id);
   const ImageData& image1 = cache.at(a);
   const ImageData& image2 = cache.at(b);
-  r.matches = MatchDescriptors(*image1.descriptors, *image2.descriptors, match);
+  r.matches = given != nullptr ? given->at(pair_id)
+                               : MatchDescriptors(*image1.descriptors,
+                                                  *image2.descriptors, match);
   verification.seed = PairSeed(verification.seed, pair_id);
   // A pair is judged as given only when both calibrations are the user's.
   const CalibrationTrust trust =
@@ -122,6 +136,8 @@ PairResult MatchPair(PairId pair_id, const ImageCache& cache,
           : CalibrationTrust::kPrior;
   r.geometry = VerifyPair(image1.keypoints, image2.keypoints, r.matches,
                           image1.camera, image2.camera, verification, trust);
+  // Failed ones too, so that a later selection still matches them whole.
+  if (given != nullptr) r.geometry.risks |= kRiskChained;
   return r;
 }
 
@@ -180,7 +196,7 @@ void CountSelectedPairs(const std::vector<PairSummary>& stored,
     if (IsVerified(pair.type)) {
       ++summary->pairs_verified;
       summary->total_inliers += pair.num_inliers;
-      for (uint32_t bit = 1; bit <= kRiskCalibrationMismatch; bit <<= 1) {
+      for (uint32_t bit = 1; bit <= kRiskChained; bit <<= 1) {
         if (pair.risks & bit) ++summary->pairs_flagged_by_risk[RiskNames(bit)];
       }
     } else if (pair.type == TwoViewGeometryType::kDegenerate) {
@@ -189,13 +205,14 @@ void CountSelectedPairs(const std::vector<PairSummary>& stored,
   }
 }
 
-// Matches and verifies `todo` in batches (one transaction each); adds half
-// of each pair's time to each of its images in `image_seconds`.
+// Matches (or takes from `given`) and verifies `todo` in batches (one
+// transaction each); adds half of each pair's time to each of its images
+// in `image_seconds`.
 void MatchPairs(const std::vector<PairId>& todo,
                 const MatchingStageOptions& options, const MatchOptions& match,
                 ImageCache* cache, WorkspaceDatabase* db,
                 std::unordered_map<ImageId, double>* image_seconds,
-                std::ostream& log) {
+                std::ostream& log, const GivenMatches* given = nullptr) {
   Progress progress("match", "pairs", todo.size(), log, options.progress);
   for (size_t begin = 0; begin < todo.size(); begin += options.batch_size) {
     const size_t count =
@@ -205,8 +222,8 @@ void MatchPairs(const std::vector<PairId>& todo,
     std::vector<double> pair_seconds(count);
     ParallelFor(count, options.num_threads, [&](size_t i) {
       const Stopwatch start;
-      results[i] =
-          MatchPair(todo[begin + i], *cache, match, options.verification);
+      results[i] = MatchPair(todo[begin + i], *cache, match,
+                             options.verification, given);
       pair_seconds[i] = start.Seconds();
       progress.Advance();
     });
@@ -343,6 +360,7 @@ std::string MatchingStageOptions::Check() const {
     return "--overlap must be >= 1";
   }
   if (const std::string why = retrieval.Check(); !why.empty()) return why;
+  if (const std::string why = closure.Check(); !why.empty()) return why;
   if (num_threads < 1) return "--threads must be >= 1";
   if (batch_size < 1) return "batch size must be >= 1";
   if (const std::string why = match.Check(); !why.empty()) return why;
@@ -383,6 +401,7 @@ nlohmann::json MatchingStageSummary::ToJson() const {
           {"pairs_from_query_expansion", pairs_from_query_expansion},
           {"pairs_from_connectivity_repair", pairs_from_repair},
           {"pairs_from_wide_matching", pairs_from_wide},
+          {"pairs_from_track_closure", pairs_from_closure},
           {"pairs_skipped", pairs_skipped},
           {"pairs_tried", pairs_tried},
           {"pairs_verified", pairs_verified},
@@ -399,11 +418,56 @@ nlohmann::json MatchingStageSummary::ToJson() const {
            {{"selection", selection_seconds},
             {"pair_matching", pair_matching_seconds},
             {"focal_check", focal_check_seconds},
-            {"wide_matching", wide_matching_seconds}}},
+            {"wide_matching", wide_matching_seconds},
+            {"track_closure", closure_seconds}}},
           {"seconds_per_image", num_images > 0 ? seconds / num_images : 0.0},
           {"image_seconds", image_seconds},
           {"peak_memory_mb", peak_memory_mb}};
 }
+
+namespace {
+
+// Track closure (track_closure_pairs.h): the pairs the stored verified
+// pairs chain, not tried yet, verified from their shared tracks. Returns
+// the pairs verified this way.
+std::vector<PairId> VerifyClosurePairs(
+    const MatchingStageOptions& options,
+    const std::vector<WorkspaceImage>& images, WorkspaceDatabase* db,
+    std::unordered_map<ImageId, double>* image_seconds, std::ostream& log,
+    Progress* selection_log) {
+  std::vector<VerifiedInlierMatches> verified;
+  for (const PairSummary& pair : db->ReadPairSummaries()) {
+    if (!IsVerified(pair.type)) continue;
+    std::optional<TwoViewGeometry> geometry =
+        db->ReadTwoViewGeometry(pair.pair_id);
+    if (geometry) {
+      verified.push_back({pair.pair_id, std::move(geometry->inlier_matches)});
+    }
+  }
+  std::vector<std::pair<ImageId, int>> num_keypoints;
+  for (const WorkspaceImage& image : images) {
+    num_keypoints.emplace_back(image.image_id, image.num_keypoints);
+  }
+  std::vector<ClosurePair> closure = TrackClosurePairs(
+      verified, num_keypoints, db->ReadTriedPairIds(), options.closure);
+  GivenMatches given;
+  std::vector<PairId> ids;
+  for (ClosurePair& pair : closure) {
+    ids.push_back(pair.pair_id);
+    given.emplace(pair.pair_id, std::move(pair.matches));
+  }
+  selection_log->Info(
+      "match: track closure: " + std::to_string(ids.size()) +
+      " more pairs whose features the verified pairs chain into at least " +
+      std::to_string(options.closure.min_shared_tracks) +
+      " common tracks, verified from those tracks");
+  ImageCache cache(db, options.match, 0, /*descriptors=*/false);
+  MatchPairs(ids, options, options.match, &cache, db, image_seconds, log,
+             &given);
+  return ids;
+}
+
+}  // namespace
 
 MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
                                       std::ostream& log) {
@@ -440,7 +504,11 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
   summary.options_changed =
       db.ResetMatchesIfOptionsChanged(options.Fingerprint());
   std::vector<PairId> selected = ToPairIds(candidates.pairs, by_name);
-  const std::set<PairId> tried = db.ReadTriedPairIds();
+  // Chained pairs (track closure) count as not tried: a selection that
+  // asks for one matches it whole, since only matching finds
+  // correspondences the tracks do not hold (what a connectivity repair
+  // needs across the parts of a folder).
+  const std::set<PairId> tried = db.ReadMatchedPairIds();
   std::vector<PairId> todo;
   for (PairId id : selected) {
     if (tried.count(id) == 0) todo.push_back(id);
@@ -563,6 +631,16 @@ MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
                &wide_cache);
     summary.pairs_from_wide = static_cast<int>(candidates.wide.size());
     summary.wide_matching_seconds = wide_start.Seconds();
+  }
+  if (options.closure.min_shared_tracks > 0) {
+    const Stopwatch closure_start;
+    const std::vector<PairId> closure = VerifyClosurePairs(
+        options, by_name, &db, &image_seconds, log, &selection_log);
+    selected.insert(selected.end(), closure.begin(), closure.end());
+    summary.pairs_from_closure = static_cast<int>(closure.size());
+    summary.pairs_tried += static_cast<int>(closure.size());
+    summary.pairs_selected += static_cast<int>(closure.size());
+    summary.closure_seconds = closure_start.Seconds();
   }
   for (const WorkspaceImage& image : by_name) {
     const auto it = image_seconds.find(image.image_id);

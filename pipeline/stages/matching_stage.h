@@ -18,6 +18,7 @@
 #include "pipeline/base/progress.h"
 #include "pipeline/stages/pair_candidates.h"
 #include "pipeline/stages/shard_spec.h"
+#include "pipeline/stages/track_closure_pairs.h"
 
 namespace vantage {
 
@@ -44,6 +45,11 @@ struct MatchingStageOptions {
   // outside the largest part even where the view graph links them, and
   // pairs them first with images inside the model.
   std::set<std::string> unplaced_images;
+  // After matching: the pairs the verified ones chain by shared tracks,
+  // verified from those tracks (track_closure_pairs.h). Like the wide
+  // matching's options, not part of the fingerprint: they choose pairs,
+  // and a pair already tried keeps its result.
+  TrackClosureOptions closure;
   MatchOptions match;
   // Its `seed` is mixed with each pair id to seed that pair's RANSAC.
   VerificationOptions verification;
@@ -68,6 +74,7 @@ struct MatchingStageSummary {
   int pairs_from_query_expansion = 0;  // of pairs_selected
   int pairs_from_repair = 0;           // of pairs_selected
   int pairs_from_wide = 0;             // of pairs_selected (wide_k)
+  int pairs_from_closure = 0;          // of pairs_selected (track closure)
   int pairs_skipped = 0;               // tried by an earlier run
   int pairs_tried = 0;                 // by this run
   // Over every selected pair, including those of earlier runs:
@@ -95,6 +102,7 @@ struct MatchingStageSummary {
   double pair_matching_seconds = 0;
   double focal_check_seconds = 0;
   double wide_matching_seconds = 0;  // of seconds (wide_k)
+  double closure_seconds = 0;        // of seconds (track closure)
   // Per image (by name): half the time of every pair it was matched in by
   // this run, summed over threads; what an image costs matching.
   std::map<std::string, double> image_seconds;

@@ -242,7 +242,9 @@ void MergeFeatures(const std::vector<Shard*>& shards, WorkspaceDatabase& main,
 
 void MergeMatches(const std::vector<Shard*>& shards, WorkspaceDatabase& main,
                   ShardMergeSummary* summary) {
-  std::set<PairId> have = main.ReadTriedPairIds();
+  // A shard's whole match of a pair the workspace holds only chained
+  // (track closure) replaces it.
+  std::set<PairId> have = main.ReadMatchedPairIds();
   constexpr size_t kBatch = 256;  // pairs per transaction
   for (Shard* s : shards) {
     std::vector<PairResult> batch;

@@ -28,6 +28,7 @@ vantage_add_test(pipeline_tests
   SOURCES stages/camera_prior_test.cc stages/feature_stage_test.cc
           stages/matching_stage_test.cc stages/focal_self_calibration_test.cc
           stages/pair_candidates_test.cc stages/pipeline_test_util.cc
+          stages/track_closure_pairs_test.cc
           stages/hardening_cli_test.cc stages/degenerate_folders_test.cc
           stages/cluster_model_store_test.cc
           ../support/synthetic_views.cc

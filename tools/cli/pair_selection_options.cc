@@ -44,6 +44,18 @@ void AddPairSelectionOptions(CLI::App* cmd, PairSelectionArgs* args,
                   "(0: every feature)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--closure-min-tracks", options->closure.min_shared_tracks,
+                  "after matching, verify the pairs never compared whose "
+                  "features the verified pairs chain into at least N common "
+                  "tracks, from those tracks (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--closure-max-per-image",
+                  options->closure.max_pairs_per_image,
+                  "track closure: pairs per image at most (those with the "
+                  "most shared tracks)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_flag("!--no-metadata-neighbours", r.metadata_neighbours,
                 "retrieval: do not add GPS and file-name/capture-time "
                 "sequence neighbours");

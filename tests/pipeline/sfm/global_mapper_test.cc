@@ -4,11 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <map>
 #include <random>
+#include <set>
 
 #include "datasets/synthetic_mapper_input.h"
+#include "pipeline/global/cycle_check.h"
 #include "pipeline/sfm/mapper_choice.h"
 #include "pipeline/sfm/relative_rotations.h"
+#include "pipeline/sfm/track_builder.h"
 
 namespace vantage {
 namespace {
@@ -115,6 +120,109 @@ TEST_P(GlobalMapperAtResolution, GuessedFocalLengthsGoToTheIncrementalMapper) {
             data.input.images.size());
   const PoseEvaluation g = Evaluate(global, data);
   EXPECT_LT(g.median_rotation_deg, 0.1);
+}
+
+// Only pairs of images at most 2 apart in id order matched (as retrieval
+// matches the nearest few), chained pairs (track closure) between every
+// two other images that share 15 tracks, each with its true rotation
+// turned 3 degrees (40 px at the image, beyond the 20 px loop gate: the
+// wide baselines and few correspondences of far pairs, made worse). As
+// edges they would open most triangles and send the input to the
+// incremental mapper; they are no edges, and add no track, so the global
+// mapper gives the model it gives without them, to the bit. At both
+// resolutions.
+TEST_P(GlobalMapperAtResolution, ChainedPairsLeaveTheModelAsItIs) {
+  const auto [width, height, focal] = GetParam();
+  auto data =
+      MakeSyntheticMapperInput(SceneOptions(width, height, focal), 0.01);
+  std::vector<MapperPair> near;
+  for (const MapperPair& p : data.input.pairs) {
+    if (p.image_id2 - p.image_id1 <= 2) near.push_back(p);
+  }
+  data.input.pairs = near;
+  const MapperResult matched_only =
+      RunGlobalMapper(data.input, MapperOptions(), GlobalMapperOptions());
+  const TrackSet tracks = BuildTracks(data.input);
+  std::set<std::pair<ImageId, ImageId>> matched;
+  for (const MapperPair& p : data.input.pairs) {
+    matched.emplace(p.image_id1, p.image_id2);
+  }
+  std::map<std::pair<ImageId, ImageId>, std::vector<FeatureMatch>> shared;
+  for (const auto& track : tracks.tracks) {
+    for (size_t i = 0; i < track.size(); ++i) {
+      for (size_t j = i + 1; j < track.size(); ++j) {
+        if (track[i].image_id == track[j].image_id) continue;
+        const std::pair<ImageId, ImageId> key(track[i].image_id,
+                                              track[j].image_id);
+        if (matched.count(key) == 0) {
+          shared[key].push_back({track[i].point2d_idx, track[j].point2d_idx});
+        }
+      }
+    }
+  }
+  std::map<ImageId, const GroundTruthPose*> truth;
+  for (const MapperImage& image : data.input.images) {
+    truth[image.image_id] = &data.truth.at(image.name);
+  }
+  std::mt19937 rng(11);
+  std::normal_distribution<double> axis(0, 1);
+  size_t num_chained = 0;
+  for (auto& [key, correspondences] : shared) {
+    if (correspondences.size() < 15) continue;
+    MapperPair pair;
+    pair.image_id1 = key.first;
+    pair.image_id2 = key.second;
+    pair.geometry.type = TwoViewGeometryType::kCalibrated;
+    pair.geometry.inlier_matches = correspondences;
+    pair.geometry.risks = kRiskChained;
+    pair.geometry.has_relative_pose = true;
+    const Eigen::Vector3d turn =
+        Eigen::Vector3d(axis(rng), axis(rng), axis(rng)).normalized();
+    pair.geometry.R = Eigen::AngleAxisd(3 * M_PI / 180, turn) *
+                      truth[key.second]->world_to_camera *
+                      truth[key.first]->world_to_camera.transpose();
+    const Eigen::Vector3d t =
+        truth[key.second]->world_to_camera *
+        (truth[key.first]->center - truth[key.second]->center);
+    pair.geometry.t = t.normalized();
+    data.input.pairs.push_back(pair);
+    ++num_chained;
+  }
+  std::cout << width << "x" << height << ": " << matched.size()
+            << " matched pairs, " << num_chained << " chained\n";
+  // As edges, most triangles would stay open (the rule that sends guessed
+  // focal lengths to the incremental mapper).
+  MapperInput as_matched = data.input;
+  for (MapperPair& p : as_matched.pairs) p.geometry.risks = kRiskNone;
+  const ViewGraphEdges all = RelativeRotationsOf(as_matched, 4.0, 1, 0);
+  const CycleCheckResult loops = CheckTriangles(
+      all.rotations,
+      std::vector<double>(all.rotations.size(), 20 / focal * 180 / M_PI));
+  ASSERT_LT(2 * loops.closed_triangles, loops.triangles);
+  std::vector<std::string> notes;
+  MapperCallbacks callbacks;
+  callbacks.on_note = [&](const std::string& text) { notes.push_back(text); };
+  const MapperResult global = RunGlobalMapper(data.input, MapperOptions(),
+                                              GlobalMapperOptions(), callbacks);
+  EXPECT_TRUE(global.fallback_to_incremental.empty())
+      << global.fallback_to_incremental;
+  ASSERT_EQ(global.models.size(), 1u);
+  EXPECT_EQ(global.models[0].reconstruction.NumRegisteredImages(),
+            data.input.images.size());
+  // The same tracks: chained pairs' correspondences join nothing.
+  EXPECT_EQ(BuildTracks(data.input).tracks.size(), tracks.tracks.size());
+  EXPECT_EQ(RelativeRotationsOf(data.input, 4.0, 1, 0).chained_left_out,
+            num_chained);
+  ASSERT_EQ(matched_only.models.size(), 1u);
+  const Reconstruction& with = global.models[0].reconstruction;
+  const Reconstruction& without = matched_only.models[0].reconstruction;
+  EXPECT_EQ(with.points().size(), without.points().size());
+  for (const auto& [id, image] : with.images()) {
+    const Image& other = without.images().at(id);
+    EXPECT_EQ(image.pose.Rotation(), other.pose.Rotation()) << id;
+    EXPECT_EQ(image.pose.Center(), other.pose.Center()) << id;
+  }
+  EXPECT_LT(Evaluate(global, data).max_rotation_deg, 0.1);
 }
 
 INSTANTIATE_TEST_SUITE_P(TwoResolutions, GlobalMapperAtResolution,

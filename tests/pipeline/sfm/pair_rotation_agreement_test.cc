@@ -74,5 +74,24 @@ TEST(PairRotationAgreement, ALoopThatDoesNotCloseShowsInTheLoopPairs) {
   EXPECT_LT(j["all_pairs"]["median_deg"].get<double>(), 1e-4);
 }
 
+// A chained pair (track closure) 3 degrees off is summed apart: the
+// matched pairs' figures, and the loop's, stay what they were.
+TEST(PairRotationAgreement, ChainedPairsAreSummedApart) {
+  Ring ring = MakeRing(0.0);
+  MapperPair chained = ring.input.pairs[0];  // 1-2
+  chained.image_id2 = 3;
+  chained.geometry.R =
+      Eigen::AngleAxisd(3 * M_PI / 180, Eigen::Vector3d::UnitX()) *
+      ring.rec.images().at(3).pose.Rotation() *
+      ring.rec.images().at(1).pose.Rotation().transpose();
+  chained.geometry.risks = kRiskChained;
+  ring.input.pairs.push_back(chained);
+  const nlohmann::json j = PairRotationAgreement(ring.rec, ring.input);
+  EXPECT_EQ(j["all_pairs"]["count"], 10);
+  EXPECT_LT(j["all_pairs"]["max_deg"].get<double>(), 1e-4);
+  EXPECT_EQ(j["chained_pairs"]["count"], 1);
+  EXPECT_NEAR(j["chained_pairs"]["max_deg"].get<double>(), 3.0, 1e-4);
+}
+
 }  // namespace
 }  // namespace vantage

@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 #include "pipeline/stages/feature_stage.h"
 #include "tests/pipeline/stages/pipeline_test_util.h"
 
@@ -198,12 +200,70 @@ TEST_F(MatchingStageTest, SecondRunSkipsEveryPairAndChangesNothing) {
   EXPECT_EQ(FirstDifference(dump, DumpWorkspace(ws)), "");
 }
 
+// Track closure: with each image matched only with the next, the pairs
+// two apart are chained through the image between them and verified from
+// those tracks alone. Their relative poses must be the ones matching the
+// pair whole gives.
+TEST_F(MatchingStageTest, ClosurePairsAgreeWithMatchingThePairWhole) {
+  const std::string ws = CopyWorkspace("closure");
+  std::ostringstream log;
+  MatchingStageOptions sequential = Options(ws, 2);
+  sequential.selection = PairSelection::kSequential;
+  sequential.overlap = 1;
+  const MatchingStageSummary s = RunMatchingStage(sequential, log);
+  EXPECT_GE(s.pairs_from_closure, kImages - 2) << log.str();
+  EXPECT_EQ(s.pairs_selected, kImages - 1 + s.pairs_from_closure);
+  const std::string whole = CopyWorkspace("closure_whole");
+  RunMatchingStage(Options(whole, 2), log);  // exhaustive, every pair whole
+  WorkspaceDatabase closure_db(ws, WorkspaceDatabase::OpenMode::kExisting);
+  WorkspaceDatabase whole_db(whole, WorkspaceDatabase::OpenMode::kExisting);
+  for (ImageId a = 1; a + 2 <= kImages; ++a) {
+    const PairId id = PairIdFromImageIds(a, a + 2);
+    const std::optional<TwoViewGeometry> c = closure_db.ReadTwoViewGeometry(id);
+    const std::optional<TwoViewGeometry> w = whole_db.ReadTwoViewGeometry(id);
+    ASSERT_TRUE(c && w) << a;
+    ASSERT_TRUE(c->has_relative_pose && w->has_relative_pose) << a;
+    EXPECT_GE(static_cast<int>(c->inlier_matches.size()), 15) << a;
+    // The closure's correspondences are a subset of what the whole pair
+    // finds, so its inliers are fewer.
+    EXPECT_LT(c->inlier_matches.size(), w->inlier_matches.size()) << a;
+    const double angle_deg =
+        Eigen::AngleAxisd(c->R * w->R.transpose()).angle() * 180 / M_PI;
+    EXPECT_LT(angle_deg, 0.5) << a;
+    EXPECT_GT(c->t.dot(w->t), std::cos(2 * M_PI / 180)) << a;
+  }
+  // A selection that asks for a chained pair matches it whole, and the
+  // whole match replaces the chained one (a connectivity repair needs the
+  // correspondences only matching finds).
+  MatchingStageOptions exhaustive = Options(ws, 2);
+  const MatchingStageSummary e = RunMatchingStage(exhaustive, log);
+  EXPECT_EQ(e.pairs_tried, s.pairs_from_closure + (kImages * (kImages - 1) / 2 -
+                                                   s.pairs_selected));
+  {
+    WorkspaceDatabase db(ws, WorkspaceDatabase::OpenMode::kExisting);
+    const std::optional<TwoViewGeometry> g =
+        db.ReadTwoViewGeometry(PairIdFromImageIds(1, 3));
+    WorkspaceDatabase whole_db(whole, WorkspaceDatabase::OpenMode::kExisting);
+    const std::optional<TwoViewGeometry> w =
+        whole_db.ReadTwoViewGeometry(PairIdFromImageIds(1, 3));
+    ASSERT_TRUE(g && w);
+    EXPECT_EQ(g->risks & kRiskChained, 0u);
+    EXPECT_EQ(g->inlier_matches.size(), w->inlier_matches.size());
+  }
+  // Off: the same selection adds nothing.
+  const std::string off = CopyWorkspace("closure_off");
+  sequential.workspace = off;
+  sequential.closure.min_shared_tracks = 0;
+  EXPECT_EQ(RunMatchingStage(sequential, log).pairs_selected, kImages - 1);
+}
+
 TEST_F(MatchingStageTest, SequentialThenExhaustiveAddsOnlyTheMissingPairs) {
   const std::string ws = CopyWorkspace("sequential");
   std::ostringstream log;
   MatchingStageOptions sequential = Options(ws, 2);
   sequential.selection = PairSelection::kSequential;
   sequential.overlap = 1;
+  sequential.closure.min_shared_tracks = 0;  // the sequence's pairs only
   const MatchingStageSummary s = RunMatchingStage(sequential, log);
   EXPECT_EQ(s.pairs_selected, kImages - 1);
   const MatchingStageSummary e = RunMatchingStage(Options(ws, 2), log);
@@ -294,14 +354,29 @@ TEST_F(MatchingStageTest, MatchCommandPrintsTheSummaryAndWritesTheReport) {
   const ChildResult run = RunVantage(
       {"match", "-w", ws, "--matcher", "sequential", "--overlap", "2"});
   ASSERT_EQ(run.exit_code, 0) << run.out;
-  EXPECT_NE(run.out.find("7 pairs of 5 images (sequential), 7 matched"),
+  // The sequence's 7 pairs, then the 3 it chains (1-4, 1-5, 2-5).
+  EXPECT_NE(run.out.find("match: 7 / 7 pairs"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("match: track closure: 3 more pairs"),
             std::string::npos)
       << run.out;
-  EXPECT_NE(run.out.find("match: 7 / 7 pairs"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("10 pairs of 5 images (sequential), 10 matched"),
+            std::string::npos)
+      << run.out;
   const std::string report = ReadFile(ws + "/report.json");
   EXPECT_NE(report.find("\"selection\": \"sequential\""), std::string::npos)
       << report;
-  EXPECT_NE(report.find("\"pairs_tried\": 7"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"pairs_tried\": 10"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"pairs_from_track_closure\": 3"), std::string::npos)
+      << report;
+  // --closure-min-tracks 0 turns it off.
+  const std::string off = CopyWorkspace("command_off");
+  const ChildResult off_run =
+      RunVantage({"match", "-w", off, "--matcher", "sequential", "--overlap",
+                  "2", "--closure-min-tracks", "0"});
+  ASSERT_EQ(off_run.exit_code, 0) << off_run.out;
+  EXPECT_NE(off_run.out.find("7 pairs of 5 images (sequential), 7 matched"),
+            std::string::npos)
+      << off_run.out;
 }
 
 }  // namespace
