@@ -158,25 +158,10 @@ TEST(TrackBuilder, OrientationTwinsAreOneTrack) {
 // the track builder leaves them out, so a chained pair never makes or
 // joins a track, whatever it holds.
 TEST(TrackBuilder, ChainedPairsMakeNoTracks) {
-  MapperInput input;
-  for (ImageId id = 1; id <= 3; ++id) {
-    MapperImage image;
-    image.image_id = id;
-    image.keypoints.resize(3);
-    for (int k = 0; k < 3; ++k) image.keypoints[k].x = 10.0f * k;
-    input.images.push_back(image);
-  }
-  MapperPair matched;
-  matched.image_id1 = 1;
-  matched.image_id2 = 2;
-  matched.geometry.type = TwoViewGeometryType::kCalibrated;
-  matched.geometry.inlier_matches = {{0, 0}};
-  input.pairs.push_back(matched);
-  MapperPair chained = matched;
-  chained.image_id2 = 3;
-  chained.geometry.inlier_matches = {{0, 0}, {1, 1}};
-  chained.geometry.risks = kRiskChained;
-  input.pairs.push_back(chained);
+  MapperInput input = ImagesOfTenKeypoints(3);
+  AddPair(1, 2, {{0, 0}}, &input);
+  AddPair(1, 3, {{0, 0}, {1, 1}}, &input);
+  input.pairs.back().geometry.risks = kRiskChained;
   const TrackSet tracks = BuildTracks(input);
   ASSERT_EQ(tracks.tracks.size(), 1u);
   EXPECT_EQ(tracks.tracks[0].size(), 2u);  // 1 and 2, not 3

@@ -73,6 +73,14 @@ class MatchingStageTest : public ::testing::Test {
     return options;
   }
 
+  // Each image with the next `overlap` in name order.
+  static MatchingStageOptions Sequential(const std::string& ws, int overlap) {
+    MatchingStageOptions options = Options(ws, 2);
+    options.selection = PairSelection::kSequential;
+    options.overlap = overlap;
+    return options;
+  }
+
   static TempDir* dir_;
   static bool ready_;
 };
@@ -207,9 +215,7 @@ TEST_F(MatchingStageTest, SecondRunSkipsEveryPairAndChangesNothing) {
 TEST_F(MatchingStageTest, ClosurePairsAgreeWithMatchingThePairWhole) {
   const std::string ws = CopyWorkspace("closure");
   std::ostringstream log;
-  MatchingStageOptions sequential = Options(ws, 2);
-  sequential.selection = PairSelection::kSequential;
-  sequential.overlap = 1;
+  MatchingStageOptions sequential = Sequential(ws, 1);
   const MatchingStageSummary s = RunMatchingStage(sequential, log);
   EXPECT_GE(s.pairs_from_closure, kImages - 2) << log.str();
   EXPECT_EQ(s.pairs_selected, kImages - 1 + s.pairs_from_closure);
@@ -260,9 +266,7 @@ TEST_F(MatchingStageTest, ClosurePairsAgreeWithMatchingThePairWhole) {
 TEST_F(MatchingStageTest, SequentialThenExhaustiveAddsOnlyTheMissingPairs) {
   const std::string ws = CopyWorkspace("sequential");
   std::ostringstream log;
-  MatchingStageOptions sequential = Options(ws, 2);
-  sequential.selection = PairSelection::kSequential;
-  sequential.overlap = 1;
+  MatchingStageOptions sequential = Sequential(ws, 1);
   sequential.closure.min_shared_tracks = 0;  // the sequence's pairs only
   const MatchingStageSummary s = RunMatchingStage(sequential, log);
   EXPECT_EQ(s.pairs_selected, kImages - 1);
