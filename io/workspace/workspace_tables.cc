@@ -40,6 +40,13 @@ PairRejection Rejection(int64_t value, const std::string& path,
   return static_cast<PairRejection>(value);
 }
 
+// The pair ids a query of one column selects.
+std::set<PairId> PairIds(SqliteStatement select) {
+  std::set<PairId> ids;
+  while (select.Step()) ids.insert(static_cast<PairId>(select.ColumnInt(0)));
+  return ids;
+}
+
 }  // namespace
 
 std::vector<WorkspaceCamera> WorkspaceDatabase::ReadCameras() {
@@ -244,21 +251,14 @@ void WorkspaceDatabase::WritePairResults(
 }
 
 std::set<PairId> WorkspaceDatabase::ReadTriedPairIds() {
-  SqliteStatement select =
-      db_->Prepare("SELECT pair_id FROM two_view_geometries");
-  std::set<PairId> ids;
-  while (select.Step()) ids.insert(static_cast<PairId>(select.ColumnInt(0)));
-  return ids;
+  return PairIds(db_->Prepare("SELECT pair_id FROM two_view_geometries"));
 }
 
 std::set<PairId> WorkspaceDatabase::ReadMatchedPairIds() {
   const std::string sql =
       "SELECT pair_id FROM two_view_geometries WHERE (risks & " +
       std::to_string(kRiskChained) + ") = 0";
-  SqliteStatement select = db_->Prepare(sql.c_str());
-  std::set<PairId> ids;
-  while (select.Step()) ids.insert(static_cast<PairId>(select.ColumnInt(0)));
-  return ids;
+  return PairIds(db_->Prepare(sql.c_str()));
 }
 
 std::vector<PairSummary> WorkspaceDatabase::ReadPairSummaries() {

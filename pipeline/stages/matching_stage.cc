@@ -237,6 +237,49 @@ void MatchPairs(const std::vector<PairId>& todo,
   progress.Finish();
 }
 
+// Track closure (track_closure_pairs.h): the pairs the stored verified
+// pairs chain, not tried yet, verified from their shared tracks. Returns
+// the pairs verified this way.
+std::vector<PairId> VerifyClosurePairs(
+    const MatchingStageOptions& options,
+    const std::vector<WorkspaceImage>& images, WorkspaceDatabase* db,
+    std::unordered_map<ImageId, double>* image_seconds, std::ostream& log,
+    Progress* selection_log) {
+  std::vector<VerifiedInlierMatches> verified;
+  for (const PairSummary& pair : db->ReadPairSummaries()) {
+    // Chained pairs are left unread: their correspondences lie inside the
+    // tracks the matched pairs make, so they would join nothing (on a
+    // finished bonsai workspace, 13.6k of the 15.4k pairs to read).
+    if (!IsVerified(pair.type) || (pair.risks & kRiskChained)) continue;
+    std::optional<TwoViewGeometry> geometry =
+        db->ReadTwoViewGeometry(pair.pair_id);
+    if (geometry) {
+      verified.push_back({pair.pair_id, std::move(geometry->inlier_matches)});
+    }
+  }
+  std::vector<std::pair<ImageId, int>> num_keypoints;
+  for (const WorkspaceImage& image : images) {
+    num_keypoints.emplace_back(image.image_id, image.num_keypoints);
+  }
+  std::vector<ClosurePair> closure = TrackClosurePairs(
+      verified, num_keypoints, db->ReadTriedPairIds(), options.closure);
+  GivenMatches given;
+  std::vector<PairId> ids;
+  for (ClosurePair& pair : closure) {
+    ids.push_back(pair.pair_id);
+    given.emplace(pair.pair_id, std::move(pair.matches));
+  }
+  selection_log->Info(
+      "match: track closure: " + std::to_string(ids.size()) +
+      " more pairs whose features the verified pairs chain into at least " +
+      std::to_string(options.closure.min_shared_tracks) +
+      " common tracks, verified from those tracks");
+  ImageCache cache(db, options.match, 0, /*descriptors=*/false);
+  MatchPairs(ids, options, options.match, &cache, db, image_seconds, log,
+             &given);
+  return ids;
+}
+
 // Names a stored selection: its pairs in order and the matching options
 // (FNV-1a, 64 bits, as hex), so a shard cut from another selection, or
 // made with other options, is told apart by `vantage merge`.
@@ -424,50 +467,6 @@ nlohmann::json MatchingStageSummary::ToJson() const {
           {"image_seconds", image_seconds},
           {"peak_memory_mb", peak_memory_mb}};
 }
-
-namespace {
-
-// Track closure (track_closure_pairs.h): the pairs the stored verified
-// pairs chain, not tried yet, verified from their shared tracks. Returns
-// the pairs verified this way.
-std::vector<PairId> VerifyClosurePairs(
-    const MatchingStageOptions& options,
-    const std::vector<WorkspaceImage>& images, WorkspaceDatabase* db,
-    std::unordered_map<ImageId, double>* image_seconds, std::ostream& log,
-    Progress* selection_log) {
-  std::vector<VerifiedInlierMatches> verified;
-  for (const PairSummary& pair : db->ReadPairSummaries()) {
-    if (!IsVerified(pair.type)) continue;
-    std::optional<TwoViewGeometry> geometry =
-        db->ReadTwoViewGeometry(pair.pair_id);
-    if (geometry) {
-      verified.push_back({pair.pair_id, std::move(geometry->inlier_matches)});
-    }
-  }
-  std::vector<std::pair<ImageId, int>> num_keypoints;
-  for (const WorkspaceImage& image : images) {
-    num_keypoints.emplace_back(image.image_id, image.num_keypoints);
-  }
-  std::vector<ClosurePair> closure = TrackClosurePairs(
-      verified, num_keypoints, db->ReadTriedPairIds(), options.closure);
-  GivenMatches given;
-  std::vector<PairId> ids;
-  for (ClosurePair& pair : closure) {
-    ids.push_back(pair.pair_id);
-    given.emplace(pair.pair_id, std::move(pair.matches));
-  }
-  selection_log->Info(
-      "match: track closure: " + std::to_string(ids.size()) +
-      " more pairs whose features the verified pairs chain into at least " +
-      std::to_string(options.closure.min_shared_tracks) +
-      " common tracks, verified from those tracks");
-  ImageCache cache(db, options.match, 0, /*descriptors=*/false);
-  MatchPairs(ids, options, options.match, &cache, db, image_seconds, log,
-             &given);
-  return ids;
-}
-
-}  // namespace
 
 MatchingStageSummary RunMatchingStage(const MatchingStageOptions& options,
                                       std::ostream& log) {
