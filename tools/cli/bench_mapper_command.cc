@@ -3,6 +3,7 @@
 // 300, 1,000 and 3,000 images for both mappers): the input is what the
 // workspace would hold (keypoints, verified inliers with a share of wrong
 // matches, relative poses), the output one key=value line.
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -10,7 +11,10 @@
 #include <sstream>
 #include <string>
 
+#include "datasets/ground_truth.h"
 #include "datasets/synthetic_mapper_input.h"
+#include "io/models/colmap_model.h"
+#include "io/workspace/colmap_database.h"
 #include "pipeline/base/error.h"
 #include "pipeline/base/process_memory.h"
 #include "pipeline/base/stopwatch.h"
@@ -29,7 +33,59 @@ struct BenchMapperArgs {
   std::string mapper = "global";
   uint32_t seed = 1;
   int threads = 2;
+  std::string colmap_reference;  // folder to write COLMAP's input to
 };
+
+// The input as COLMAP 3.8's database would hold it after matching
+// (DIR/database.db: keypoints, the verified inliers as matches and
+// two-view geometries), the truth as Strecha camera files (DIR/gt) and an
+// empty DIR/images: `colmap mapper` then maps the same correspondences
+// and `vantage evaluate` scores its model against the same truth as ours
+// (written to DIR/vantage as COLMAP text once mapped; tools/bench-large
+// with the synthetic and colmap parts).
+void WriteColmapReference(const SyntheticMapperData& data,
+                          const std::string& dir) {
+  namespace fs = std::filesystem;
+  fs::create_directories(fs::path(dir) / "gt");
+  fs::create_directories(fs::path(dir) / "images");
+  ColmapDatabaseWriter db((fs::path(dir) / "database.db").string(),
+                          /*overwrite=*/true);
+  for (const auto& [id, camera] : data.input.cameras) {
+    db.WriteCamera(camera, FocalLengthTrusted(data.input, id));
+  }
+  for (const MapperImage& image : data.input.images) {
+    db.WriteImage({image.image_id, image.name, image.camera_id});
+    db.WriteKeypoints(image.image_id, image.keypoints);
+    const Camera& camera = data.input.cameras.at(image.camera_id);
+    GroundTruthCamera gt;
+    gt.pose = data.truth.at(image.name);
+    // The scene's cameras are PINHOLE (fx, fy, cx, cy); only the poses
+    // are compared.
+    gt.K << camera.params[0], 0, camera.params[2], 0, camera.params[1],
+        camera.params[3], 0, 0, 1;
+    gt.width = camera.width;
+    gt.height = camera.height;
+    WriteStrechaCamera(
+        gt, (fs::path(dir) / "gt" / (image.name + ".camera")).string());
+  }
+  for (const MapperPair& pair : data.input.pairs) {
+    db.WriteMatches(PairIdFromImageIds(pair.image_id1, pair.image_id2),
+                    pair.geometry.inlier_matches);
+    ColmapDbTwoViewGeometry g;
+    g.image_id1 = pair.image_id1;
+    g.image_id2 = pair.image_id2;
+    // Our types are numbered as COLMAP's configurations.
+    g.config = static_cast<int>(pair.geometry.type);
+    g.inlier_matches = pair.geometry.inlier_matches;
+    g.E = pair.geometry.E;
+    g.F = pair.geometry.F;
+    g.has_relative_pose = pair.geometry.has_relative_pose;
+    g.R = pair.geometry.R;
+    g.t = pair.geometry.t;
+    db.WriteTwoViewGeometry(g);
+  }
+  db.Commit();
+}
 
 void RunBenchMapper(const BenchMapperArgs& args) {
   const std::optional<MapperChoice> choice = ParseMapperChoice(args.mapper);
@@ -55,6 +111,9 @@ void RunBenchMapper(const BenchMapperArgs& args) {
   EstimateMissingRelativePoses(&data.input, options.init_max_error_px,
                                args.threads, args.seed);
   const double setup_seconds = setup.Seconds();
+  if (!args.colmap_reference.empty()) {
+    WriteColmapReference(data, args.colmap_reference);
+  }
 
   GlobalMapperOptions global;
   global.threads = args.threads;
@@ -67,6 +126,11 @@ void RunBenchMapper(const BenchMapperArgs& args) {
   const MapperResult result =
       RunMapper(data.input, *choice, options, global, callbacks);
   const double mapping_seconds = mapping.Seconds();
+  if (!args.colmap_reference.empty() && !result.models.empty()) {
+    WriteColmapText(
+        result.models[0].reconstruction,
+        (std::filesystem::path(args.colmap_reference) / "vantage").string());
+  }
 
   std::ostringstream line;
   line << std::setprecision(6) << "bench-mapper: mapper=" << args.mapper
@@ -118,6 +182,10 @@ void RegisterBenchMapperCommand(CLI::App& app) {
   cmd->add_option("--threads", args->threads,
                   "Threads (relative poses of the setup, bundle adjustment)")
       ->capture_default_str();
+  cmd->add_option("--colmap-reference", args->colmap_reference,
+                  "Also write the input for COLMAP's mapper to this folder "
+                  "(database.db, the truth as Strecha files in gt/, an "
+                  "empty images/) and the model as COLMAP text (vantage/)");
   cmd->callback([args] { RunBenchMapper(*args); });
 }
 

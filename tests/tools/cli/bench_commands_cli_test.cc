@@ -1,11 +1,13 @@
 // The scaling benchmarks' subcommands: `vantage bench-mapper` maps a
-// synthetic street and reports its pose errors, `vantage bench-retrieval`
-// times the exact nearest-image search; bad sizes are one-line errors.
+// synthetic street and reports its pose errors (and writes COLMAP's input
+// for the same street), `vantage bench-retrieval` times the exact
+// nearest-image search; bad sizes are one-line errors.
 #include <gtest/gtest.h>
 
 #include <regex>
 #include <string>
 
+#include "tests/support/temp_dir.h"
 #include "tests/support/vantage_cli.h"
 
 namespace vantage {
@@ -25,6 +27,40 @@ TEST(BenchCommands, BenchMapperMapsTheStreetToTheTruth) {
   EXPECT_EQ(Field(run.output, "registered"), 40);
   EXPECT_LT(Field(run.output, "median_rotation_deg"), 0.1);
   EXPECT_GT(Field(run.output, "mapping_seconds"), 0);
+}
+
+// The reference for COLMAP's mapper holds the same street: its database
+// imports with every image and verified pair bench-mapper mapped, and its
+// truth scores our model (written beside it) as bench-mapper did.
+TEST(BenchCommands, BenchMapperWritesTheSameStreetForColmap) {
+  const testing::ScopedTempDir dir("bench-mapper-colmap");
+  const std::string ref = (dir.path() / "ref").string();
+  const testing::CommandRun run = testing::RunVantage(
+      "bench-mapper --images 40 --mapper global --colmap-reference " + ref +
+      " 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const testing::CommandRun imported =
+      testing::RunVantage("import-colmap-db " + ref + "/database.db -w " +
+                          (dir.path() / "ws").string());
+  ASSERT_EQ(imported.exit_code, 0) << imported.output;
+  const std::string pairs =
+      std::to_string(static_cast<int>(Field(run.output, "pairs")));
+  EXPECT_NE(imported.output.find("40 images"), std::string::npos)
+      << imported.output;
+  EXPECT_NE(imported.output.find("(" + pairs + " verified"), std::string::npos)
+      << imported.output << " against pairs=" << pairs;
+  const testing::CommandRun scored =
+      testing::RunVantage("evaluate " + ref + "/vantage --gt " + ref +
+                          "/gt --json " + (dir.path() / "eval.json").string());
+  ASSERT_EQ(scored.exit_code, 0) << scored.output;
+  EXPECT_NE(scored.output.find("40 of 40 ground-truth images"),
+            std::string::npos)
+      << scored.output;
+  // The evaluation's own median, printed with four decimals.
+  const std::regex median_row("median +([0-9.]+)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(scored.output, m, median_row)) << scored.output;
+  EXPECT_NEAR(std::stod(m[1]), Field(run.output, "median_rotation_deg"), 1e-4);
 }
 
 TEST(BenchCommands, BenchRetrievalTimesTheSearchAndRefusesBadSizes) {
