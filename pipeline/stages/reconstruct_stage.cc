@@ -9,6 +9,7 @@
 #include "io/images/image_reader.h"
 #include "io/workspace/workspace_lock.h"
 #include "pipeline/base/error.h"
+#include "pipeline/base/huge_pages.h"
 #include "pipeline/base/process_memory.h"
 #include "pipeline/base/stopwatch.h"
 #include "pipeline/georeference/georeference_outputs.h"
@@ -259,7 +260,9 @@ ReconstructSummary RunReconstruction(const ReconstructOptions& given,
   const MatchingStageSummary matching = RunMatchingStage(options.matching, log);
   report["stages"]["matching"] = matching.ToJson();
 
-  // Mapping.
+  // Mapping (and what follows), without the huge pages that served the
+  // features.
+  const ScopedNoHugePages no_huge_pages;
   const Stopwatch mapping_start;
   MapperInput input;
   {

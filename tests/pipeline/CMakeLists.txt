@@ -1,6 +1,7 @@
-# pipeline/base: progress lines, the parallel loops, the timer.
+# pipeline/base: progress lines, the parallel loops, the timer, huge pages.
 vantage_add_test(base_tests
   SOURCES base/progress_test.cc base/parallel_for_test.cc
+    base/huge_pages_test.cc
   LIBS vantage_base)
 
 # pipeline/model: the reconstruction's invariants.

@@ -16,6 +16,7 @@
 #include "io/models/colmap_model.h"
 #include "io/workspace/colmap_database.h"
 #include "pipeline/base/error.h"
+#include "pipeline/base/huge_pages.h"
 #include "pipeline/base/process_memory.h"
 #include "pipeline/base/stopwatch.h"
 #include "pipeline/sfm/mapper_choice.h"
@@ -122,6 +123,8 @@ void RunBenchMapper(const BenchMapperArgs& args) {
   callbacks.on_note = [](const std::string& text) {
     std::cerr << text << "\n";
   };
+  // As `vantage reconstruct` maps: without huge pages.
+  const ScopedNoHugePages no_huge_pages;
   const Stopwatch mapping;
   const MapperResult result =
       RunMapper(data.input, *choice, options, global, callbacks);
