@@ -8,15 +8,8 @@
 namespace vantage {
 namespace {
 
-// The pinhole part of a camera's intrinsics.
 Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
-  const CameraModelInfo& info = ModelInfo(camera.model);
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  K(0, 0) = camera.params[info.focal_indices.front()];
-  K(1, 1) = camera.params[info.focal_indices.back()];
-  K(0, 2) = camera.params[info.principal_point_indices[0]];
-  K(1, 2) = camera.params[info.principal_point_indices[1]];
-  return K;
+  return vantage::CalibrationMatrix(camera.model, camera.params.data());
 }
 
 }  // namespace
@@ -26,6 +19,23 @@ Eigen::Matrix3d HomographyToPixels(const Eigen::Matrix3d& normalized,
                                    const Camera& camera2) {
   return CalibrationMatrix(camera2) * normalized *
          CalibrationMatrix(camera1).inverse();
+}
+
+ColmapDbTwoViewGeometry ColmapTwoViewGeometryOf(
+    ImageId image_id1, ImageId image_id2, const TwoViewGeometry& geometry) {
+  ColmapDbTwoViewGeometry g;
+  g.image_id1 = image_id1;
+  g.image_id2 = image_id2;
+  // Our types are numbered as COLMAP's configurations 0..5.
+  g.config = static_cast<int>(geometry.type);
+  g.inlier_matches = geometry.inlier_matches;
+  g.F = geometry.F;
+  g.E = geometry.E;
+  g.H = geometry.H;
+  g.has_relative_pose = geometry.has_relative_pose;
+  g.R = geometry.R;
+  g.t = geometry.t;
+  return g;
 }
 
 Eigen::Matrix3d HomographyToNormalized(const Eigen::Matrix3d& pixels,

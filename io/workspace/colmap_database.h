@@ -84,6 +84,13 @@ Eigen::Matrix3d HomographyToNormalized(const Eigen::Matrix3d& pixels,
                                        const Camera& camera1,
                                        const Camera& camera2);
 
+// The row of one of our verified pairs (image_id1 < image_id2): its type
+// as the configuration, its inliers, F, E, H and relative pose as they
+// are. H stays ours, on normalised coordinates when both focal lengths
+// are known: the caller turns it into pixels with HomographyToPixels.
+ColmapDbTwoViewGeometry ColmapTwoViewGeometryOf(
+    ImageId image_id1, ImageId image_id2, const TwoViewGeometry& geometry);
+
 class ColmapDatabaseReader {
  public:
   // Opens `path` read-only and checks its schema (above). Throws InputError

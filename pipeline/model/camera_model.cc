@@ -52,6 +52,16 @@ const std::vector<CameraModelId>& AllCameraModels() {
   return all;
 }
 
+Eigen::Matrix3d CalibrationMatrix(CameraModelId id, const double* params) {
+  const CameraModelInfo& info = ModelInfo(id);
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  K(0, 0) = params[info.focal_indices.front()];
+  K(1, 1) = params[info.focal_indices.back()];
+  K(0, 2) = params[info.principal_point_indices[0]];
+  K(1, 2) = params[info.principal_point_indices[1]];
+  return K;
+}
+
 double MeanFocalLength(CameraModelId id, const double* params) {
   const CameraModelInfo& info = ModelInfo(id);
   double sum = 0;

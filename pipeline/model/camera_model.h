@@ -92,6 +92,9 @@ Eigen::Vector2d PixelToNormalized(CameraModelId id, const double* params,
 // The mean of the model's focal lengths (fx, fy for PINHOLE), in pixels:
 // the scale that turns a pixel threshold into normalised units.
 double MeanFocalLength(CameraModelId id, const double* params);
+// The pinhole part of the intrinsics, K = [fx 0 cx; 0 fy cy; 0 0 1] (fx = fy
+// for the models with one focal length); distortion is not in it.
+Eigen::Matrix3d CalibrationMatrix(CameraModelId id, const double* params);
 // Sets every focal parameter of the model (fx and fy for PINHOLE) to `focal`.
 void SetFocalLength(CameraModelId id, double* params, double focal);
 

@@ -67,28 +67,24 @@ ColmapExportSummary ExportColmapDatabase(const ColmapExportOptions& options) {
     out.WriteMatches(p.pair_id, db.ReadMatches(p.pair_id));
     const std::optional<TwoViewGeometry> geometry =
         db.ReadTwoViewGeometry(p.pair_id);
+    const auto [id1, id2] = ImageIdsFromPairId(p.pair_id);
     ColmapDbTwoViewGeometry g;
-    std::tie(g.image_id1, g.image_id2) = ImageIdsFromPairId(p.pair_id);
-    // Our types are numbered as COLMAP's configurations 0..5.
-    g.config = static_cast<int>(p.type);
+    g.image_id1 = id1;
+    g.image_id2 = id2;
     if (geometry && IsVerified(geometry->type)) {
       // Only verified pairs carry inliers: COLMAP's mapper uses every row
       // with enough of them, whatever its configuration, so a pair we
       // rejected (chance inliers, an undetermined pose) must have none.
-      g.inlier_matches = geometry->inlier_matches;
-      g.F = geometry->F;
-      g.E = geometry->E;
-      g.H = geometry->H;
-      const WorkspaceCamera& c1 = *camera_of.at(g.image_id1);
-      const WorkspaceCamera& c2 = *camera_of.at(g.image_id2);
+      g = ColmapTwoViewGeometryOf(id1, id2, *geometry);
+      const WorkspaceCamera& c1 = *camera_of.at(id1);
+      const WorkspaceCamera& c2 = *camera_of.at(id2);
       if (c1.prior_focal_length && c2.prior_focal_length) {
         g.H = HomographyToPixels(geometry->H, c1.camera, c2.camera);
       }
-      g.has_relative_pose = geometry->has_relative_pose;
-      g.R = geometry->R;
-      g.t = geometry->t;
       ++summary.pairs_verified;
     }
+    // The pair's stored type, as COLMAP's configuration (numbered alike).
+    g.config = static_cast<int>(p.type);
     out.WriteTwoViewGeometry(g);
     ++summary.pairs;
   }

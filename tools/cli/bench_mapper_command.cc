@@ -60,10 +60,7 @@ void WriteColmapReference(const SyntheticMapperData& data,
     const Camera& camera = data.input.cameras.at(image.camera_id);
     GroundTruthCamera gt;
     gt.pose = data.truth.at(image.name);
-    // The scene's cameras are PINHOLE (fx, fy, cx, cy); only the poses
-    // are compared.
-    gt.K << camera.params[0], 0, camera.params[2], 0, camera.params[1],
-        camera.params[3], 0, 0, 1;
+    gt.K = CalibrationMatrix(camera.model, camera.params.data());
     gt.width = camera.width;
     gt.height = camera.height;
     WriteStrechaCamera(
@@ -72,18 +69,9 @@ void WriteColmapReference(const SyntheticMapperData& data,
   for (const MapperPair& pair : data.input.pairs) {
     db.WriteMatches(PairIdFromImageIds(pair.image_id1, pair.image_id2),
                     pair.geometry.inlier_matches);
-    ColmapDbTwoViewGeometry g;
-    g.image_id1 = pair.image_id1;
-    g.image_id2 = pair.image_id2;
-    // Our types are numbered as COLMAP's configurations.
-    g.config = static_cast<int>(pair.geometry.type);
-    g.inlier_matches = pair.geometry.inlier_matches;
-    g.E = pair.geometry.E;
-    g.F = pair.geometry.F;
-    g.has_relative_pose = pair.geometry.has_relative_pose;
-    g.R = pair.geometry.R;
-    g.t = pair.geometry.t;
-    db.WriteTwoViewGeometry(g);
+    // The synthetic pairs carry no homography to convert.
+    db.WriteTwoViewGeometry(
+        ColmapTwoViewGeometryOf(pair.image_id1, pair.image_id2, pair.geometry));
   }
   db.Commit();
 }
